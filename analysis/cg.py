@@ -1,0 +1,197 @@
+"""Coarse-graining in a periodic ring wedge: a grid of toroidal cells and a kernel.
+
+Contract: a *grid* is a set of toroidal cells in (r, z), each the part of a
+torus inside the wedge, of volume V_k = Θ (r_hi² − r_lo²)/2 Δz = Θ r_k Δr Δz
+(Θ the wedge angle in rad, r_k the mid radius). A *kernel* is a function
+``weights_fn(r, z) -> W`` returning a sparse matrix (particle × cell) whose
+rows sum to exactly 1 for every particle inside the grid and to 0 outside it.
+A field is Q_k = (1/V_k) Σ_p W_pk q_p, so every extensive quantity is
+conserved on the grid: Σ_k V_k Q_k = Σ_p q_p (e.g. Σ ρ V = total mass).
+
+Kernels (MercuryCG's "coordinates × kernel × fields", Weinhart et al. 2012):
+
+* ``bins``  Heaviside: W_pk = 1 for the cell holding the particle centre
+  (Lätzel–Luding binning; the paper uses Δr ≈ 2.5 mm, Δz ≈ 2.8 mm).
+* ``gauss`` Gaussian of width w in the (r, z) plane, exp(−d²/2w²), cut at
+  d = 3w, evaluated at the cell centres and normalised per particle over the
+  cells of the grid (discrete normalisation: exact conservation also at the
+  walls and the free surface, where a continuous kernel would leak). Where
+  the kernel fits inside the grid this equals the continuous density
+  Σ m φ(r − r_p, z − z_p)/(Θ r), with ∫φ dr dz = 1, sampled at the cell centres.
+
+Rotations to cylindrical components (r, φ, z) use each particle's azimuth.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+KERNELS = ("bins", "gauss")
+
+SYM6_NAMES = ("rr", "phiphi", "zz", "rphi", "rz", "zphi")
+TENS9_NAMES = ("rr", "rphi", "rz", "phir", "phiphi", "phiz", "zr", "zphi", "zz")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Toroidal cells: ``r_edges`` (nr+1), ``z_edges`` (nz+1) in m, ``wedge`` in rad."""
+
+    r_edges: np.ndarray
+    z_edges: np.ndarray
+    wedge: float
+
+    @property
+    def r(self) -> np.ndarray:
+        return 0.5 * (self.r_edges[1:] + self.r_edges[:-1])
+
+    @property
+    def z(self) -> np.ndarray:
+        return 0.5 * (self.z_edges[1:] + self.z_edges[:-1])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.r_edges) - 1, len(self.z_edges) - 1)
+
+    @property
+    def n_cells(self) -> int:
+        return self.shape[0] * self.shape[1]
+
+    @property
+    def dr(self) -> float:
+        return float(self.r_edges[1] - self.r_edges[0])
+
+    @property
+    def dz(self) -> float:
+        return float(self.z_edges[1] - self.z_edges[0])
+
+    @property
+    def volume(self) -> np.ndarray:
+        """V_k = Θ (r_hi² − r_lo²)/2 Δz, shape (nr, nz), m3."""
+        ring = 0.5 * self.wedge * (self.r_edges[1:] ** 2 - self.r_edges[:-1] ** 2)
+        return ring[:, None] * np.diff(self.z_edges)[None, :]
+
+
+def make_grid(r_min: float, r_max: float, dr: float, z_min: float, z_max: float, dz: float,
+              wedge: float) -> Grid:
+    """Grid over [r_min, r_max] × [z_min, z_min + n_z dz].
+
+    The radial spacing is adjusted to fit the walls exactly (n_r = round((r_max − r_min)/dr));
+    the vertical spacing is kept and the top edge is the first multiple of dz at or above z_max.
+    """
+    for name, value in (("dr", dr), ("dz", dz), ("wedge", wedge)):
+        if not (value > 0 and math.isfinite(value)):
+            raise ValueError(f"grid: {name} = {value!r}, must be finite and > 0")
+    if not r_max > r_min >= 0:
+        raise ValueError(f"grid: need 0 <= r_min < r_max, got r_min={r_min!r}, r_max={r_max!r}")
+    if not z_max > z_min:
+        raise ValueError(f"grid: need z_min < z_max, got z_min={z_min!r}, z_max={z_max!r}")
+    n_r = max(1, int(round((r_max - r_min) / dr)))
+    n_z = max(1, int(math.ceil((z_max - z_min) / dz - 1e-9)))
+    return Grid(np.linspace(r_min, r_max, n_r + 1), z_min + dz * np.arange(n_z + 1), float(wedge))
+
+
+def _cell_index(edges: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Index of the cell holding x (the last edge belongs to the last cell); -1 / n outside."""
+    i = np.searchsorted(edges, x, side="right") - 1
+    n = len(edges) - 1
+    i[x == edges[-1]] = n - 1
+    return i
+
+
+def make_bin_kernel(grid: Grid):
+    """Heaviside toroidal bins: ``weights_fn(r, z) -> csr (particle × cell)``."""
+    nr, nz = grid.shape
+
+    def weights_fn(r: np.ndarray, z: np.ndarray) -> sp.csr_matrix:
+        ir, iz = _cell_index(grid.r_edges, r), _cell_index(grid.z_edges, z)
+        inside = (ir >= 0) & (ir < nr) & (iz >= 0) & (iz < nz)
+        cell = np.where(inside, ir * nz + iz, 0)
+        n = len(r)
+        return sp.csr_matrix((inside.astype(np.float64), cell, np.arange(n + 1)), shape=(n, grid.n_cells))
+
+    return weights_fn
+
+
+def make_gauss_kernel(grid: Grid, width: float, cutoff: float = 3.0):
+    """Gaussian kernel of width ``width`` (m) in (r, z), cut at ``cutoff``·width, normalised per particle."""
+    if not (width > 0 and math.isfinite(width)):
+        raise ValueError(f"gauss kernel: width = {width!r} m, must be finite and > 0")
+    nr, nz = grid.shape
+    mr, mz = int(math.ceil(cutoff * width / grid.dr)), int(math.ceil(cutoff * width / grid.dz))
+    off_r, off_z = np.meshgrid(np.arange(-mr, mr + 1), np.arange(-mz, mz + 1), indexing="ij")
+    off_r, off_z = off_r.ravel(), off_z.ravel()
+    centre = int(np.flatnonzero((off_r == 0) & (off_z == 0))[0])
+    n_st = off_r.size
+    rc, zc, cut2 = grid.r, grid.z, (cutoff * width) ** 2
+
+    def weights_fn(r: np.ndarray, z: np.ndarray) -> sp.csr_matrix:
+        ir0, iz0 = _cell_index(grid.r_edges, r), _cell_index(grid.z_edges, z)
+        inside = (ir0 >= 0) & (ir0 < nr) & (iz0 >= 0) & (iz0 < nz)
+        ir = ir0[:, None] + off_r[None, :]
+        iz = iz0[:, None] + off_z[None, :]
+        ok = (ir >= 0) & (ir < nr) & (iz >= 0) & (iz < nz) & inside[:, None]
+        irc, izc = np.clip(ir, 0, nr - 1), np.clip(iz, 0, nz - 1)
+        d2 = (rc[irc] - r[:, None]) ** 2 + (zc[izc] - z[:, None]) ** 2
+        w = np.where(ok & (d2 <= cut2), np.exp(-0.5 * d2 / width ** 2), 0.0)
+        total = w.sum(axis=1)
+        lonely = inside & (total <= 0)  # kernel narrower than the cell: fall back to the own cell
+        w[lonely, centre] = 1.0
+        total[lonely] = 1.0
+        w /= np.where(total > 0, total, 1.0)[:, None]
+        cell = np.where(ok, irc * nz + izc, 0)
+        n = len(r)
+        return sp.csr_matrix((w.ravel(), cell.ravel(), np.arange(0, n * n_st + 1, n_st)),
+                             shape=(n, grid.n_cells))
+
+    return weights_fn
+
+
+def make_kernel(grid: Grid, method: str, width: float | None = None):
+    """The kernel ``method`` ('bins' or 'gauss') on ``grid``."""
+    if method == "bins":
+        return make_bin_kernel(grid)
+    if method == "gauss":
+        if width is None:
+            raise ValueError("gauss kernel: width (m) is required")
+        return make_gauss_kernel(grid, width)
+    raise ValueError(f"kernel method = {method!r}, allowed: {KERNELS}")
+
+
+# --- rotations to cylindrical components ---------------------------------------------------
+
+def cylindrical_vectors(vec: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """(…, 3) Cartesian vectors -> (v_r, v_phi, v_z) at azimuth phi."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([c * vec[:, 0] + s * vec[:, 1], -s * vec[:, 0] + c * vec[:, 1], vec[:, 2]], axis=1)
+
+
+def cylindrical_sym6(t: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Symmetric tensors (xx yy zz xy xz yz) -> (rr phiphi zz rphi rz zphi): R T Rᵀ, R rows e_r, e_phi, e_z."""
+    c, s = np.cos(phi), np.sin(phi)
+    xx, yy, zz, xy, xz, yz = (t[:, i] for i in range(6))
+    return np.stack([c * c * xx + 2 * c * s * xy + s * s * yy,
+                     s * s * xx - 2 * c * s * xy + c * c * yy,
+                     zz,
+                     c * s * (yy - xx) + (c * c - s * s) * xy,
+                     c * xz + s * yz,
+                     -s * xz + c * yz], axis=1)
+
+
+def cylindrical_tens9(t: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """General tensors (row-major xx xy xz yx yy yz zx zy zz) -> cylindrical, same order (TENS9_NAMES)."""
+    c, s = np.cos(phi), np.sin(phi)
+    rot = np.zeros((len(phi), 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, s, -s, c, 1.0
+    full = t.reshape(-1, 3, 3)
+    return (rot @ full @ rot.transpose(0, 2, 1)).reshape(-1, 9)
+
+
+def cartesian_from_cylindrical(t_cyl: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Inverse rotation of (N, 3, 3) cylindrical tensors to Cartesian (used by the synthetic data)."""
+    c, s = np.cos(phi), np.sin(phi)
+    rot = np.zeros((len(phi), 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, s, -s, c, 1.0
+    return rot.transpose(0, 2, 1) @ t_cyl @ rot

@@ -1,0 +1,353 @@
+"""Coarse-grained continuum fields Q(r, z) of a ring-shear run (paper section 3).
+
+Contract: ``ContinuumFields(settings).compute(snapshots)`` averages the mobile
+particles (glued == 0) of every snapshot with t_start <= t <= t_end over
+azimuth (toroidal cells, see :mod:`analysis.cg`) and over time, and returns
+itself; the results are read from properties or ``to_dataset()`` (dims (r, z),
+surface variables dim (r,)), which refuse before ``compute``.
+``compute_fields(snapshot_path, out_path, settings)`` writes the dataset as a
+``ringshear.fields`` NetCDF file.
+
+How each field is made (all sums are kernel-weighted, W_pk rows sum to 1):
+  per snapshot t and cell k the extensive sums S_tk = Σ_p W_pk q_p of
+  q = 1, m, V_p, contacts, m v, m v/r, m v⊗v, V_p fabric, stress moments are
+  formed, with vectors and tensors rotated to cylindrical components with each
+  particle's azimuth *before* summing. The time average is the mean of S over
+  the snapshots; intensive fields are ratios of averaged sums (e.g. v = Σ m v /
+  Σ m), so they are mass-weighted over particles and time.
+  Stress (eq. 4, Lätzel–Luding binning): σ = (1/V) Σ_p W_pk M_p with M_p the
+  particle's Σ_c f ⊗ l; contacts with glued particles are already in the
+  mobile particles' M_p. ``sigma_*`` uses normal forces only (paper),
+  ``sigma_full_*`` (if ``stress_moment`` exists) normal + tangential.
+  Kinetic stress Σ m v'v'/V = Σ m v v/V − ρ v̄ v̄ (fluctuations about the
+  time-averaged field of the cell).
+Standard errors ``<name>_se``: block jackknife over ``n_blocks`` contiguous
+time blocks (leave one block out, recompute every field from the sums), so
+derived fields (γ̇, I, surface) get errors through the same pipeline.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+
+from . import continuum as law
+from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, Grid, cylindrical_sym6, cylindrical_tens9,
+                 cylindrical_vectors, make_grid, make_kernel)
+from .schema import (FIELD_VARS, MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
+                     MASK_ZERO_STRAIN_RATE, STRAIN_RATE_DEFINITION, annotate)
+
+SURFACE_DEFINITION = ("per r column: bulk nu_b = median of nu over cells with nu >= max(nu)/2; surface height = "
+                      "top-most crossing of nu = nu_b/2, linear interpolation between cell centres; v_phi_surface "
+                      "= v_phi of the top-most cell with nu >= nu_b/2")
+DERIVATIVE_METHOD = ("Sobel-type: domega/dr = central difference in r of omega smoothed across r ({passes} "
+                     "mass-weighted NaN-aware 1-2-1 pass(es) in z), domega/dz likewise with smoothing in r "
+                     "(one-sided at the grid edges and next to empty cells); dv_phi/dr - v_phi/r = r domega/dr, "
+                     "dv_phi/dz = r domega/dz")
+UNMASKED = ("n_particles", "rho", "nu")  # extensive densities stay defined (0) in empty cells: mass is conserved
+
+
+@dataclass(frozen=True)
+class FieldSettings:
+    """What to average and how. Lengths in m, times in s."""
+
+    method: str = "bins"          # 'bins' (toroidal Heaviside cells) or 'gauss'
+    dr: float = 2.5e-3            # radial cell size (adjusted to fit R_o - R_i exactly)
+    dz: float = 2.8e-3            # vertical cell size
+    width: float = 1.0e-3         # Gaussian width w (method 'gauss'), cut at 3 w
+    t_start: float = 0.0          # averaging window; discard the transient before t_start
+    t_end: float = math.inf
+    z_max: float | None = None    # top of the grid; default: highest mobile particle top in the window
+    min_particles: float = 2.0    # cells with fewer (mean per snapshot) particles are NaN
+    n_blocks: int = 10            # jackknife blocks for standard errors
+    smoothing_passes: int = 1     # binomial passes on omega before differentiating
+    stage: str = "shear"          # schema stage of the snapshot file ('ringshear.<stage>')
+
+    def __post_init__(self):
+        if self.method not in KERNELS:
+            raise ValueError(f"FieldSettings.method = {self.method!r}, allowed: {KERNELS}")
+        for name in ("dr", "dz", "width"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"FieldSettings.{name} = {value!r} m, must be finite and > 0")
+        if not self.t_end >= self.t_start:
+            raise ValueError(f"FieldSettings: t_end = {self.t_end!r} s < t_start = {self.t_start!r} s")
+        if self.n_blocks < 2:
+            raise ValueError(f"FieldSettings.n_blocks = {self.n_blocks!r}, must be >= 2")
+        if self.smoothing_passes < 0:
+            raise ValueError(f"FieldSettings.smoothing_passes = {self.smoothing_passes!r}, must be >= 0")
+
+
+def _layout(has_spin: bool, has_full: bool) -> dict[str, slice]:
+    sizes = {"n": 1, "m": 1, "vol": 1, "cp": 1, "cw": 1, "mv": 3, "mw": 1, "mvv": 6, "fab": 6, "sn": 6}
+    if has_full:
+        sizes["sf"] = 9
+    if has_spin:
+        sizes["spin"] = 3
+    out, start = {}, 0
+    for key, size in sizes.items():
+        out[key] = slice(start, start + size)
+        start += size
+    return out
+
+
+def _open(data, stage: str) -> xr.Dataset:
+    if isinstance(data, xr.Dataset):
+        return data
+    return open_checked(Path(data), stage)
+
+
+class ContinuumFields:
+    """Coarse-grained fields in (r, z); freud-like: settings, ``compute(data)``, results."""
+
+    def __init__(self, settings: FieldSettings = FieldSettings()):
+        if not isinstance(settings, FieldSettings):
+            raise TypeError(f"settings must be a FieldSettings, got {type(settings).__name__}")
+        self.settings = settings
+        self._result = None
+
+    # --- results -----------------------------------------------------------------------
+    def _need(self):
+        if self._result is None:
+            raise RuntimeError("ContinuumFields: no results yet, call compute(snapshots) first")
+        return self._result
+
+    @property
+    def grid(self) -> Grid:
+        return self._need()["grid"]
+
+    @property
+    def values(self) -> dict[str, np.ndarray]:
+        """Field arrays (nr, nz) and surface arrays (nr,) by name."""
+        return self._need()["values"]
+
+    @property
+    def standard_errors(self) -> dict[str, np.ndarray]:
+        return self._need()["se"]
+
+    @property
+    def mask(self) -> np.ndarray:
+        return self._need()["mask"]
+
+    @property
+    def mass_total_mobile(self) -> float:
+        """Mean over the window's snapshots of the total mobile mass, kg."""
+        return self._need()["mass_total"]
+
+    @property
+    def mass_on_grid(self) -> float:
+        """Σ_k ρ_k V_k over the grid, kg (equals ``mass_total_mobile`` when no particle is outside the grid)."""
+        values = self.values
+        return float(np.sum(values["rho"] * self.grid.volume))
+
+    @property
+    def times(self) -> np.ndarray:
+        return self._need()["times"]
+
+    # --- computation -------------------------------------------------------------------
+    def compute(self, data) -> "ContinuumFields":
+        """Average the snapshots in ``data`` (xarray Dataset in the snapshot schema, or a path)."""
+        st = self.settings
+        ds = _open(data, st.stage)
+        if "scene" not in ds.attrs:
+            raise ValueError("snapshot dataset has no 'scene' global attribute")
+        scene = json.loads(ds.attrs["scene"])
+        geom, mat = scene["geometry"], scene["material"]
+        wedge = math.radians(float(geom["wedge_angle_deg"]))
+        times_all = np.asarray(ds["time"].values, dtype=float)
+        sel = np.flatnonzero((times_all >= st.t_start) & (times_all <= st.t_end))
+        if sel.size == 0:
+            raise ValueError(f"no snapshot with {st.t_start} <= t <= {st.t_end} s; file has t in "
+                             f"[{times_all.min() if times_all.size else 'none'}, "
+                             f"{times_all.max() if times_all.size else 'none'}] s")
+        mobile = np.asarray(ds["glued"].values) == 0
+        radius = np.asarray(ds["radius"].values, dtype=float)[mobile]
+        mass = np.asarray(ds["mass"].values, dtype=float)[mobile]
+        if radius.size == 0:
+            raise ValueError("snapshot dataset has no mobile particles (glued == 0)")
+        has_spin, has_full = "spin" in ds.variables, "stress_moment" in ds.variables
+        layout = _layout(has_spin, has_full)
+        nq = max(s.stop for s in layout.values())
+
+        positions = np.asarray(ds["position"].isel(time=sel).values, dtype=float)[:, mobile]
+        z_top = st.z_max if st.z_max is not None else float(positions[..., 2].max() + radius.max())
+        z_bottom = min(0.0, float(positions[..., 2].min()))  # the bottom wall is z = 0
+        grid = make_grid(float(geom["R_i"]), float(geom["R_o"]), st.dr, z_bottom, z_top, st.dz, wedge)
+        weights_fn = make_kernel(grid, st.method, st.width)
+
+        vol_p = 4.0 / 3.0 * math.pi * radius ** 3
+        sums = np.zeros((sel.size, grid.n_cells, nq))
+        q = np.zeros((radius.size, nq))
+        q[:, layout["n"]] = 1.0
+        q[:, layout["m"]] = mass[:, None]
+        q[:, layout["vol"]] = vol_p[:, None]
+        for j, t in enumerate(sel):
+            snap = ds.isel(time=int(t))
+            pos = positions[j]
+            r, phi = np.hypot(pos[:, 0], pos[:, 1]), np.arctan2(pos[:, 1], pos[:, 0])
+            v = cylindrical_vectors(np.asarray(snap["velocity"].values, dtype=float)[mobile], phi)
+            q[:, layout["cp"]] = np.asarray(snap["contacts_particle"].values, dtype=float)[mobile, None]
+            q[:, layout["cw"]] = np.asarray(snap["contacts_wall"].values, dtype=float)[mobile, None]
+            q[:, layout["mv"]] = mass[:, None] * v
+            q[:, layout["mw"]] = (mass * v[:, 1] / np.where(r > 0, r, np.inf))[:, None]
+            q[:, layout["mvv"]] = mass[:, None] * np.stack(
+                [v[:, 0] ** 2, v[:, 1] ** 2, v[:, 2] ** 2, v[:, 0] * v[:, 1], v[:, 0] * v[:, 2], v[:, 2] * v[:, 1]],
+                axis=1)
+            q[:, layout["fab"]] = vol_p[:, None] * cylindrical_sym6(
+                np.asarray(snap["fabric"].values, dtype=float)[mobile], phi)
+            q[:, layout["sn"]] = cylindrical_sym6(
+                np.asarray(snap["stress_moment_normal"].values, dtype=float)[mobile], phi)
+            if has_full:
+                q[:, layout["sf"]] = cylindrical_tens9(
+                    np.asarray(snap["stress_moment"].values, dtype=float)[mobile], phi)
+            if has_spin:
+                q[:, layout["spin"]] = cylindrical_vectors(np.asarray(snap["spin"].values, dtype=float)[mobile], phi)
+            weights = weights_fn(r, pos[:, 2])
+            sums[j] = weights.T @ q
+
+        consts = {"d0": 2.0 * float(radius.mean()), "density": float(mat["density"])}
+        values, mask = _derive(sums.mean(axis=0), grid, layout, consts, st)
+        se = _jackknife(sums, grid, layout, consts, st)
+        self._result = {
+            "grid": grid, "values": values, "se": se, "mask": mask, "times": times_all[sel],
+            "mass_total": float(mass.sum()), "consts": consts, "scene_json": ds.attrs["scene"],
+            "geom": geom, "omega_o": 2.0 * math.pi * float(scene["shear"]["f_o"]),
+        }
+        return self
+
+    def to_dataset(self) -> xr.Dataset:
+        """The fields as an xarray Dataset: dims (r, z) (surface variables (r,)), units and long_name set."""
+        res = self._need()
+        grid, st = res["grid"], self.settings
+        data = {"volume": (("r", "z"), grid.volume)}
+        for name, arr in res["values"].items():
+            dims = ("r", "z") if arr.ndim == 2 else ("r",)
+            data[name] = (dims, arr)
+            data[name + "_se"] = (dims, res["se"][name])
+        data["mask"] = (("r", "z"), res["mask"].astype(np.int8))
+        ds = xr.Dataset(data, coords={"r": grid.r, "z": grid.z})
+        ds["r"].attrs.update(units="m", long_name="radial distance from the cell axis (cell centre)")
+        ds["z"].attrs.update(units="m", long_name="height above the bottom (cell centre)")
+        annotate(ds, FIELD_VARS)
+        ds["mask"].attrs.update(MASK_ATTRS)
+        geom = res["geom"]
+        ds.attrs.update({
+            "method": st.method, "kernel_width": st.width if st.method == "gauss" else 0.0,
+            "dr": grid.dr, "dz": grid.dz, "settings": json.dumps(asdict(st), default=str),
+            "window_start": float(res["times"][0]), "window_end": float(res["times"][-1]),
+            "n_snapshots": int(res["times"].size), "d0": res["consts"]["d0"],
+            "material_density": res["consts"]["density"], "Omega_o": res["omega_o"],
+            "R_i": float(geom["R_i"]), "R_s": float(geom["R_s"]), "R_o": float(geom["R_o"]),
+            "wedge_angle_deg": float(geom["wedge_angle_deg"]),
+            "mass_total_mobile": res["mass_total"], "mass_on_grid": self.mass_on_grid,
+            "strain_rate_definition": STRAIN_RATE_DEFINITION,
+            "derivative_method": DERIVATIVE_METHOD.format(passes=st.smoothing_passes),
+            "stress_convention": "sigma = (1/V) sum_p W_pk sum_c f (x) l, compressive positive; sigma_* normal "
+                                 "forces only (paper eq. 4), sigma_full_* normal + tangential; tau_full, p_full "
+                                 "from the symmetric part",
+            "coordination": "C counts contacts with particles (mobile and glued); C_walls adds smooth-wall contacts",
+            "surface_definition": SURFACE_DEFINITION,
+            "standard_error_method": "block jackknife over contiguous time blocks of snapshots",
+            "scene": res["scene_json"],
+        })
+        return ds
+
+
+def _derive(mean_sums: np.ndarray, grid: Grid, layout: dict, consts: dict, st: FieldSettings):
+    """All fields from time-averaged sums (n_cells, nq). Returns (values, mask)."""
+    nr, nz = grid.shape
+    s = mean_sums.reshape(nr, nz, -1)
+    vol = grid.volume
+    n, m = s[..., layout["n"]][..., 0], s[..., layout["m"]][..., 0]
+    few = n < st.min_particles
+    out = {"n_particles": n, "rho": m / vol, "nu": s[..., layout["vol"]][..., 0] / vol}
+    v = law.safe_ratio(s[..., layout["mv"]], m[..., None])
+    out["v_r"], out["v_phi"], out["v_z"] = v[..., 0], v[..., 1], v[..., 2]
+    omega = law.safe_ratio(s[..., layout["mw"]][..., 0], m)
+    out["omega"] = omega
+    out["C"] = law.safe_ratio(s[..., layout["cp"]][..., 0], n)
+    out["C_walls"] = law.safe_ratio(s[..., layout["cp"]][..., 0] + s[..., layout["cw"]][..., 0], n)
+    fab = s[..., layout["fab"]] / vol[..., None]
+    for i, c in enumerate(SYM6_NAMES):
+        out[f"F_{c}"] = fab[..., i]
+    out["trF"] = fab[..., 0] + fab[..., 1] + fab[..., 2]
+    out["g2"] = law.safe_ratio(out["trF"], out["nu"] * out["C"])
+    out["g2_walls"] = law.safe_ratio(out["trF"], out["nu"] * out["C_walls"])
+    if "spin" in layout:
+        spin = law.safe_ratio(s[..., layout["spin"]], n[..., None])
+        out["spin_r"], out["spin_phi"], out["spin_z"] = spin[..., 0], spin[..., 1], spin[..., 2]
+    gd, d1, d2, theta, gd_zero = law.strain_rate(np.where(few, np.nan, omega), grid.r, grid.z, m,
+                                                 st.smoothing_passes)
+    out.update(gamma_dot=gd, d1=d1, d2=d2, theta=theta)
+    sig = s[..., layout["sn"]] / vol[..., None]
+    for i, c in enumerate(SYM6_NAMES):
+        out[f"sigma_{c}"] = sig[..., i]
+    out["p"] = law.pressure(sig[..., 0], sig[..., 1], sig[..., 2])
+    out["tau"] = law.shear_stress(sig[..., 3], sig[..., 5])
+    out["tau_over_p"] = law.safe_ratio(out["tau"], out["p"])
+    out["I"] = law.inertial_number(gd, out["p"], consts["d0"], consts["density"])
+    out["viscosity"] = law.safe_ratio(out["tau"], gd)
+    kin = s[..., layout["mvv"]] / vol[..., None]
+    rho = out["rho"]
+    pairs = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (2, 1)]
+    for i, (a, b) in enumerate(pairs):
+        out[f"sigma_kin_{SYM6_NAMES[i]}"] = kin[..., i] - rho * v[..., a] * v[..., b]
+    mask = np.where(few, MASK_FEW_PARTICLES, 0) | np.where(out["p"] <= 0, MASK_P_NONPOSITIVE, 0) \
+        | np.where(gd_zero, MASK_ZERO_STRAIN_RATE, 0)
+    if "sf" in layout:
+        full = s[..., layout["sf"]] / vol[..., None]
+        for i, c in enumerate(TENS9_NAMES):
+            out[f"sigma_full_{c}"] = full[..., i]
+        out["p_full"] = law.pressure(full[..., 0], full[..., 4], full[..., 8])
+        out["tau_full"] = law.shear_stress(0.5 * (full[..., 1] + full[..., 3]), 0.5 * (full[..., 5] + full[..., 7]))
+        out["tau_over_p_full"] = law.safe_ratio(out["tau_full"], out["p_full"])
+        out["I_full"] = law.inertial_number(gd, out["p_full"], consts["d0"], consts["density"])
+        out["viscosity_full"] = law.safe_ratio(out["tau_full"], gd)
+        mask |= np.where(out["p_full"] <= 0, MASK_P_FULL_NONPOSITIVE, 0)
+    for name in out:
+        arr = np.where(np.isfinite(out[name]), out[name], np.nan)
+        out[name] = arr if name in UNMASKED else np.where(few, np.nan, arr)
+    height, top = law.free_surface(out["nu"], grid.z)
+    idx = np.arange(nr)
+    ok = top >= 0
+    out["surface_height"] = height
+    out["v_phi_surface"] = np.where(ok, out["v_phi"][idx, np.maximum(top, 0)], np.nan)
+    out["omega_surface"] = np.where(ok, out["omega"][idx, np.maximum(top, 0)], np.nan)
+    return out, mask
+
+
+def _jackknife(sums: np.ndarray, grid: Grid, layout: dict, consts: dict, st: FieldSettings) -> dict:
+    """Block-jackknife standard errors of every field; NaN with fewer than 2 snapshots."""
+    nt = sums.shape[0]
+    nb = min(st.n_blocks, nt)
+    edges = np.linspace(0, nt, nb + 1).astype(int)
+    total = sums.sum(axis=0)
+    reps = []
+    if nb >= 2:
+        for b in range(nb):
+            left = total - sums[edges[b]:edges[b + 1]].sum(axis=0)
+            reps.append(_derive(left / (nt - (edges[b + 1] - edges[b])), grid, layout, consts, st)[0])
+    if not reps:
+        ref = _derive(sums.mean(axis=0), grid, layout, consts, st)[0]
+        return {name: np.full(arr.shape, np.nan) for name, arr in ref.items()}
+    se = {}
+    for name in reps[0]:
+        stack = np.stack([rep[name] for rep in reps])
+        se[name] = np.sqrt((nb - 1) / nb * np.sum((stack - stack.mean(axis=0)) ** 2, axis=0))
+    return se
+
+
+def compute_fields(snapshot_path, out_path, settings: FieldSettings = FieldSettings(),
+                   config_hash: str = "") -> Path:
+    """Compute the fields of ``snapshot_path`` and write them to ``out_path`` (schema ringshear.fields)."""
+    fields = ContinuumFields(settings).compute(snapshot_path)
+    ds = fields.to_dataset()
+    scene_json = ds.attrs.pop("scene")
+    return write_dataset_atomic(ds, out_path, provenance_attrs("fields", scene_json, inputs=[snapshot_path],
+                                                               config_hash=config_hash))

@@ -1,0 +1,39 @@
+"""Benchmark of analysis.fields: average 60 snapshots of 37 000 particles, both kernels.
+
+Usage: .venv/bin/python benchmarks/bench_fields.py [--particles N] [--snapshots T] [--repeat K]
+Prints the median wall time of ContinuumFields(...).compute(ds) on an in-memory synthetic
+dataset in the snapshot schema (target: under a minute on 2 cores).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import time
+
+from analysis.fields import ContinuumFields, FieldSettings
+from analysis.synthetic import erf_velocity, make_synthetic_snapshots
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--particles", type=int, default=37_000)
+    ap.add_argument("--snapshots", type=int, default=60)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    ds = make_synthetic_snapshots(args.particles, args.snapshots, seed=1, velocity_noise=1e-3,
+                                  v_phi_fn=erf_velocity(2 * math.pi * 0.01, 0.07, 0.015))
+    print(f"{args.particles} mobile particles x {args.snapshots} snapshots, {os.cpu_count()} CPUs")
+    for settings in (FieldSettings(method="bins"), FieldSettings(method="gauss", width=1.0e-3)):
+        times = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            ContinuumFields(settings).compute(ds)
+            times.append(time.perf_counter() - t0)
+        print(f"method={settings.method:5s} median {statistics.median(times):.2f} s "
+              f"(min {min(times):.2f}, max {max(times):.2f}, n={len(times)})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,9 @@
+"""ringshear's DEM engine for the split-bottom ring shear cell.
+
+Layers, each importing only those above it in this list:
+``scene`` (validated frozen spec) -> ``geometry`` (wedge periodicity, walls)
+-> ``neighbours`` (cell + Verlet lists) -> ``contact`` (force laws)
+-> ``step`` (kernels specialised per set of effects) -> ``prepare`` / ``shear``
+(Python drivers: I/O, checkpoints, progress) with ``ncio`` (NetCDF schema).
+"""
+__version__ = "0.1.0"

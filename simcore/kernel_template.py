@@ -1,0 +1,525 @@
+"""The time-step kernels, written once and specialised per set of effects.
+
+Contract: this module is a template. ``simcore.step.make_kernels(spec)`` writes
+a copy of it with the effect constants below replaced by the spec's values and
+imports that copy; numba treats module globals as compile-time constants, so
+an effect that is off is removed from the machine code (not branched over),
+and ``cache=True`` works because each copy is a real file with fixed contents.
+Imported directly, this module is the "everything on" kernel.
+
+A step is velocity Verlet for translation and rotation:
+  v += F/m dt/2, w += T/I dt/2  ->  x += v dt  ->  prescribed glued motion
+  ->  forces and torques at the new positions  ->  v += F/m dt/2, w += T/I dt/2.
+Forces are accumulated without races: the half neighbour list is split into
+one block per thread, each thread adds into its own force buffer, and the
+buffers are summed in a fixed order (bitwise reproducible for a given thread
+count).
+
+Status codes returned by ``advance`` are :class:`simcore.step.Status` values.
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from simcore.contact import normal_force, project_spring, tangential_force
+from simcore.geometry import rotate_z
+
+# --- effect constants (replaced per spec) -----------------------------------
+FRICTION = True
+ROTATION = True
+NORMAL_DAMPING = True
+TANGENTIAL_DAMPING = True
+GRAVITY = True
+GLUED = True
+ROTATING_WALLS = True
+PERIODIC = True
+ENERGY = True
+# ------------------------------------------------------------------------------
+
+# indices into the parameter vector P (float64), filled by simcore.step.make_params
+K_N, GAMMA_N, K_T, GAMMA_T, MU, G, R_I, R_S, R_O, OMEGA, THETA, DT, REBUILD_DISP, T_NOW, DAMP_SCALE = range(15)
+N_PARAMS = 15
+# per-thread accumulators (acc[t, :])
+A_ELASTIC, A_DISSIPATION, A_WALL_POWER, A_OVERLAP_MAX, A_CONTACTS = range(5)
+N_ACC = 5
+# status codes (mirrored by simcore.step.Status)
+OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, m_r, sx, sy, sz, P, dt, k_n, k_t, damp):
+    """One contact between i and a partner at distance vector d = x_i - x_j (partner may be a wall).
+
+    vr: v_i - v_j (centre velocities). ws: a_i w_i + a_j w_j (spin lever sum, rad s-1 m).
+    Returns the force on i, the new spring, and energy terms (elastic, dissipated in this step).
+    """
+    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+    nx, ny, nz = dx / d, dy / d, dz / d
+    delta = ai + aj - d
+    # relative velocity of the contact points: v_i - v_j - (a_i w_i + a_j w_j) x n
+    if ROTATION:
+        cx = wsy * nz - wsz * ny
+        cy = wsz * nx - wsx * nz
+        cz = wsx * ny - wsy * nx
+        vrx -= cx
+        vry -= cy
+        vrz -= cz
+    vn = vrx * nx + vry * ny + vrz * nz
+    delta_dot = -vn
+    if NORMAL_DAMPING:
+        fn = normal_force(delta, delta_dot, k_n, P[GAMMA_N] * damp)
+    else:
+        fn = normal_force(delta, 0.0, k_n, 0.0)
+    fx, fy, fz = fn * nx, fn * ny, fn * nz
+    elastic = 0.5 * k_n * delta * delta
+    dissipated = 0.0
+    if ENERGY:
+        dissipated = (fn - k_n * delta) * delta_dot * dt
+    if FRICTION:
+        vtx, vty, vtz = vrx - vn * nx, vry - vn * ny, vrz - vn * nz
+        sx, sy, sz = project_spring(sx, sy, sz, nx, ny, nz)
+        old_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
+        gt = P[GAMMA_T] * damp if TANGENTIAL_DAMPING else 0.0
+        ftx, fty, ftz, sx, sy, sz, sliding = tangential_force(sx, sy, sz, vtx, vty, vtz, fn, k_t, gt, P[MU], dt)
+        fx += ftx
+        fy += fty
+        fz += ftz
+        new_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
+        elastic += new_e
+        if ENERGY:
+            dissipated += -(ftx * vtx + fty * vty + ftz * vtz) * dt - (new_e - old_e)
+    return fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, elastic, dissipated
+
+
+@njit(cache=True)
+def _glued_velocity(x, y, omega):
+    """Velocity of a point rigidly rotating about z at omega, m s-1."""
+    return -omega * y, omega * x
+
+
+@njit(cache=True, parallel=True)
+def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
+                   blocks, fbuf, tbuf, acc, P):
+    """Forces and torques on every particle into fbuf/tbuf (per thread); energy terms into acc."""
+    n_threads = blocks.shape[0] - 1
+    theta = P[THETA]
+    ct, st = math.cos(theta), math.sin(theta)
+    dt = P[DT]
+    k_n, k_t = P[K_N], P[K_T]
+    damp = P[DAMP_SCALE]
+    omega = P[OMEGA] if ROTATING_WALLS else 0.0
+    for t in prange(n_threads):
+        fb = fbuf[t]
+        tb = tbuf[t]
+        fb[:, :] = 0.0
+        if ROTATION:
+            tb[:, :] = 0.0
+        for q in range(N_ACC):
+            acc[t, q] = 0.0
+        for i in range(blocks[t], blocks[t + 1]):
+            ai = radius[i]
+            xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+            for e in range(start[i], start[i + 1]):
+                j = nbr[e]
+                aj = radius[j]
+                xj, yj = pos[j, 0], pos[j, 1]
+                vjx, vjy = vel[j, 0], vel[j, 1]
+                if ROTATION:
+                    wjx, wjy = spin[j, 0], spin[j, 1]
+                sh = 0
+                if PERIODIC:
+                    sh = shift[e]
+                    if sh != 0:
+                        s_ = st * sh
+                        xj, yj = rotate_z(xj, yj, ct, s_)
+                        vjx, vjy = rotate_z(vjx, vjy, ct, s_)
+                        if ROTATION:
+                            wjx, wjy = rotate_z(wjx, wjy, ct, s_)
+                dx, dy, dz = xi - xj, yi - yj, zi - pos[j, 2]
+                r2 = dx * dx + dy * dy + dz * dz
+                rc = ai + aj
+                if r2 >= rc * rc:
+                    if FRICTION:
+                        if ENERGY:
+                            acc[t, A_DISSIPATION] += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2
+                                                                  + spring[e, 2] ** 2)
+                        spring[e, 0] = 0.0
+                        spring[e, 1] = 0.0
+                        spring[e, 2] = 0.0
+                    continue
+                mi = mass[i]
+                if j >= n_mobile:
+                    m_r = mi
+                else:
+                    m_r = mi * mass[j] / (mi + mass[j])
+                wsx = wsy = wsz = 0.0
+                if ROTATION:
+                    wsx = ai * spin[i, 0] + aj * wjx
+                    wsy = ai * spin[i, 1] + aj * wjy
+                    wsz = ai * spin[i, 2] + aj * spin[j, 2]
+                sx = sy = sz = 0.0
+                if FRICTION:
+                    sx, sy, sz = spring[e, 0], spring[e, 1], spring[e, 2]
+                fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
+                    dx, dy, dz, ai, aj, vel[i, 0] - vjx, vel[i, 1] - vjy, vel[i, 2] - vel[j, 2],
+                    wsx, wsy, wsz, m_r, sx, sy, sz, P, dt, k_n, k_t, damp)
+                if FRICTION:
+                    spring[e, 0], spring[e, 1], spring[e, 2] = sx, sy, sz
+                fb[i, 0] += fx
+                fb[i, 1] += fy
+                fb[i, 2] += fz
+                # force on j, rotated back into j's frame
+                gx, gy = -fx, -fy
+                if PERIODIC and sh != 0:
+                    gx, gy = rotate_z(gx, gy, ct, -st * sh)
+                fb[j, 0] += gx
+                fb[j, 1] += gy
+                fb[j, 2] -= fz
+                if ROTATION:
+                    # torque on i: (-a_i n) x f; on j: (-a_j n) x f (tangential part only contributes)
+                    tx = -(ny * fz - nz * fy)
+                    ty = -(nz * fx - nx * fz)
+                    tz = -(nx * fy - ny * fx)
+                    tb[i, 0] += ai * tx
+                    tb[i, 1] += ai * ty
+                    tb[i, 2] += ai * tz
+                    ux, uy = aj * tx, aj * ty
+                    if PERIODIC and sh != 0:
+                        ux, uy = rotate_z(ux, uy, ct, -st * sh)
+                    tb[j, 0] += ux
+                    tb[j, 1] += uy
+                    tb[j, 2] += aj * tz
+                if ENERGY:
+                    acc[t, A_ELASTIC] += el
+                    acc[t, A_DISSIPATION] += dis
+                    acc[t, A_CONTACTS] += 1.0
+                    if delta > acc[t, A_OVERLAP_MAX]:
+                        acc[t, A_OVERLAP_MAX] = delta
+                    if GLUED and j >= n_mobile and glued_rot[j - n_mobile]:
+                        # power of the glued (moving) particle on i: F_i . v_glued(contact point)
+                        cxp = xi - (ai - 0.5 * delta) * nx
+                        cyp = yi - (ai - 0.5 * delta) * ny
+                        gvx, gvy = _glued_velocity(cxp, cyp, omega)
+                        acc[t, A_WALL_POWER] += fx * gvx + fy * gvy
+            if i < n_mobile:
+                _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp)
+
+
+@njit(cache=True)
+def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp):
+    """Contacts of mobile particle i with the inner and outer cylinders and the split bottom."""
+    ai = radius[i]
+    x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+    r = math.sqrt(x * x + y * y)
+    dt = P[DT]
+    k_n, k_t = P[K_N], P[K_T]
+    for w in range(3):
+        if w == 0:  # inner cylinder, static; particle outside it
+            gap, ux, uy, uz = r - P[R_I], x / r, y / r, 0.0
+        elif w == 1:  # outer cylinder, rotating
+            gap, ux, uy, uz = P[R_O] - r, -x / r, -y / r, 0.0
+        else:  # bottom plane z = 0
+            gap, ux, uy, uz = z, 0.0, 0.0, 1.0
+        if gap >= ai:
+            if FRICTION:
+                wall_spring[i, w, 0] = 0.0
+                wall_spring[i, w, 1] = 0.0
+                wall_spring[i, w, 2] = 0.0
+            continue
+        # a centre beyond the wall keeps the wall's normal; the escape guard stops such a run
+        gap = max(gap, 1e-12 * ai)
+        dx, dy, dz = ux * gap, uy * gap, uz * gap
+        # contact point on the wall and its velocity
+        px, py = x - dx, y - dy
+        wvx = wvy = 0.0
+        if ROTATING_WALLS:
+            if w == 1 or (w == 2 and px * px + py * py > P[R_S] * P[R_S]):
+                wvx, wvy = _glued_velocity(px, py, omega)
+        wsx = wsy = wsz = 0.0
+        if ROTATION:
+            wsx, wsy, wsz = ai * spin[i, 0], ai * spin[i, 1], ai * spin[i, 2]
+        sx = sy = sz = 0.0
+        if FRICTION:
+            sx, sy, sz = wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2]
+        fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
+            dx, dy, dz, ai, 0.0, vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2], wsx, wsy, wsz, mass[i],
+            sx, sy, sz, P, dt, k_n, k_t, damp)
+        if FRICTION:
+            wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2] = sx, sy, sz
+        fb[i, 0] += fx
+        fb[i, 1] += fy
+        fb[i, 2] += fz
+        if ROTATION:
+            tb[i, 0] += -ai * (ny * fz - nz * fy)
+            tb[i, 1] += -ai * (nz * fx - nx * fz)
+            tb[i, 2] += -ai * (nx * fy - ny * fx)
+        if ENERGY:
+            acc[t, A_ELASTIC] += el
+            acc[t, A_DISSIPATION] += dis
+            acc[t, A_CONTACTS] += 1.0
+            acc[t, A_WALL_POWER] += fx * wvx + fy * wvy
+            if delta > acc[t, A_OVERLAP_MAX]:
+                acc[t, A_OVERLAP_MAX] = delta
+
+
+@njit(cache=True, parallel=True)
+def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half_dt):
+    """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles."""
+    n_threads = fbuf.shape[0]
+    n = force.shape[0]
+    g = P[G] if GRAVITY else 0.0
+    for i in prange(n):
+        for d in range(3):
+            f = 0.0
+            for t in range(n_threads):
+                f += fbuf[t, i, d]
+            force[i, d] = f
+            if ROTATION:
+                tq = 0.0
+                for t in range(n_threads):
+                    tq += tbuf[t, i, d]
+                torque[i, d] = tq
+        if i < n_mobile:
+            if GRAVITY:
+                force[i, 2] -= g / inv_mass[i]
+            for d in range(3):
+                vel[i, d] += force[i, d] * inv_mass[i] * half_dt
+                if ROTATION:
+                    spin[i, d] += torque[i, d] * inv_inertia[i] * half_dt
+
+
+@njit(cache=True, parallel=True)
+def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt):
+    """First half kick and drift of mobile particles; counts particles past the rebuild distance."""
+    half = 0.5 * dt
+    lim2 = P[REBUILD_DISP] ** 2
+    n_far = 0
+    n_bad = 0
+    for i in prange(n_mobile):
+        for d in range(3):
+            vel[i, d] += force[i, d] * inv_mass[i] * half
+            if ROTATION:
+                spin[i, d] += torque[i, d] * inv_inertia[i] * half
+            pos[i, d] += vel[i, d] * dt
+        ex = pos[i, 0] - pos_built[i, 0]
+        ey = pos[i, 1] - pos_built[i, 1]
+        ez = pos[i, 2] - pos_built[i, 2]
+        d2 = ex * ex + ey * ey + ez * ez
+        if d2 > lim2:
+            n_far += 1
+        if not (d2 < 1e300):  # NaN or inf
+            n_bad += 1
+    return n_far, n_bad
+
+
+@njit(cache=True, parallel=True)
+def place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_now, pos_built):
+    """Prescribed rigid rotation of glued particles on the rotating parts; returns how many moved far."""
+    theta = P[THETA]
+    omega = P[OMEGA] if ROTATING_WALLS else 0.0
+    lim2 = P[REBUILD_DISP] ** 2
+    n_far = 0
+    for q in prange(glued_ref.shape[0]):
+        i = n_mobile + q
+        if glued_rot[q] and omega != 0.0:
+            ang = omega * t_now - glued_turns[q] * theta
+            c, s = math.cos(ang), math.sin(ang)
+            x, y = rotate_z(glued_ref[q, 0], glued_ref[q, 1], c, s)
+            pos[i, 0], pos[i, 1], pos[i, 2] = x, y, glued_ref[q, 2]
+            vel[i, 0], vel[i, 1], vel[i, 2] = -omega * y, omega * x, 0.0
+            if ROTATION:
+                spin[i, 0], spin[i, 1], spin[i, 2] = 0.0, 0.0, omega
+            ex, ey = x - pos_built[i, 0], y - pos_built[i, 1]
+            if ex * ex + ey * ey > lim2:
+                n_far += 1
+    return n_far
+
+
+@njit(cache=True)
+def _escaped(pos, radius, n_mobile, P):
+    """Index of the first mobile particle outside the cell (or with a non-finite position), else -1."""
+    for i in range(n_mobile):
+        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+        r = math.sqrt(x * x + y * y)
+        if not (r > P[R_I] - radius[i]) or not (r < P[R_O] + radius[i]) or not (z > -radius[i]):
+            return i
+    return -1
+
+
+@njit(cache=True)
+def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, n_mobile,
+            glued_ref, glued_rot, glued_turns, start, nbr, shift, spring, wall_spring, blocks,
+            fbuf, tbuf, acc, energy, pos_built, P, t0, n_steps, check_every):
+    """Run up to n_steps steps from time t0; stop early when the neighbour list must be rebuilt.
+
+    energy[0] accumulates dissipated energy, energy[1] the work of the moving walls (J).
+    Returns (status, steps_done, particle_index or -1).
+    """
+    dt = P[DT]
+    half = 0.5 * dt
+    for s in range(n_steps):
+        t_new = t0 + (s + 1) * dt
+        n_far, n_bad = _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P,
+                                   dt)
+        if GLUED:
+            n_far += place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_new, pos_built)
+        compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
+                       blocks, fbuf, tbuf, acc, P)
+        _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half)
+        if ENERGY:
+            for t in range(acc.shape[0]):
+                energy[0] += acc[t, A_DISSIPATION]
+                energy[1] += acc[t, A_WALL_POWER] * dt
+        if n_bad > 0:
+            return NONFINITE, s + 1, -1
+        if (s + 1) % check_every == 0:
+            k = _escaped(pos, radius, n_mobile, P)
+            if k >= 0:
+                if not math.isfinite(pos[k, 0] + pos[k, 1] + pos[k, 2]):
+                    return NONFINITE, s + 1, k
+                return ESCAPED, s + 1, k
+        if n_far > 0:
+            return NEED_REBUILD, s + 1, -1
+    return OK, n_steps, -1
+
+
+@njit(cache=True, parallel=True)
+def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, P,
+            contacts_particle, contacts_wall, fabric, moment_normal, moment_full):
+    """Per-particle contact reductions for a snapshot (no state is changed).
+
+    fabric_i = sum_c n (x) n; moment_normal_i = sum_c f_n (x) l; moment_full_i = sum_c f (x) l,
+    with l = -a_i n the branch vector from i's centre to its surface point at the contact and the
+    compressive-positive sign convention (sigma = -(1/V) sum f (x) l with f the force on i).
+    Each pair is visited once from its owner; j's share is added by a serial pass (no races).
+    """
+    n = pos.shape[0]
+    theta = P[THETA]
+    ct, st = math.cos(theta), math.sin(theta)
+    contacts_particle[:] = 0
+    contacts_wall[:] = 0
+    fabric[:, :] = 0.0
+    moment_normal[:, :] = 0.0
+    if FRICTION:
+        moment_full[:, :] = 0.0
+    # per-entry results so that the partner's share can be added serially
+    m = nbr.shape[0]
+    ent = np.zeros((m, 8))  # nx ny nz fn ftx fty ftz valid (in i's frame)
+    for i in prange(n):
+        for e in range(start[i], start[i + 1]):
+            j = nbr[e]
+            xj, yj = pos[j, 0], pos[j, 1]
+            if PERIODIC and shift[e] != 0:
+                xj, yj = rotate_z(xj, yj, ct, st * shift[e])
+            dx, dy, dz = pos[i, 0] - xj, pos[i, 1] - yj, pos[i, 2] - pos[j, 2]
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            delta = radius[i] + radius[j] - d
+            if delta <= 0.0:
+                continue
+            nx, ny, nz = dx / d, dy / d, dz / d
+            fn = P[K_N] * delta
+            ent[e, 0], ent[e, 1], ent[e, 2], ent[e, 3] = nx, ny, nz, fn
+            if FRICTION:
+                sx, sy, sz = project_spring(spring[e, 0], spring[e, 1], spring[e, 2], nx, ny, nz)
+                ftx, fty, ftz = -P[K_T] * sx, -P[K_T] * sy, -P[K_T] * sz
+                f2 = ftx * ftx + fty * fty + ftz * ftz
+                lim = P[MU] * fn
+                if f2 > lim * lim:
+                    sc = lim / math.sqrt(f2)
+                    ftx, fty, ftz = ftx * sc, fty * sc, ftz * sc
+                ent[e, 4], ent[e, 5], ent[e, 6] = ftx, fty, ftz
+            ent[e, 7] = 1.0
+    for i in range(n):
+        for e in range(start[i], start[i + 1]):
+            if ent[e, 7] == 0.0:
+                continue
+            j = nbr[e]
+            nx, ny, nz, fn = ent[e, 0], ent[e, 1], ent[e, 2], ent[e, 3]
+            ft = (ent[e, 4], ent[e, 5], ent[e, 6])
+            for side in range(2):
+                k = i if side == 0 else j
+                sgn = 1.0 if side == 0 else -1.0
+                ux, uy, uz = sgn * nx, sgn * ny, sgn * nz
+                fx, fy, fz = sgn * ft[0], sgn * ft[1], sgn * ft[2]
+                if side == 1 and PERIODIC and shift[e] != 0:
+                    s_ = -st * shift[e]
+                    ux, uy = rotate_z(ux, uy, ct, s_)
+                    fx, fy = rotate_z(fx, fy, ct, s_)
+                _add_moments(k, ux, uy, uz, fn, fx, fy, fz, radius[k], contacts_particle, fabric, moment_normal,
+                             moment_full)
+    # walls (mobile particles only)
+    for i in range(n_mobile):
+        ai = radius[i]
+        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+        r = math.sqrt(x * x + y * y)
+        for w in range(3):
+            if w == 0:
+                gap, ux, uy, uz = r - P[R_I], x / r, y / r, 0.0
+            elif w == 1:
+                gap, ux, uy, uz = P[R_O] - r, -x / r, -y / r, 0.0
+            else:
+                gap, ux, uy, uz = z, 0.0, 0.0, 1.0
+            if gap >= ai:
+                continue
+            fn = P[K_N] * (ai - gap)
+            fx = fy = fz = 0.0
+            if FRICTION:
+                sx, sy, sz = project_spring(wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2],
+                                            ux, uy, uz)
+                fx, fy, fz = -P[K_T] * sx, -P[K_T] * sy, -P[K_T] * sz
+                f2 = fx * fx + fy * fy + fz * fz
+                lim = P[MU] * fn
+                if f2 > lim * lim:
+                    sc = lim / math.sqrt(f2)
+                    fx, fy, fz = fx * sc, fy * sc, fz * sc
+            contacts_wall[i] += 1
+            _add_moments(i, ux, uy, uz, fn, fx, fy, fz, ai, contacts_particle, fabric, moment_normal, moment_full)
+            contacts_particle[i] -= 1  # _add_moments counted it as a particle contact
+
+
+@njit(cache=True)
+def _add_moments(k, ux, uy, uz, fn, ftx, fty, ftz, a, contacts, fabric, moment_normal, moment_full):
+    """Add one contact (normal u pointing towards particle k) to k's fabric and stress moments."""
+    contacts[k] += 1
+    fabric[k, 0] += ux * ux
+    fabric[k, 1] += uy * uy
+    fabric[k, 2] += uz * uz
+    fabric[k, 3] += ux * uy
+    fabric[k, 4] += ux * uz
+    fabric[k, 5] += uy * uz
+    # branch vector l = -a u (centre to contact point); f = fn u + ft (force on k);
+    # compressive-positive moment: -f (x) l = a (fn u + ft) (x) u
+    moment_normal[k, 0] += a * fn * ux * ux
+    moment_normal[k, 1] += a * fn * uy * uy
+    moment_normal[k, 2] += a * fn * uz * uz
+    moment_normal[k, 3] += a * fn * ux * uy
+    moment_normal[k, 4] += a * fn * ux * uz
+    moment_normal[k, 5] += a * fn * uy * uz
+    if FRICTION:
+        f0, f1, f2 = fn * ux + ftx, fn * uy + fty, fn * uz + ftz
+        u0, u1, u2 = ux, uy, uz
+        moment_full[k, 0] += a * f0 * u0
+        moment_full[k, 1] += a * f0 * u1
+        moment_full[k, 2] += a * f0 * u2
+        moment_full[k, 3] += a * f1 * u0
+        moment_full[k, 4] += a * f1 * u1
+        moment_full[k, 5] += a * f1 * u2
+        moment_full[k, 6] += a * f2 * u0
+        moment_full[k, 7] += a * f2 * u1
+        moment_full[k, 8] += a * f2 * u2
+
+
+@njit(cache=True, parallel=True)
+def kinetic_potential(vel, spin, pos, mass, radius, n_mobile, P):
+    """(translational + rotational kinetic energy, potential energy m g z) of mobile particles, J."""
+    ke = 0.0
+    pe = 0.0
+    g = P[G] if GRAVITY else 0.0
+    for i in prange(n_mobile):
+        e = 0.5 * mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        if ROTATION:
+            e += 0.2 * mass[i] * radius[i] ** 2 * (spin[i, 0] ** 2 + spin[i, 1] ** 2 + spin[i, 2] ** 2)
+        ke += e
+        pe += mass[i] * g * pos[i, 2]
+    return ke, pe

@@ -1,0 +1,272 @@
+"""NetCDF files of ringshear: one schema table drives writing, reading and docs.
+
+Contract: every variable ringshear writes is a row of ``VARIABLES`` (name,
+dims, dtype, units, long_name). ``SnapshotWriter`` appends snapshots along an
+unlimited ``time`` dimension with netCDF4 (zlib), writing to ``PATH.part`` and
+renaming on ``close()``, so no half-written file ever carries the final name.
+``open_checked(path, stage)`` opens a file with xarray after checking its
+schema name and version, and raises :class:`NetCDFSchemaError` naming the file
+on a mismatch or a truncated/corrupt file.
+
+Coordinates: Cartesian x, y, z in m; the cell axis is z (up), the wedge spans
+azimuth phi in [0, wedge_angle). Tensor components are stored Cartesian; the
+analysis rotates them to cylindrical components.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import os
+import platform
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+SCHEMA_VERSION = "1"
+
+# glued-particle groups (variable "glued")
+GLUED_NONE, GLUED_INNER, GLUED_OUTER, GLUED_BOTTOM_STATIC, GLUED_BOTTOM_ROTATING = 0, 1, 2, 3, 4
+GLUED_MEANING = "0 mobile, 1 inner cylinder, 2 outer cylinder, 3 bottom r<R_s (static), 4 bottom r>R_s (rotating)"
+
+
+@dataclass(frozen=True)
+class Var:
+    name: str
+    dims: tuple
+    dtype: str
+    units: str
+    long_name: str
+    needs: str = ""  # effect that must be on for the variable to exist ("" = always)
+
+
+VARIABLES = {v.name: v for v in [
+    Var("id", ("particle",), "i4", "1", "particle identifier"),
+    Var("radius", ("particle",), "f8", "m", "particle radius"),
+    Var("mass", ("particle",), "f8", "kg", "particle mass"),
+    Var("glued", ("particle",), "i1", "1", f"glued-particle group: {GLUED_MEANING}"),
+    Var("time", ("time",), "f8", "s", "simulated time since the start of shearing"),
+    Var("position", ("time", "particle", "vec3"), "f8", "m", "particle centre (x, y, z)"),
+    Var("velocity", ("time", "particle", "vec3"), "f8", "m s-1", "particle velocity (x, y, z)"),
+    Var("spin", ("time", "particle", "vec3"), "f8", "rad s-1", "particle angular velocity (x, y, z)", "rotation"),
+    Var("contacts_particle", ("time", "particle"), "i2", "1",
+        "number of contacts with other particles (mobile or glued)"),
+    Var("contacts_wall", ("time", "particle"), "i2", "1", "number of contacts with the smooth walls"),
+    Var("fabric", ("time", "particle", "sym6"), "f8", "1",
+        "sum over the particle's contacts of n (x) n, components xx yy zz xy xz yz"),
+    Var("stress_moment_normal", ("time", "particle", "sym6"), "f8", "N m",
+        "sum over the particle's contacts of f_n (x) l (normal forces only, l from centre to contact point), "
+        "compressive positive, components xx yy zz xy xz yz"),
+    Var("stress_moment", ("time", "particle", "tens9"), "f8", "N m",
+        "sum over the particle's contacts of f (x) l (normal + tangential forces), compressive positive, "
+        "components f_a l_b row-major xx xy xz yx yy yz zx zy zz", "friction"),
+    Var("overlap_max", ("time",), "f8", "m", "largest overlap at the snapshot"),
+    # energy records (dimension energy_time)
+    Var("energy_time", ("energy_time",), "f8", "s", "time of the energy record"),
+    Var("kinetic_energy", ("energy_time",), "f8", "J", "translational + rotational kinetic energy of mobile particles"),
+    Var("potential_energy", ("energy_time",), "f8", "J", "gravitational potential energy of mobile particles, m g z"),
+    Var("elastic_energy", ("energy_time",), "f8", "J", "energy stored in normal (and tangential) springs"),
+    Var("wall_work", ("energy_time",), "f8", "J", "work done on mobile particles by moving walls and glued particles since t = 0"),
+    Var("dissipated_energy", ("energy_time",), "f8", "J", "energy dissipated by damping and sliding since t = 0"),
+    Var("n_contacts", ("energy_time",), "i4", "1", "number of contacts (pairs and walls)"),
+]}
+
+SNAPSHOT_VARS = ["time", "position", "velocity", "spin", "contacts_particle", "contacts_wall", "fabric",
+                 "stress_moment_normal", "stress_moment", "overlap_max"]
+ENERGY_VARS = ["energy_time", "kinetic_energy", "potential_energy", "elastic_energy", "wall_work",
+               "dissipated_energy", "n_contacts"]
+STATIC_VARS = ["id", "radius", "mass", "glued"]
+DIM_SIZES = {"vec3": 3, "sym6": 6, "tens9": 9}
+
+
+class NetCDFSchemaError(RuntimeError):
+    """A ringshear NetCDF file is missing, truncated, corrupt, or of the wrong stage/version."""
+
+
+def code_version() -> str:
+    """``git describe --always --dirty`` of the source tree, or the package version outside git."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=here,
+                             capture_output=True, text=True, timeout=10)
+        if out.returncode == 0 and out.stdout.strip():
+            return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    from simcore import __version__
+    return f"v{__version__}-nogit"
+
+
+def package_versions() -> str:
+    import numba
+    import scipy
+    import xarray
+    return json.dumps({"python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__,
+                       "scipy": scipy.__version__, "xarray": xarray.__version__,
+                       "netCDF4": netCDF4.__version__}, sort_keys=True)
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def provenance_attrs(stage: str, scene_json: str | None = None, inputs=(), config_hash: str = "") -> dict:
+    """Global attributes every ringshear file carries."""
+    attrs = {
+        "schema_name": f"ringshear.{stage}",
+        "schema_version": SCHEMA_VERSION,
+        "code_version": code_version(),
+        "package_versions": package_versions(),
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "config_hash": config_hash or "",
+        "inputs": json.dumps({str(p): file_sha256(p) for p in inputs}, sort_keys=True),
+        "Conventions": "CF-1.10",
+    }
+    if scene_json is not None:
+        attrs["scene"] = scene_json
+        attrs["scene_hash"] = hashlib.sha256(scene_json.encode()).hexdigest()[:16]
+    return attrs
+
+
+def _create_var(ds: netCDF4.Dataset, name: str):
+    spec = VARIABLES[name]
+    var = ds.createVariable(name, spec.dtype, spec.dims, zlib=True, complevel=1)
+    var.units = spec.units
+    var.long_name = spec.long_name
+    return var
+
+
+class SnapshotWriter:
+    """Append-only writer of a ``ringshear.<stage>`` file (packing or shear run).
+
+    Writes ``path + '.part'``; ``close()`` renames it to ``path``. ``abort()``
+    removes the partial file. Variables whose ``needs`` effect is off are not created.
+    """
+
+    def __init__(self, path, stage: str, static: dict, attrs: dict, effects_on: set, resume_from=None):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(self.path.name + ".part")
+        self.effects_on = set(effects_on)
+        if resume_from is not None:
+            # continue a partial file written before an interruption (see shear.py)
+            self.ds = netCDF4.Dataset(resume_from, "a")
+            self.tmp = Path(resume_from)
+            return
+        if self.tmp.exists():
+            self.tmp.unlink()
+        self.ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
+        n = len(static["id"])
+        self.ds.createDimension("particle", n)
+        self.ds.createDimension("time", None)
+        self.ds.createDimension("energy_time", None)
+        for dim, size in DIM_SIZES.items():
+            self.ds.createDimension(dim, size)
+        for key, value in attrs.items():
+            self.ds.setncattr(key, value)
+        for name in STATIC_VARS:
+            _create_var(self.ds, name)[:] = static[name]
+        for name in SNAPSHOT_VARS + ENERGY_VARS:
+            if self.wanted(name):
+                _create_var(self.ds, name)
+        self.ds.setncattr("complete", 0)
+
+    def wanted(self, name: str) -> bool:
+        need = VARIABLES[name].needs
+        return not need or need in self.effects_on
+
+    @property
+    def n_snapshots(self) -> int:
+        return len(self.ds.dimensions["time"])
+
+    @property
+    def n_energy(self) -> int:
+        return len(self.ds.dimensions["energy_time"])
+
+    def truncate_to(self, t_max: float) -> None:
+        """Forget records after ``t_max`` (resume): netCDF cannot shrink, so we record the count."""
+        times = self.ds["time"][:] if self.n_snapshots else np.zeros(0)
+        keep = int(np.sum(times <= t_max + 1e-12))
+        if keep != self.n_snapshots:
+            raise NetCDFSchemaError(f"{self.tmp}: snapshots after the checkpoint time {t_max} s; cannot resume")
+
+    def append_snapshot(self, record: dict) -> None:
+        i = self.n_snapshots
+        for name in SNAPSHOT_VARS:
+            if self.wanted(name):
+                self.ds[name][i] = record[name]
+
+    def append_energy(self, record: dict) -> None:
+        i = self.n_energy
+        for name in ENERGY_VARS:
+            self.ds[name][i] = record[name]
+
+    def sync(self) -> None:
+        self.ds.sync()
+
+    def close(self, extra_attrs: dict | None = None) -> Path:
+        for key, value in (extra_attrs or {}).items():
+            self.ds.setncattr(key, value)
+        self.ds.setncattr("complete", 1)
+        self.ds.close()
+        os.replace(self.tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        try:
+            self.ds.close()
+        except Exception:
+            pass
+        if self.tmp.exists():
+            self.tmp.unlink()
+
+
+def write_dataset_atomic(ds, path, attrs: dict) -> Path:
+    """Write an xarray Dataset to ``path`` via a temporary name; attributes set here, at write time."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    ds = ds.copy()
+    ds.attrs.update(attrs)
+    ds.attrs["complete"] = 1
+    encoding = {name: {"zlib": True, "complevel": 1} for name in ds.data_vars}
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def check_file(path, stage: str) -> dict:
+    """Check that ``path`` is a complete ringshear file of ``stage``; return its global attributes."""
+    path = Path(path)
+    if not path.is_file():
+        raise NetCDFSchemaError(f"{path}: file not found")
+    try:
+        with netCDF4.Dataset(path, "r") as ds:
+            attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    except OSError as exc:
+        raise NetCDFSchemaError(f"{path}: not a readable NetCDF file (truncated or corrupt?): {exc}") from exc
+    want = f"ringshear.{stage}"
+    if attrs.get("schema_name") != want:
+        raise NetCDFSchemaError(f"{path}: schema_name is {attrs.get('schema_name')!r}, expected {want!r}")
+    if str(attrs.get("schema_version")) != SCHEMA_VERSION:
+        raise NetCDFSchemaError(
+            f"{path}: schema_version {attrs.get('schema_version')!r}, this code reads {SCHEMA_VERSION!r}")
+    if int(attrs.get("complete", 0)) != 1:
+        raise NetCDFSchemaError(f"{path}: file is incomplete (the run that wrote it did not finish)")
+    return attrs
+
+
+def open_checked(path, stage: str):
+    """xarray.open_dataset after :func:`check_file`."""
+    import xarray as xr
+    check_file(path, stage)
+    return xr.open_dataset(path, engine="netcdf4")

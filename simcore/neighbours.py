@@ -1,0 +1,258 @@
+"""Neighbour search: a cell grid and a half Verlet list with periodic-seam images.
+
+Contract: ``build_verlet(pos, radius, n_mobile, skin, theta, periodic)`` returns
+CSR rows ``(start, nbr, shift)``: for every particle i the partners j > i with
+|x_i - R(shift_j theta) x_j| < a_i + a_j + skin, where ``shift`` in {-1, 0, +1}
+says by how many wedge angles j's image is rotated to sit next to i. Pairs of
+two glued particles (indices >= n_mobile) are left out. Rows are sorted by j.
+Cost O(N): each particle looks at the 27 cells around it (cell edge >= the
+largest possible cut-off, 2 a_max + skin), so any size ratio is handled.
+
+``transfer_history`` carries the tangential springs of pairs that persist from
+the old list to the new one (rotating the owner's frame if it was wrapped).
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from simcore.geometry import rotate_z
+
+
+@njit(cache=True)
+def _cell_of(x, y, z, lo, inv_cell, dims):
+    cx = int((x - lo[0]) * inv_cell)
+    cy = int((y - lo[1]) * inv_cell)
+    cz = int((z - lo[2]) * inv_cell)
+    cx = min(max(cx, 0), dims[0] - 1)
+    cy = min(max(cy, 0), dims[1] - 1)
+    cz = min(max(cz, 0), dims[2] - 1)
+    return cx, cy, cz
+
+
+@njit(cache=True)
+def build_cells(pos, lo, cell, dims):
+    """Counting sort of particles into cells: (cell_start[ncell+1], cell_particles[N])."""
+    n = pos.shape[0]
+    ncell = dims[0] * dims[1] * dims[2]
+    inv = 1.0 / cell
+    counts = np.zeros(ncell + 1, np.int64)
+    cid = np.empty(n, np.int64)
+    for i in range(n):
+        cx, cy, cz = _cell_of(pos[i, 0], pos[i, 1], pos[i, 2], lo, inv, dims)
+        c = (cz * dims[1] + cy) * dims[0] + cx
+        cid[i] = c
+        counts[c + 1] += 1
+    for c in range(ncell):
+        counts[c + 1] += counts[c]
+    fill = counts[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        c = cid[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    return counts, order
+
+
+@njit(cache=True)
+def _visit(x, y, z, ai, i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder, need_greater, out, k0):
+    """Find partners of the point (x, y, z) of radius ai; write them to out[k0:] (if out is not None)."""
+    inv = 1.0 / cell
+    cx, cy, cz = _cell_of(x, y, z, lo, inv, dims)
+    k = k0
+    for dz in range(-1, 2):
+        zz = cz + dz
+        if zz < 0 or zz >= dims[2]:
+            continue
+        for dy in range(-1, 2):
+            yy = cy + dy
+            if yy < 0 or yy >= dims[1]:
+                continue
+            for dx in range(-1, 2):
+                xx = cx + dx
+                if xx < 0 or xx >= dims[0]:
+                    continue
+                c = (zz * dims[1] + yy) * dims[0] + xx
+                for q in range(cstart[c], cstart[c + 1]):
+                    j = corder[q]
+                    if need_greater and j <= i:
+                        continue
+                    if j == i:
+                        continue
+                    if i >= n_mobile and j >= n_mobile:
+                        continue
+                    ddx = x - pos[j, 0]
+                    ddy = y - pos[j, 1]
+                    ddz = z - pos[j, 2]
+                    rc = ai + radius[j] + skin
+                    if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
+                        if out.shape[0] > 0:
+                            out[k] = j
+                        k += 1
+    return k
+
+
+@njit(cache=True)
+def _seam_pairs(pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder, theta, a_max):
+    """Pairs across the seam: images of particles near phi = 0, rotated by +theta."""
+    n = pos.shape[0]
+    c, s = math.cos(theta), math.sin(theta)
+    reach = 2.0 * a_max + skin
+    cap = 16
+    pi_ = np.empty(cap, np.int64)
+    pj = np.empty(cap, np.int64)
+    m = 0
+    buf = np.empty(4096, np.int64)
+    empty = np.empty(0, np.int64)
+    for i in range(n):
+        # distance from the half-plane phi = 0 (x > 0) is y for phi in [0, pi)
+        if pos[i, 1] >= reach or pos[i, 0] <= 0.0:
+            continue
+        x, y = rotate_z(pos[i, 0], pos[i, 1], c, s)
+        z = pos[i, 2]
+        cnt = _visit(x, y, z, radius[i], i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder,
+                     False, empty, 0)
+        if cnt == 0:
+            continue
+        if cnt > buf.shape[0]:
+            buf = np.empty(2 * cnt, np.int64)
+        _visit(x, y, z, radius[i], i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder,
+               False, buf, 0)
+        for q in range(cnt):
+            if m >= cap:
+                cap *= 2
+                pi_ = np.concatenate((pi_, np.empty(cap - pi_.shape[0], np.int64)))
+                pj = np.concatenate((pj, np.empty(cap - pj.shape[0], np.int64)))
+            pi_[m] = i  # image of i (rotated by +theta) is near j
+            pj[m] = buf[q]
+            m += 1
+    return pi_[:m], pj[:m]
+
+
+@njit(cache=True, parallel=True)
+def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
+    """Half Verlet list (see module docstring). Returns (start, nbr, shift)."""
+    n = pos.shape[0]
+    if n == 0:
+        return np.zeros(1, np.int64), np.empty(0, np.int64), np.empty(0, np.int8)
+    a_max = radius.max()
+    cell = 2.0 * a_max + skin
+    lo = np.empty(3)
+    hi = np.empty(3)
+    for d in range(3):
+        lo[d] = pos[:, d].min() - cell
+        hi[d] = pos[:, d].max() + cell
+    if periodic:
+        # images across the seam land beyond phi = theta: widen the box to hold them
+        c, s = math.cos(theta), math.sin(theta)
+        for i in range(n):
+            if pos[i, 1] < cell and pos[i, 0] > 0.0:
+                x, y = rotate_z(pos[i, 0], pos[i, 1], c, s)
+                lo[0] = min(lo[0], x - cell)
+                lo[1] = min(lo[1], y - cell)
+                hi[0] = max(hi[0], x + cell)
+                hi[1] = max(hi[1], y + cell)
+    dims = np.empty(3, np.int64)
+    for d in range(3):
+        dims[d] = max(1, int((hi[d] - lo[d]) / cell))
+    # keep the grid bounded: very sparse scenes get coarser cells (still correct, each >= cell)
+    while dims[0] * dims[1] * dims[2] > 8 * n + 1000:
+        cell *= 1.26
+        for d in range(3):
+            dims[d] = max(1, int((hi[d] - lo[d]) / cell))
+    cell_eff = cell
+    cstart, corder = build_cells(pos, lo, cell_eff, dims)
+    empty = np.empty(0, np.int64)
+    counts = np.zeros(n + 1, np.int64)
+    for i in prange(n):
+        counts[i + 1] = _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, pos, radius, n_mobile, skin, lo,
+                               cell_eff, dims, cstart, corder, True, empty, 0)
+    if periodic:
+        si, sj = _seam_pairs(pos, radius, n_mobile, skin, lo, cell_eff, dims, cstart, corder, theta, a_max)
+    else:
+        si, sj = np.empty(0, np.int64), np.empty(0, np.int64)
+    regular = counts.copy()
+    for q in range(si.shape[0]):
+        counts[min(si[q], sj[q]) + 1] += 1
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    nbr = np.empty(counts[n], np.int64)
+    shift = np.zeros(counts[n], np.int8)
+    for i in prange(n):
+        _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, pos, radius, n_mobile, skin, lo, cell_eff, dims,
+               cstart, corder, True, nbr[counts[i]:counts[i + 1]], 0)
+    fill = np.empty(n, np.int64)
+    for i in range(n):
+        fill[i] = counts[i] + regular[i + 1]
+    for q in range(si.shape[0]):
+        a, b = si[q], sj[q]  # image of a rotated by +theta is near b
+        if b < a:
+            nbr[fill[b]] = a
+            shift[fill[b]] = 1
+            fill[b] += 1
+        else:
+            nbr[fill[a]] = b
+            shift[fill[a]] = -1
+            fill[a] += 1
+    # sort each row by (j, shift) for the history merge
+    for i in prange(n):
+        lo_e, hi_e = counts[i], counts[i + 1]
+        for e in range(lo_e + 1, hi_e):
+            jv, sv = nbr[e], shift[e]
+            f = e - 1
+            while f >= lo_e and (nbr[f] > jv or (nbr[f] == jv and shift[f] > sv)):
+                nbr[f + 1] = nbr[f]
+                shift[f + 1] = shift[f]
+                f -= 1
+            nbr[f + 1] = jv
+            shift[f + 1] = sv
+    return counts, nbr, shift
+
+
+@njit(cache=True, parallel=True)
+def transfer_history(old_start, old_nbr, old_spring, new_start, new_nbr, owner_turns, theta):
+    """Springs of pairs (i, j) present in both lists move to the new list.
+
+    A spring lives in the Cartesian frame of its owner i; ``owner_turns[i]`` is
+    the number of wedge angles by which i was rotated when it was wrapped
+    (rotation by -owner_turns theta), applied to its springs as well.
+    """
+    n = new_start.shape[0] - 1
+    new_spring = np.zeros((new_nbr.shape[0], 3))
+    for i in prange(n):
+        if i >= old_start.shape[0] - 1:
+            continue
+        e_old = old_start[i]
+        end_old = old_start[i + 1]
+        ang = -owner_turns[i] * theta
+        c, s = math.cos(ang), math.sin(ang)
+        for e in range(new_start[i], new_start[i + 1]):
+            j = new_nbr[e]
+            while e_old < end_old and old_nbr[e_old] < j:
+                e_old += 1
+            if e_old < end_old and old_nbr[e_old] == j:
+                x, y = rotate_z(old_spring[e_old, 0], old_spring[e_old, 1], c, s)
+                new_spring[e, 0] = x
+                new_spring[e, 1] = y
+                new_spring[e, 2] = old_spring[e_old, 2]
+    return new_spring
+
+
+@njit(cache=True)
+def brute_force_pairs(pos, radius, n_mobile, skin, theta, periodic):
+    """Every pair within a_i + a_j + skin by checking all pairs and images (for tests)."""
+    n = pos.shape[0]
+    out = []
+    shifts = (0, -1, 1) if periodic else (0,)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if i >= n_mobile and j >= n_mobile:
+                continue
+            for sh in shifts:
+                ang = sh * theta
+                x, y = rotate_z(pos[j, 0], pos[j, 1], math.cos(ang), math.sin(ang))
+                dx, dy, dz = pos[i, 0] - x, pos[i, 1] - y, pos[i, 2] - pos[j, 2]
+                rc = radius[i] + radius[j] + skin
+                if dx * dx + dy * dy + dz * dz < rc * rc:
+                    out.append((i, j, sh))
+    return out

@@ -1,0 +1,157 @@
+"""The shearing run: from a packing to a snapshot file, with checkpoints and progress.
+
+Contract: ``run_shear(scene, packing_path, out_path, checkpoint_dir)`` shears
+the packing for ``shear.duration`` seconds at f_o and writes a
+``ringshear.shear`` NetCDF (``simcore.ncio``): a snapshot every
+``snapshot_interval`` (the first at t = 0), an energy record every
+``energy_interval``. The file is written as ``OUT.part`` and renamed when
+complete. Every ``checkpoint_interval`` of simulated time the full simulator
+state goes to ``checkpoint_dir/checkpoint.npz`` (atomically, after the
+snapshot file is synced). A run started again with a checkpoint and the
+partial file present resumes from the checkpoint and gives the same file as
+an uninterrupted run (bitwise with one thread). A log line every
+``progress_seconds`` of wall time reports simulated time, ETA, kinetic
+energy, largest overlap, contacts and particle-steps per second.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import time
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from simcore import ncio
+from simcore.prepare import load_packing
+from simcore.scene import Scene
+from simcore.step import Simulator, steps_for
+
+CHECKPOINT_NAME = "checkpoint.npz"
+
+
+def _interval_steps(interval: float, dt: float, what: str) -> int:
+    n = steps_for(interval, dt)
+    if n < 1 or abs(n * dt - interval) > 1e-6 * interval:
+        raise ValueError(f"scene: shear.{what} = {interval} s must be a whole multiple of numerics.dt = {dt} s")
+    return n
+
+
+def save_checkpoint(sim: Simulator, folder: Path, meta: dict) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / CHECKPOINT_NAME
+    tmp = folder / (CHECKPOINT_NAME + ".tmp.npz")
+    np.savez(tmp, meta=np.array(json.dumps(meta)), **sim.checkpoint_arrays())
+    os.replace(tmp, path)
+    return path
+
+
+def _truncate_records(path: Path, n_snap: int, n_energy: int) -> None:
+    """Drop records written after the checkpoint: copy the first records into a fresh file."""
+    tmp = path.with_name(path.name + ".trunc")
+    with netCDF4.Dataset(path) as src, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
+        for name, dim in src.dimensions.items():
+            dst.createDimension(name, None if dim.isunlimited() else len(dim))
+        dst.setncatts({k: src.getncattr(k) for k in src.ncattrs()})
+        for name, var in src.variables.items():
+            out = dst.createVariable(name, var.dtype, var.dimensions, zlib=True, complevel=1)
+            out.setncatts({k: var.getncattr(k) for k in var.ncattrs()})
+            if var.dimensions and var.dimensions[0] == "time":
+                if n_snap:
+                    out[:n_snap] = var[:n_snap]
+            elif var.dimensions and var.dimensions[0] == "energy_time":
+                if n_energy:
+                    out[:n_energy] = var[:n_energy]
+            else:
+                out[:] = var[:]
+    os.replace(tmp, path)
+
+
+def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=print, progress_seconds=30.0,
+              config_hash: str = "", stop_after_steps: int | None = None) -> Path:
+    """Shear a packing; see the module docstring. ``stop_after_steps`` (tests) simulates a kill."""
+    out_path = Path(out_path)
+    ckpt_dir = Path(checkpoint_dir) if checkpoint_dir else out_path.with_name(out_path.name + ".checkpoint")
+    sh, dt = scene.shear, scene.numerics.dt
+    n_total = steps_for(sh.duration, dt)
+    every_snap = _interval_steps(sh.snapshot_interval, dt, "snapshot_interval")
+    every_energy = _interval_steps(sh.energy_interval, dt, "energy_interval")
+    every_ckpt = max(every_snap, (steps_for(sh.checkpoint_interval, dt) // every_snap) * every_snap)
+
+    state, pack_attrs = load_packing(packing_path, scene)
+    sim = Simulator(scene, state)
+    static = {"id": np.arange(state.n, dtype=np.int32), "radius": state.radius, "mass": state.mass,
+              "glued": state.glued}
+    attrs = ncio.provenance_attrs("shear", scene.to_json(), inputs=[packing_path], config_hash=config_hash)
+    attrs.update({"fill_height": float(pack_attrs.get("fill_height", math.nan)),
+                  "n_mobile": state.n_mobile, "n_glued": state.n_glued, "dt": dt,
+                  "omega_o": sh.omega_o, "effects_on": " ".join(scene.effects.names_on())})
+    effects_on = set(scene.effects.names_on())
+    part = out_path.with_name(out_path.name + ".part")
+    ckpt = ckpt_dir / CHECKPOINT_NAME
+    resumed = False
+    if ckpt.exists() and part.exists():
+        data = dict(np.load(ckpt, allow_pickle=False))
+        meta = json.loads(str(data.pop("meta")))
+        if meta.get("scene_hash") == scene.hash:
+            sim.restore(data)
+            _truncate_records(part, meta["n_snapshots"], meta["n_energy"])
+            writer = ncio.SnapshotWriter(out_path, "shear", static, attrs, effects_on, resume_from=part)
+            resumed = True
+            log(f"resuming {scene.name} from checkpoint at t = {state.time:.4g} s (step {sim.step_count})")
+        else:
+            log("checkpoint belongs to another scene; starting afresh")
+    if not resumed:
+        if ckpt_dir.exists():
+            shutil.rmtree(ckpt_dir)
+        writer = ncio.SnapshotWriter(out_path, "shear", static, attrs, effects_on)
+        writer.append_snapshot(sim.snapshot_record())
+        writer.append_energy(sim.energy_record())
+    wall0 = time.perf_counter()
+    steps0 = sim.step_count
+    last_log = wall0
+    try:
+        while sim.step_count < n_total:
+            s = sim.step_count
+            nxt = min(n_total, (s // every_energy + 1) * every_energy, (s // every_snap + 1) * every_snap)
+            if stop_after_steps is not None:
+                if s >= stop_after_steps:
+                    writer.ds.close()
+                    raise KeyboardInterrupt(f"stopped after {s} steps (test)")
+                nxt = min(nxt, stop_after_steps)
+            sim.run(nxt - s)
+            s = sim.step_count
+            if s % every_energy == 0:
+                writer.append_energy(sim.energy_record())
+            if s % every_snap == 0:
+                writer.append_snapshot(sim.snapshot_record())
+            if s % every_ckpt == 0 and s < n_total:
+                writer.sync()
+                save_checkpoint(sim, ckpt_dir, {"scene_hash": scene.hash, "n_snapshots": writer.n_snapshots,
+                                                "n_energy": writer.n_energy})
+            now = time.perf_counter()
+            if now - last_log > progress_seconds:
+                last_log = now
+                rate = (s - steps0) / (now - wall0)
+                eta = (n_total - s) / rate if rate > 0 else math.inf
+                ke, _ = sim.kinetic_potential()
+                log(f"shear {scene.name}: t = {state.time:.3f} of {sh.duration:g} s ({100 * s / n_total:.1f} %), "
+                    f"ETA {eta / 60:.1f} min, E_kin = {ke:.3g} J, overlap max = {sim.overlap_max:.3g} m, "
+                    f"contacts {sim.n_contacts}, {rate * state.n:.3g} particle-steps/s")
+        wall = time.perf_counter() - wall0
+        rate = (sim.step_count - steps0) * state.n / wall if wall > 0 else math.nan
+        path = writer.close({"wall_seconds": wall, "particle_steps_per_second": rate,
+                             "neighbour_rebuilds": sim.rebuilds, "resumed": int(resumed)})
+    except KeyboardInterrupt:
+        raise
+    except BaseException:
+        # an error (not an interruption): keep nothing half-written
+        writer.abort()
+        raise
+    if ckpt_dir.exists():
+        shutil.rmtree(ckpt_dir)
+    log(f"shear run written: {path} ({wall:.1f} s wall, {rate:.3g} particle-steps/s)")
+    return path

@@ -1,0 +1,391 @@
+"""A simulator is a state and a step built for one set of effects.
+
+Contract:
+- ``KernelSpec`` (frozen, hashable) = the scene's :class:`Effects` + how the
+  geometry is closed (periodic wedge or full ring) + whether the energy
+  balance is tracked. ``make_kernels(spec)`` (cached) returns a module whose
+  jitted functions are specialised for it (see ``kernel_template``).
+- ``State`` holds the arrays of one packing; arrays of effects that are off
+  have length zero (a frictionless scene allocates no springs and no spins).
+- ``Simulator(scene, state, kernel_spec)`` advances the state: ``run(n_steps)``
+  handles neighbour-list rebuilds, wedge wrapping, the NaN/escape guard (typed
+  :class:`Status` codes from the kernel become :class:`SimulationError`), and
+  energy bookkeeping.
+"""
+from __future__ import annotations
+
+import dataclasses
+import enum
+import functools
+import hashlib
+import importlib.util
+import math
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from simcore import kernel_template
+from simcore.scene import Effects, Scene
+
+TEMPLATE_PATH = Path(kernel_template.__file__)
+
+
+class Status(enum.IntEnum):
+    OK = kernel_template.OK
+    NEED_REBUILD = kernel_template.NEED_REBUILD
+    NONFINITE = kernel_template.NONFINITE
+    ESCAPED = kernel_template.ESCAPED
+    TOO_FAST = kernel_template.TOO_FAST
+
+
+class SimulationError(RuntimeError):
+    """The run became unphysical (NaN, a particle left the cell, ...); the message says where."""
+
+    def __init__(self, message, step=None, particle=None):
+        super().__init__(message)
+        self.step = step
+        self.particle = particle
+
+
+@dataclasses.dataclass(frozen=True)
+class KernelSpec:
+    effects: Effects
+    periodic: bool = True
+    energy: bool = True
+
+    @classmethod
+    def for_scene(cls, scene: Scene, energy: bool = True) -> "KernelSpec":
+        n_wedges = round(360.0 / scene.geometry.wedge_angle_deg)
+        return cls(effects=scene.effects, periodic=n_wedges > 1, energy=energy)
+
+    def constants(self) -> dict:
+        e = self.effects
+        return {"FRICTION": e.friction, "ROTATION": e.rotation, "NORMAL_DAMPING": e.normal_damping,
+                "TANGENTIAL_DAMPING": e.tangential_damping, "GRAVITY": e.gravity, "GLUED": e.rough_walls,
+                "ROTATING_WALLS": e.rotating_walls, "PERIODIC": self.periodic, "ENERGY": self.energy}
+
+    @property
+    def key(self) -> str:
+        return "".join("1" if v else "0" for v in self.constants().values())
+
+
+def kernel_dir() -> Path:
+    """Where specialised kernel modules are written: $RINGSHEAR_KERNEL_DIR, else beside numba's cache."""
+    base = os.environ.get("RINGSHEAR_KERNEL_DIR")
+    if base:
+        return Path(base)
+    numba_cache = os.environ.get("NUMBA_CACHE_DIR")
+    if numba_cache:
+        return Path(numba_cache) / "ringshear_kernels"
+    return Path.home() / ".cache" / "ringshear" / "kernels"
+
+
+@functools.lru_cache(maxsize=None)
+def make_kernels(spec: KernelSpec):
+    """Module of kernels specialised for ``spec`` (compile-time effect constants)."""
+    if spec.constants() == KernelSpec(Effects()).constants():
+        return kernel_template
+    source = TEMPLATE_PATH.read_text()
+    for name, value in spec.constants().items():
+        source, count = re.subn(rf"^{name} = (True|False)$", f"{name} = {value}", source, flags=re.M)
+        if count != 1:
+            raise RuntimeError(f"kernel template has no unique constant {name}")
+    digest = hashlib.sha256(source.encode()).hexdigest()[:12]
+    folder = kernel_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"ringshear_step_{spec.key}_{digest}.py"
+    if not path.exists() or path.read_text() != source:
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    name = f"ringshear_step_{spec.key}_{digest}"
+    module_spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(module_spec)
+    sys.modules[name] = module
+    module_spec.loader.exec_module(module)
+    return module
+
+
+@dataclasses.dataclass
+class State:
+    """Arrays of one packing (SI). Mobile particles come first, glued ones after them."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    spin: np.ndarray          # (N, 3), or (0, 3) without rotation
+    radius: np.ndarray
+    mass: np.ndarray
+    glued: np.ndarray         # int8 group (simcore.ncio.GLUED_*)
+    n_mobile: int
+    glued_ref: np.ndarray     # (N_glued, 3) positions of glued particles at t = 0 (plus turns)
+    glued_turns: np.ndarray   # (N_glued,) wedge turns applied to the rotating glued particles
+    time: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return self.pos.shape[0]
+
+    @property
+    def n_glued(self) -> int:
+        return self.n - self.n_mobile
+
+
+def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None) -> np.ndarray:
+    kt = kernel_template
+    m, g, sh = scene.material, scene.geometry, scene.shear
+    P = np.zeros(kt.N_PARAMS)
+    P[kt.K_N], P[kt.GAMMA_N], P[kt.K_T], P[kt.GAMMA_T], P[kt.MU] = m.k_n, m.gamma_n, m.k_t, m.gamma_t, m.mu
+    P[kt.G] = 9.81
+    P[kt.R_I], P[kt.R_S], P[kt.R_O] = g.R_i, g.R_s, g.R_o
+    P[kt.OMEGA] = sh.omega_o
+    P[kt.THETA] = g.wedge_angle
+    P[kt.DT] = scene.numerics.dt if dt is None else dt
+    P[kt.REBUILD_DISP] = 0.4 * scene.numerics.skin * m.radius_max
+    P[kt.DAMP_SCALE] = damp_scale
+    return P
+
+
+class Simulator:
+    """Advances a :class:`State` with the kernels of one :class:`KernelSpec`."""
+
+    def __init__(self, scene: Scene, state: State, spec: KernelSpec | None = None, threads: int | None = None,
+                 damp_scale: float = 1.0, dt: float | None = None, omega: float | None = None):
+        import numba
+
+        self.scene = scene
+        self.state = state
+        self.spec = spec or KernelSpec.for_scene(scene)
+        self.k = make_kernels(self.spec)
+        self.threads = threads or scene.numerics.threads
+        numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
+        self.P = make_params(scene, damp_scale, dt)
+        if omega is not None:
+            self.P[kernel_template.OMEGA] = omega
+        self.skin = scene.numerics.skin * scene.material.radius_max
+        n = state.n
+        eff = self.spec.effects
+        if not eff.rotation:
+            state.spin = np.zeros((0, 3))
+        elif state.spin.shape[0] != n:
+            state.spin = np.zeros((n, 3))
+        self.inv_mass = np.zeros(n)
+        self.inv_mass[: state.n_mobile] = 1.0 / state.mass[: state.n_mobile]
+        self.inv_inertia = np.zeros(n if eff.rotation else 0)
+        if eff.rotation:
+            self.inv_inertia[: state.n_mobile] = 1.0 / (0.4 * state.mass[: state.n_mobile]
+                                                        * state.radius[: state.n_mobile] ** 2)
+        rot_groups = (2, 4) if eff.rotating_walls else ()
+        self.glued_rot = np.isin(state.glued[state.n_mobile:], rot_groups)
+        self.force = np.zeros((n, 3))
+        self.torque = np.zeros((n if eff.rotation else 0, 3))
+        self.fbuf = np.zeros((self.threads, n, 3))
+        self.tbuf = np.zeros((self.threads, n if eff.rotation else 0, 3))
+        self.acc = np.zeros((self.threads, kernel_template.N_ACC))
+        self.energy = np.zeros(2)  # dissipated, wall work (J) since the start of this simulator
+        self.start = np.zeros(n + 1, np.int64)
+        self.nbr = np.zeros(0, np.int64)
+        self.shift = np.zeros(0, np.int8)
+        self.spring = np.zeros((0, 3))
+        self.wall_spring = np.zeros((state.n_mobile if eff.friction else 0, 3, 3))
+        self.pos_built = state.pos.copy()
+        self.step_count = 0
+        self.rebuilds = 0
+        self.rebuild()
+        self._initial_forces()
+
+    # --- neighbour list ---------------------------------------------------------
+    def _wrap(self) -> np.ndarray:
+        """Bring every particle's azimuth into [0, theta); returns the turns applied per particle."""
+        st = self.state
+        turns = np.zeros(st.n, np.int64)
+        if not self.spec.periodic or st.n == 0:
+            return turns
+        theta = self.scene.geometry.wedge_angle
+        phi = np.mod(np.arctan2(st.pos[:, 1], st.pos[:, 0]), 2 * np.pi)
+        n_wedges = round(2 * np.pi / theta)
+        k = np.floor(phi / theta).astype(np.int64)
+        k = np.where(k > n_wedges // 2, k - n_wedges, k)
+        k[st.n_mobile:][~self.glued_rot] = 0
+        moved = np.nonzero(k)[0]
+        if moved.size == 0:
+            return turns
+        turns[moved] = k[moved]
+        ang = -k[moved] * theta
+        c, s = np.cos(ang), np.sin(ang)
+
+        def rot(a):
+            x, y = a[moved, 0].copy(), a[moved, 1].copy()
+            a[moved, 0] = c * x - s * y
+            a[moved, 1] = s * x + c * y
+
+        rot(st.pos)
+        rot(st.vel)
+        if self.spec.effects.rotation:
+            rot(st.spin)
+            rot(self.force)
+            rot(self.torque)
+        else:
+            rot(self.force)
+        if self.spec.effects.friction:
+            mob = moved[moved < st.n_mobile]
+            if mob.size:
+                cm, sm = np.cos(-turns[mob] * theta), np.sin(-turns[mob] * theta)
+                for w in range(3):
+                    x, y = self.wall_spring[mob, w, 0].copy(), self.wall_spring[mob, w, 1].copy()
+                    self.wall_spring[mob, w, 0] = cm * x - sm * y
+                    self.wall_spring[mob, w, 1] = sm * x + cm * y
+        glued_moved = moved[moved >= st.n_mobile] - st.n_mobile
+        st.glued_turns[glued_moved] += turns[moved[moved >= st.n_mobile]]
+        return turns
+
+    def rebuild(self) -> None:
+        from simcore.neighbours import build_verlet, transfer_history
+
+        turns = self._wrap()
+        st = self.state
+        start, nbr, shift = build_verlet(st.pos, st.radius, st.n_mobile, self.skin,
+                                         self.scene.geometry.wedge_angle, self.spec.periodic)
+        if self.spec.effects.friction:
+            self.spring = transfer_history(self.start, self.nbr, self.spring, start, nbr, turns,
+                                           self.scene.geometry.wedge_angle)
+        self.start, self.nbr, self.shift = start, nbr, shift
+        self.pos_built = st.pos.copy()
+        self.blocks = self._blocks()
+        self.rebuilds += 1
+
+    def _blocks(self) -> np.ndarray:
+        """Thread blocks of particles with equal work (list entries + wall checks)."""
+        work = np.diff(self.start) + 2
+        work[self.state.n_mobile:] = 0
+        cum = np.concatenate(([0], np.cumsum(work)))
+        targets = np.linspace(0, cum[-1], self.threads + 1)
+        blocks = np.searchsorted(cum, targets).astype(np.int64)
+        blocks[0], blocks[-1] = 0, self.state.n
+        return np.maximum.accumulate(blocks)
+
+    # --- stepping -------------------------------------------------------------------
+    def _args_forces(self, P):
+        st = self.state
+        return (st.pos, st.vel, st.spin, st.radius, st.mass, st.n_mobile, self.glued_rot, self.start, self.nbr,
+                self.shift, self.spring, self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc, P)
+
+    def _initial_forces(self) -> None:
+        P0 = self.P.copy()
+        P0[kernel_template.DT] = 0.0  # springs do not grow, nothing is dissipated
+        if self.state.n_glued and self.spec.effects.rough_walls:
+            self.k.place_glued(self.state.pos, self.state.vel, self.state.spin, self.state.n_mobile,
+                               self.state.glued_ref, self.glued_rot, self.state.glued_turns, self.P,
+                               self.state.time, self.pos_built)
+        self.k.compute_forces(*self._args_forces(P0))
+        self.k._reduce_and_kick(self.state.vel, self.state.spin, self.inv_mass, self.inv_inertia,
+                                self.state.n_mobile, self.fbuf, self.tbuf, self.force, self.torque, P0, 0.0)
+
+    def run(self, n_steps: int) -> None:
+        """Advance exactly ``n_steps`` time steps (rebuilding the neighbour list when needed)."""
+        st = self.state
+        done = 0
+        dt = self.P[kernel_template.DT]
+        while done < n_steps:
+            status, steps, particle = self.k.advance(
+                st.pos, st.vel, st.spin, self.force, self.torque, st.radius, st.mass, self.inv_mass,
+                self.inv_inertia, st.n_mobile, st.glued_ref, self.glued_rot, st.glued_turns, self.start, self.nbr,
+                self.shift, self.spring, self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc,
+                self.energy, self.pos_built, self.P, st.time, n_steps - done, 50)
+            done += steps
+            self.step_count += steps
+            st.time = st.time + steps * dt
+            if status == Status.NEED_REBUILD:
+                self.rebuild()
+            elif status != Status.OK:
+                self._fail(Status(status), particle)
+
+    def _fail(self, status: Status, particle: int) -> None:
+        st = self.state
+        if particle < 0:
+            bad = np.nonzero(~np.isfinite(st.pos).all(axis=1) | ~np.isfinite(st.vel).all(axis=1))[0]
+            particle = int(bad[0]) if bad.size else -1
+        where = ""
+        if particle >= 0:
+            x = st.pos[particle]
+            where = (f" particle {particle} (radius {st.radius[particle]:.4g} m) at x = {x.tolist()} m, "
+                     f"v = {st.vel[particle].tolist()} m s-1")
+        what = {Status.NONFINITE: "a non-finite position or velocity (NaN/inf)",
+                Status.ESCAPED: "a particle outside the cell"}.get(status, status.name)
+        raise SimulationError(f"simulation stopped at step {self.step_count} (t = {st.time:.6g} s): {what};{where}. "
+                              "Usually the time step is too large for the stiffness, or overlaps were huge.",
+                              step=self.step_count, particle=particle)
+
+    # --- measurements -----------------------------------------------------------------
+    @property
+    def elastic_energy(self) -> float:
+        return float(self.acc[:, kernel_template.A_ELASTIC].sum())
+
+    @property
+    def overlap_max(self) -> float:
+        return float(self.acc[:, kernel_template.A_OVERLAP_MAX].max()) if self.acc.size else 0.0
+
+    @property
+    def n_contacts(self) -> int:
+        return int(round(self.acc[:, kernel_template.A_CONTACTS].sum()))
+
+    def kinetic_potential(self) -> tuple[float, float]:
+        st = self.state
+        return self.k.kinetic_potential(st.vel, st.spin, st.pos, st.mass, st.radius, st.n_mobile, self.P)
+
+    def energy_record(self) -> dict:
+        ke, pe = self.kinetic_potential()
+        return {"energy_time": self.state.time, "kinetic_energy": ke, "potential_energy": pe,
+                "elastic_energy": self.elastic_energy, "wall_work": float(self.energy[1]),
+                "dissipated_energy": float(self.energy[0]), "n_contacts": self.n_contacts}
+
+    def snapshot_record(self) -> dict:
+        """Per-particle state and contact reductions for one snapshot (see simcore.ncio)."""
+        st = self.state
+        n = st.n
+        cp = np.zeros(n, np.int16)
+        cw = np.zeros(n, np.int16)
+        fabric = np.zeros((n, 6))
+        mom_n = np.zeros((n, 6))
+        mom_f = np.zeros((n if self.spec.effects.friction else 0, 9))
+        self.k.measure(st.pos, st.vel, st.spin, st.radius, st.n_mobile, self.start, self.nbr, self.shift,
+                       self.spring, self.wall_spring, self.P, cp, cw, fabric, mom_n, mom_f)
+        rec = {"time": st.time, "position": st.pos.copy(), "velocity": st.vel.copy(), "contacts_particle": cp,
+               "contacts_wall": cw, "fabric": fabric, "stress_moment_normal": mom_n,
+               "overlap_max": self.overlap_max}
+        if self.spec.effects.rotation:
+            rec["spin"] = st.spin.copy()
+        if self.spec.effects.friction:
+            rec["stress_moment"] = mom_f
+        return rec
+
+    # --- checkpoints ----------------------------------------------------------------------
+    def checkpoint_arrays(self) -> dict:
+        st = self.state
+        return {"pos": st.pos, "vel": st.vel, "spin": st.spin, "radius": st.radius, "mass": st.mass,
+                "glued": st.glued, "n_mobile": np.array(st.n_mobile), "glued_ref": st.glued_ref,
+                "glued_turns": st.glued_turns, "time": np.array(st.time), "force": self.force,
+                "torque": self.torque, "energy": self.energy, "start": self.start, "nbr": self.nbr,
+                "shift": self.shift, "spring": self.spring, "wall_spring": self.wall_spring,
+                "pos_built": self.pos_built, "step_count": np.array(self.step_count),
+                "rebuilds": np.array(self.rebuilds)}
+
+    def restore(self, arrays: dict) -> None:
+        st = self.state
+        for name in ("pos", "vel", "spin", "glued_ref", "glued_turns"):
+            setattr(st, name, np.array(arrays[name]))
+        st.time = float(arrays["time"])
+        self.force, self.torque, self.energy = (np.array(arrays[k]) for k in ("force", "torque", "energy"))
+        self.start, self.nbr, self.shift = (np.array(arrays[k]) for k in ("start", "nbr", "shift"))
+        self.spring, self.wall_spring = np.array(arrays["spring"]), np.array(arrays["wall_spring"])
+        self.pos_built = np.array(arrays["pos_built"])
+        self.step_count = int(arrays["step_count"])
+        self.rebuilds = int(arrays["rebuilds"])
+        self.blocks = self._blocks()
+
+
+def steps_for(duration: float, dt: float) -> int:
+    """Number of steps of size dt in duration (rounded to the nearest integer)."""
+    return int(math.floor(duration / dt + 0.5))
