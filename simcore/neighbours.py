@@ -243,12 +243,12 @@ def brute_force_pairs(pos, radius, n_mobile, skin, theta, periodic):
     """Every pair within a_i + a_j + skin by checking all pairs and images (for tests)."""
     n = pos.shape[0]
     out = []
-    shifts = (0, -1, 1) if periodic else (0,)
+    lo_s, hi_s = (-1, 2) if periodic else (0, 1)
     for i in range(n):
         for j in range(i + 1, n):
             if i >= n_mobile and j >= n_mobile:
                 continue
-            for sh in shifts:
+            for sh in range(lo_s, hi_s):
                 ang = sh * theta
                 x, y = rotate_z(pos[j, 0], pos[j, 1], math.cos(ang), math.sin(ang))
                 dx, dy, dz = pos[i, 0] - x, pos[i, 1] - y, pos[i, 2] - pos[j, 2]

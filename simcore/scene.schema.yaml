@@ -54,7 +54,7 @@ properties:
     default: {}
     properties:
       fill_height: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.037, description: "target filling height H, m; sets the number of mobile particles"}
-      n_mobile: {type: integer, minimum: 0, maximum: 100000000, description: "number of mobile particles; overrides fill_height when given"}
+      n_mobile: {type: ["integer", "null"], minimum: 0, maximum: 100000000, description: "number of mobile particles; overrides fill_height when given"}
       packing_fraction_guess: {type: number, exclusiveMinimum: 0.3, maximum: 0.74, default: 0.62, description: "volume fraction assumed to turn fill_height into a particle number, 1"}
       wall_coverage: {type: number, minimum: 0, maximum: 0.54, default: 0.45, description: "areal fraction of each wall covered by glued particles (random sequential placement, centres on the wall surface), 1"}
       seed: {type: integer, minimum: 0, maximum: 4294967295, default: 1}

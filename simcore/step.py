@@ -124,6 +124,22 @@ class State:
     glued_turns: np.ndarray   # (N_glued,) wedge turns applied to the rotating glued particles
     time: float = 0.0
 
+    @classmethod
+    def from_particles(cls, pos, radius, density, vel=None, spin=None, glued=None) -> "State":
+        """A state from arrays (mobile particles first; ``glued`` groups > 0 must come last)."""
+        pos = np.array(pos, dtype=float).reshape(-1, 3)
+        n = pos.shape[0]
+        radius = np.broadcast_to(np.asarray(radius, dtype=float), (n,)).copy()
+        glued = np.zeros(n, np.int8) if glued is None else np.asarray(glued, np.int8)
+        n_mobile = int(np.sum(glued == 0))
+        if np.any(glued[:n_mobile] != 0):
+            raise ValueError("State.from_particles: glued particles must come after all mobile ones")
+        mass = density * 4.0 / 3.0 * np.pi * radius**3
+        vel = np.zeros((n, 3)) if vel is None else np.array(vel, dtype=float).reshape(n, 3)
+        spin = np.zeros((n, 3)) if spin is None else np.array(spin, dtype=float).reshape(n, 3)
+        return cls(pos=pos, vel=vel, spin=spin, radius=radius, mass=mass, glued=glued, n_mobile=n_mobile,
+                   glued_ref=pos[n_mobile:].copy(), glued_turns=np.zeros(n - n_mobile, np.int64))
+
     @property
     def n(self) -> int:
         return self.pos.shape[0]

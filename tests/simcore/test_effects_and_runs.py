@@ -1,0 +1,144 @@
+"""Effects switched off cost nothing and change nothing; packing and shear runs; checkpoints."""
+import json
+
+import netCDF4
+import numpy as np
+import pytest
+
+from simcore.prepare import prepare_packing
+from simcore.shear import run_shear
+from simcore.scene import Effects
+from simcore.step import KernelSpec, make_kernels
+from tests.simcore.conftest import make_sim, scene
+
+TINY = {"name": "tiny", "geometry": {"R_i": 0.01, "R_s": 0.022, "R_o": 0.03, "wedge_angle_deg": 90.0},
+        "filling": {"n_mobile": 250, "seed": 7}, "preparation": {"max_time": 0.15, "ke_ratio": 1.0e-2},
+        "shear": {"duration": 0.02, "snapshot_interval": 0.005, "energy_interval": 0.001,
+                  "checkpoint_interval": 0.01, "f_o": 0.5},
+        "numerics": {"threads": 1}}
+
+
+def tiny(**sections):
+    d = json.loads(json.dumps(TINY))
+    for k, v in sections.items():
+        d.setdefault(k, {}).update(v)
+    return scene(**d)
+
+
+def _pile(sc, rng):
+    n = 60
+    pos = np.stack([rng.uniform(0.015, 0.025, n) * np.cos(0.7), rng.uniform(0.015, 0.025, n) * np.sin(0.7),
+                    rng.uniform(0.001, 0.01, n)], axis=1)
+    pos[:, 0] += rng.uniform(-2e-3, 2e-3, n)
+    return pos, rng.uniform(0.5e-3, 1.5e-3, n)
+
+
+@pytest.mark.parametrize("effect,zeroed", [("friction", {"mu": 0.0}), ("normal_damping", {"gamma_n": 0.0}),
+                                           ("tangential_damping", {"gamma_t": 0.0})])
+def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect, zeroed):
+    rng = np.random.default_rng(3)
+    pos, radius = _pile(tiny(), rng)
+    off = tiny(effects={effect: False}).replace(numerics={"allow_unstable_dt": True})
+    general = tiny(material=zeroed).replace(numerics={"allow_unstable_dt": True})
+    vel = rng.normal(0, 0.02, pos.shape)
+    spin = rng.normal(0, 5.0, pos.shape)
+    a = make_sim(off, pos, radius, vel=vel, spin=spin, spec=KernelSpec(off.effects))
+    everything = KernelSpec(Effects())  # all effects compiled in, the parameter set to zero
+    b = make_sim(general, pos, radius, vel=vel, spin=spin, spec=everything)
+    a.run(3000)
+    b.run(3000)
+    assert a.spec != b.spec
+    np.testing.assert_allclose(a.state.pos, b.state.pos, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(a.state.vel, b.state.vel, rtol=0, atol=1e-11)
+
+
+def test_frictionless_scene_allocates_no_history_and_no_spins():
+    sc = tiny(material={"mu": 0.0})
+    assert not sc.effects.friction and not sc.effects.rotation
+    rng = np.random.default_rng(1)
+    pos, radius = _pile(sc, rng)
+    sim = make_sim(sc, pos, radius)
+    sim.run(100)
+    assert sim.spring.size == 0 and sim.wall_spring.size == 0
+    assert sim.state.spin.size == 0 and sim.torque.size == 0
+    module = make_kernels(sim.spec)
+    assert module.FRICTION is False and module.ROTATION is False
+    assert "FRICTION = False" in open(module.__file__).read()
+
+
+@pytest.fixture(scope="module")
+def tiny_packing(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pack") / "packing.nc"
+    prepare_packing(tiny(), out, log=lambda *_: None)
+    return out
+
+
+def _arrays(path, names):
+    with netCDF4.Dataset(path) as ds:
+        return {n: np.array(ds[n][:]) for n in names if n in ds.variables}, {k: ds.getncattr(k) for k in ds.ncattrs()}
+
+
+def test_packing_has_measured_height_glued_particles_and_is_reproducible(tiny_packing, tmp_path):
+    again = tmp_path / "again.nc"
+    prepare_packing(tiny(), again, log=lambda *_: None)
+    a, attrs = _arrays(tiny_packing, ["position", "radius", "glued"])
+    b, _ = _arrays(again, ["position", "radius", "glued"])
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    assert 0 < attrs["fill_height"] < 0.05
+    assert "half its bulk value" in attrs["fill_height_method"]
+    glued = a["glued"]
+    assert set(np.unique(glued)) == {0, 1, 2, 3, 4}
+    assert np.sum(glued == 0) == 250
+    # all glued centres lie on their wall
+    pos = a["position"][0]
+    r = np.hypot(pos[:, 0], pos[:, 1])
+    np.testing.assert_allclose(r[glued == 1], 0.01, rtol=1e-12)
+    np.testing.assert_allclose(r[glued == 2], 0.03, rtol=1e-12)
+    np.testing.assert_allclose(pos[glued >= 3, 2], 0.0, atol=0)
+    assert not (tiny_packing.parent / "packing.nc.part").exists()
+
+
+VARS = ["position", "velocity", "spin", "fabric", "stress_moment_normal", "stress_moment", "kinetic_energy",
+        "wall_work", "dissipated_energy", "time"]
+
+
+def test_shear_run_writes_all_snapshots_with_units(tiny_packing, tmp_path):
+    out = tmp_path / "shear.nc"
+    run_shear(tiny(), tiny_packing, out, log=lambda *_: None)
+    a, attrs = _arrays(out, VARS)
+    np.testing.assert_allclose(a["time"], [0, 0.005, 0.01, 0.015, 0.02], atol=1e-12)
+    assert attrs["schema_name"] == "ringshear.shear" and attrs["complete"] == 1
+    assert json.loads(attrs["scene"])["shear"]["f_o"] == 0.5
+    with netCDF4.Dataset(out) as ds:
+        for name in ds.variables:
+            assert ds[name].units and ds[name].long_name
+    assert np.all(np.isfinite(a["position"]))
+    assert a["wall_work"][-1] != 0.0  # the rotating parts do work
+    assert not (tmp_path / "shear.nc.part").exists()
+
+
+def test_frictionless_run_does_not_store_spins_or_tangential_stress(tiny_packing, tmp_path):
+    out = tmp_path / "shear0.nc"
+    run_shear(tiny(material={"mu": 0.0}), tiny_packing, out, log=lambda *_: None)
+    with netCDF4.Dataset(out) as ds:
+        assert "spin" not in ds.variables and "stress_moment" not in ds.variables
+        assert "stress_moment_normal" in ds.variables
+
+
+def test_killed_run_resumes_from_checkpoint_bitwise(tiny_packing, tmp_path):
+    sc = tiny()
+    ref = tmp_path / "ref.nc"
+    run_shear(sc, tiny_packing, ref, log=lambda *_: None)
+    out = tmp_path / "resumed.nc"
+    with pytest.raises(KeyboardInterrupt):
+        run_shear(sc, tiny_packing, out, log=lambda *_: None, stop_after_steps=3000)  # past the 0.01 s checkpoint
+    assert (tmp_path / "resumed.nc.part").exists() and not out.exists()
+    assert (tmp_path / "resumed.nc.checkpoint" / "checkpoint.npz").exists()
+    run_shear(sc, tiny_packing, out, log=lambda *_: None)
+    a, _ = _arrays(ref, VARS)
+    b, attrs = _arrays(out, VARS)
+    assert attrs["resumed"] == 1
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert not (tmp_path / "resumed.nc.checkpoint").exists()
