@@ -69,7 +69,8 @@ VARIABLES = {v.name: v for v in [
     Var("kinetic_energy", ("energy_time",), "f8", "J", "translational + rotational kinetic energy of mobile particles"),
     Var("potential_energy", ("energy_time",), "f8", "J", "gravitational potential energy of mobile particles, m g z"),
     Var("elastic_energy", ("energy_time",), "f8", "J", "energy stored in normal (and tangential) springs"),
-    Var("wall_work", ("energy_time",), "f8", "J", "work done on mobile particles by moving walls and glued particles since t = 0"),
+    Var("wall_work", ("energy_time",), "f8", "J",
+        "work done on mobile particles by moving walls and glued particles since t = 0"),
     Var("dissipated_energy", ("energy_time",), "f8", "J", "energy dissipated by damping and sliding since t = 0"),
     Var("n_contacts", ("energy_time",), "i4", "1", "number of contacts (pairs and walls)"),
 ]}

@@ -73,7 +73,7 @@ def _rsa_surface(rng, sample, area, coverage, scene, max_tries_factor=30):
     while len(pts) < target and tries < max_tries_factor * target:
         batch = sample(256)
         radii = _radii(rng, 256, scene)
-        for p, a in zip(batch, radii):
+        for p, a in zip(batch, radii, strict=True):
             tries += 1
             images = [p]
             if periodic:

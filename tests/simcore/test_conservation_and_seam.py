@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from simcore.neighbours import brute_force_pairs, build_verlet
-from simcore.scene import particle_mass
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene, tangential
 
 A = 1.0e-3
