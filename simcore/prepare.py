@@ -14,7 +14,8 @@ Same scene (same seed) -> same packing.
    N = packing_fraction_guess * V_wedge(H) / <V_particle>. They are put on a
    loose cubic lattice (spacing insertion_layers_gap * 2 a_max) inside the
    wedge, in random order with random radii and small random velocities.
-3. Settling with the walls at rest and damping x damping_factor, until the
+3. Settling with the walls at rest, damping x damping_factor, time step
+   dt_factor * dt and a wider Verlet skin (particles fall fast), until the
    kinetic energy is below ke_ratio * elastic energy (checked every 0.01 s
    after 0.05 s) or max_time is reached.
 4. H is measured as the height where the volume-fraction profile nu(z)
@@ -141,29 +142,44 @@ def glued_particles(scene: Scene, rng, height: float):
 
 
 def insertion_sites(scene: Scene, n: int, z0: float) -> np.ndarray:
-    """At least n lattice sites inside the wedge, clear of the walls and of the seam."""
+    """At least n sites of an FCC lattice inside the wedge, clear of the walls and of the seam.
+
+    Nearest-neighbour distance insertion_layers_gap * 2 a_max, so no two inserted
+    particles overlap; FCC is the densest such lattice (shortest fall).
+    """
     g, m = scene.geometry, scene.material
-    spacing = scene.preparation.insertion_layers_gap * 2.0 * m.radius_max
+    d = scene.preparation.insertion_layers_gap * 2.0 * m.radius_max
+    a = d * math.sqrt(2.0)  # cubic cell edge of FCC
     theta = g.wedge_angle
     periodic = round(2 * math.pi / theta) > 1
     r0, r1 = g.R_i + 2.0 * m.radius_max, g.R_o - 2.0 * m.radius_max
-    xs = np.arange(-r1, r1 + spacing, spacing)
+    xs = np.arange(-r1 - a, r1 + a, a)
     X, Y = np.meshgrid(xs, xs, indexing="ij")
-    X, Y = X.ravel(), Y.ravel()
-    R = np.hypot(X, Y)
-    phi = np.mod(np.arctan2(Y, X), 2 * np.pi)
-    keep = (R >= r0) & (R <= r1)
-    if periodic:
-        margin = 0.5 * spacing / np.maximum(R, 1e-12)
-        keep &= (phi >= margin) & (phi <= theta - margin)
-    X, Y = X[keep], Y[keep]
-    per_layer = X.size
-    if per_layer == 0:
+    basis_even = [(0.0, 0.0), (0.5, 0.5)]  # layers at z = 0, a, 2a ...
+    basis_odd = [(0.5, 0.0), (0.0, 0.5)]   # layers at z = a/2, 3a/2 ...
+    layers = []
+    for basis in (basis_even, basis_odd):
+        pts = np.concatenate([np.stack([X.ravel() + bx * a, Y.ravel() + by * a], axis=1) for bx, by in basis])
+        R = np.hypot(pts[:, 0], pts[:, 1])
+        phi = np.mod(np.arctan2(pts[:, 1], pts[:, 0]), 2 * np.pi)
+        keep = (R >= r0) & (R <= r1)
+        if periodic:
+            margin = 0.5 * d / np.maximum(R, 1e-12)
+            keep &= (phi >= margin) & (phi <= theta - margin)
+        layers.append(pts[keep])
+    per_two = len(layers[0]) + len(layers[1])
+    if per_two == 0:
         raise ValueError("insertion: the wedge is too small for one particle layer")
-    layers = int(math.ceil(n / per_layer))
-    z = z0 + spacing * np.arange(layers)
-    sites = np.stack([np.tile(X, layers), np.tile(Y, layers), np.repeat(z, per_layer)], axis=1)
-    return sites
+    out = []
+    count = 0
+    k = 0
+    while count < n:
+        pts = layers[k % 2]
+        z = z0 + 0.5 * a * k
+        out.append(np.column_stack([pts, np.full(len(pts), z)]))
+        count += len(pts)
+        k += 1
+    return np.concatenate(out) if out else np.zeros((0, 3))
 
 
 def volume_fraction_profile(pos, radius, scene: Scene, dz: float):
@@ -239,9 +255,10 @@ def initial_state(scene: Scene) -> tuple[State, float]:
 def settle(scene: Scene, state: State, log=print) -> dict:
     """Let the mobile particles settle with strong damping and still walls; returns a summary."""
     prep = scene.preparation
-    sim = Simulator(scene, state, damp_scale=prep.damping_factor, omega=0.0)
-    check = steps_for(0.01, scene.numerics.dt)
-    max_steps = steps_for(prep.max_time, scene.numerics.dt)
+    dt = scene.numerics.dt * prep.dt_factor
+    sim = Simulator(scene, state, damp_scale=prep.damping_factor, omega=0.0, dt=dt, skin=prep.skin)
+    check = steps_for(0.01, dt)
+    max_steps = steps_for(prep.max_time, dt)
     ratio = math.inf
     wall0 = time.perf_counter()
     last_log = wall0
@@ -264,7 +281,9 @@ def settle(scene: Scene, state: State, log=print) -> dict:
             log(f"settling: t = {state.time:.3f} s of at most {prep.max_time} s, E_kin/E_el = {ratio:.3g} "
                 f"(stop below {prep.ke_ratio}), contacts {sim.n_contacts}, {rate:.3g} particle-steps/s")
     state.vel[state.n_mobile:] = 0.0
-    return {"settle_time": state.time, "settled": int(settled), "ke_to_elastic": ratio,
+    settle_time = state.time
+    state.time = 0.0
+    return {"settle_time": settle_time, "settled": int(settled), "ke_to_elastic": ratio,
             "wall_seconds": time.perf_counter() - wall0}
 
 

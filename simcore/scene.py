@@ -133,6 +133,8 @@ class Preparation:
     damping_factor: float
     max_time: float
     ke_ratio: float
+    dt_factor: float
+    skin: float
     insertion_layers_gap: float
 
 
@@ -307,17 +309,18 @@ def load_scene(source: str | Path | dict) -> Scene:
         numerics=Numerics(**full["numerics"]),
     )
     check_time_step(scene)
+    check_time_step(scene, scene.numerics.dt * scene.preparation.dt_factor, "preparation.dt_factor * numerics.dt")
     return scene
 
 
-def check_time_step(scene: Scene, dt: float | None = None) -> None:
+def check_time_step(scene: Scene, dt: float | None = None, what: str = "numerics.dt") -> None:
     """Refuse a time step above dt_max_fraction * t_c,min unless allow_unstable_dt is set."""
     dt = scene.numerics.dt if dt is None else dt
     tc = shortest_contact_time(scene)
     limit = scene.numerics.dt_max_fraction * tc
     if dt > limit and not scene.numerics.allow_unstable_dt:
         raise SceneError(
-            f"scene: numerics.dt = {dt:.4g} s is above the stability limit: the shortest contact duration "
+            f"scene: {what} = {dt:.4g} s is above the stability limit: the shortest contact duration "
             f"t_c,min = {tc:.4g} s (two particles of radius_min), dt/t_c,min = {dt / tc:.3g}; "
             f"allowed: dt <= numerics.dt_max_fraction * t_c,min = {limit:.4g} s "
             "(or set numerics.allow_unstable_dt: true)")

@@ -149,7 +149,8 @@ class State:
         return self.n - self.n_mobile
 
 
-def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None) -> np.ndarray:
+def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None,
+                skin: float | None = None) -> np.ndarray:
     kt = kernel_template
     m, g, sh = scene.material, scene.geometry, scene.shear
     P = np.zeros(kt.N_PARAMS)
@@ -159,7 +160,7 @@ def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None) 
     P[kt.OMEGA] = sh.omega_o
     P[kt.THETA] = g.wedge_angle
     P[kt.DT] = scene.numerics.dt if dt is None else dt
-    P[kt.REBUILD_DISP] = 0.4 * scene.numerics.skin * m.radius_max
+    P[kt.REBUILD_DISP] = 0.4 * (scene.numerics.skin if skin is None else skin) * m.radius_max
     P[kt.DAMP_SCALE] = damp_scale
     return P
 
@@ -168,7 +169,8 @@ class Simulator:
     """Advances a :class:`State` with the kernels of one :class:`KernelSpec`."""
 
     def __init__(self, scene: Scene, state: State, spec: KernelSpec | None = None, threads: int | None = None,
-                 damp_scale: float = 1.0, dt: float | None = None, omega: float | None = None):
+                 damp_scale: float = 1.0, dt: float | None = None, omega: float | None = None,
+                 skin: float | None = None):
         import numba
 
         self.scene = scene
@@ -177,10 +179,10 @@ class Simulator:
         self.k = make_kernels(self.spec)
         self.threads = threads or scene.numerics.threads
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
-        self.P = make_params(scene, damp_scale, dt)
+        self.P = make_params(scene, damp_scale, dt, skin)
         if omega is not None:
             self.P[kernel_template.OMEGA] = omega
-        self.skin = scene.numerics.skin * scene.material.radius_max
+        self.skin = (scene.numerics.skin if skin is None else skin) * scene.material.radius_max
         n = state.n
         eff = self.spec.effects
         if not eff.rotation:

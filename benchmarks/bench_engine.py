@@ -1,0 +1,154 @@
+"""Engine throughput benchmark: particle-steps per second of the shearing step.
+
+Usage:  .venv/bin/python benchmarks/bench_engine.py [--steps 2000] [--repeats 5] [--sizes]
+
+Prepares (once, cached under benchmarks/results/) a settled packing of the
+paper's size - 34 519 mobile particles in the quarter ring (the original
+run's count) plus the glued wall particles - and times the shearing step on
+it for mu = 0.4 (friction + rotation compiled in) and mu = 0 (frictionless
+kernel), with 1 and 2 threads. ``--sizes`` adds the cost per particle-step
+for N from about 5 000 up to the paper's largest 64 000 (packings cut at
+different heights from one tall settled packing). Also prints the compile
+time cold and from numba's cache, and the peak memory. Medians over repeats;
+the machine's load average is printed with the table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
+
+from simcore.prepare import load_packing, prepare_packing  # noqa: E402
+from simcore.scene import load_scene  # noqa: E402
+from simcore.step import Simulator  # noqa: E402
+
+PAPER_SCENE = {"name": "bench_paper", "filling": {"n_mobile": 34519, "seed": 1},
+               "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+TALL_SCENE = {"name": "bench_tall", "filling": {"n_mobile": 64000, "seed": 2},
+              "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+
+
+def packing(scene_dict: dict) -> Path:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / f"packing_{scene_dict['name']}.nc"
+    if not path.exists():
+        t0 = time.perf_counter()
+        prepare_packing(load_scene(scene_dict), path, log=lambda m: print("  " + m, flush=True))
+        print(f"  prepared {path.name} in {time.perf_counter() - t0:.0f} s", flush=True)
+    return path
+
+
+def cut_state(state, z_cut: float):
+    """Keep mobile particles below z_cut (and every glued one): a settled packing of fewer particles."""
+    from simcore.step import State
+
+    keep = np.concatenate([np.nonzero(state.pos[: state.n_mobile, 2] < z_cut)[0],
+                           np.arange(state.n_mobile, state.n)])
+    g = state.glued[keep]
+    return State(pos=state.pos[keep].copy(), vel=state.vel[keep].copy(), spin=state.spin[keep].copy(),
+                 radius=state.radius[keep].copy(), mass=state.mass[keep].copy(), glued=g,
+                 n_mobile=int(np.sum(g == 0)), glued_ref=state.pos[keep][g > 0].copy(),
+                 glued_turns=np.zeros(int(np.sum(g > 0)), np.int64))
+
+
+def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[float, dict]:
+    """Median particle-steps per second of Simulator.run(steps) over repeats (after a warm-up)."""
+    sim = Simulator(scene, state, threads=threads)
+    sim.run(200)
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.run(steps)
+        rates.append(steps * state.n / (time.perf_counter() - t0))
+    info = {"contacts_per_particle": 2.0 * sim.n_contacts / max(state.n, 1), "rebuilds": sim.rebuilds,
+            "list_entries_per_particle": sim.nbr.size / max(state.n, 1)}
+    return float(np.median(rates)), info
+
+
+def compile_times() -> dict:
+    """Seconds to build + first-call the mu = 0.4 kernels in a new process: cold cache, then warm."""
+    code = ("import time; t=time.perf_counter(); import numpy as np\n"
+            "from simcore.scene import load_scene\nfrom simcore.step import Simulator, State\n"
+            "sc=load_scene({'effects':{'rough_walls':False}})\n"
+            "st=State.from_particles([[0.05,0.02,0.01],[0.05,0.0225,0.01]],1e-3,2000.0)\n"
+            "sim=Simulator(sc,st); sim.run(10); print(time.perf_counter()-t)")
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": tmp, "RINGSHEAR_KERNEL_DIR": tmp}
+        for label in ("cold", "cached"):
+            res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                 check=True, cwd=ROOT)
+            out[label] = float(res.stdout.strip().splitlines()[-1])
+    return out
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=2000, help="time steps per timed repeat")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--sizes", action="store_true", help="also sweep N from ~5 000 to 64 000")
+    ap.add_argument("--json", type=Path, help="write the figures to this file as well")
+    args = ap.parse_args(argv)
+
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores", flush=True)
+    state0, attrs = load_packing(packing(PAPER_SCENE))
+    print(f"packing: {state0.n_mobile} mobile + {state0.n_glued} glued = {state0.n} particles, "
+          f"H = {attrs['fill_height']:.4f} m", flush=True)
+    rows = []
+    for mu in (0.4, 0.0):
+        scene = load_scene({**PAPER_SCENE, "material": {"mu": mu}})
+        for threads in (1, 2):
+            state, _ = load_packing(packing(PAPER_SCENE))
+            rate, info = throughput(scene, state, threads, args.steps, args.repeats)
+            rows.append({"N": state.n, "mu": mu, "threads": threads, "rate": rate, **info})
+            print(f"  mu={mu} threads={threads}: {rate:.3g} particle-steps/s", flush=True)
+    sizes = []
+    if args.sizes:
+        tall, _ = load_packing(packing(TALL_SCENE))
+        scene = load_scene({**TALL_SCENE, "material": {"mu": 0.4}})
+        zs = np.sort(tall.pos[: tall.n_mobile, 2])
+        for target in (5000, 10000, 20000, 34519, 64000):
+            z_cut = zs[min(target, len(zs)) - 1] + 1e-9
+            st = cut_state(tall, z_cut)
+            rate, info = throughput(scene, st, 1, args.steps, args.repeats)
+            sizes.append({"N": st.n, "rate": rate, "ns_per_particle_step": 1e9 / rate})
+            print(f"  N={st.n}: {rate:.3g} particle-steps/s", flush=True)
+    comp = compile_times()
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+    print("\nringshear shearing step, packing of the paper's size (medians of "
+          f"{args.repeats} x {args.steps} steps)")
+    print(f"{'N':>7} {'mu':>5} {'threads':>7} {'particle-steps/s':>17} {'vs 1 thread':>11} {'contacts/p':>10}")
+    base = {r["mu"]: r["rate"] for r in rows if r["threads"] == 1}
+    for r in rows:
+        print(f"{r['N']:>7} {r['mu']:>5} {r['threads']:>7} {r['rate']:>17.3e} {r['rate'] / base[r['mu']]:>11.2f} "
+              f"{r['contacts_per_particle']:>10.2f}")
+    fr = {r["mu"]: r["rate"] for r in rows if r["threads"] == 1}
+    print(f"frictionless / frictional step speed (1 thread): {fr[0.0] / fr[0.4]:.2f}x")
+    if sizes:
+        print(f"\n{'N':>7} {'particle-steps/s':>17} {'ns per particle-step':>21}   (mu = 0.4, 1 thread)")
+        for s in sizes:
+            print(f"{s['N']:>7} {s['rate']:>17.3e} {s['ns_per_particle_step']:>21.1f}")
+    print(f"\ncompile time (new process, make kernels + first steps): cold {comp['cold']:.1f} s, "
+          f"from cache {comp['cached']:.2f} s")
+    print(f"peak memory of this process: {peak_mb:.0f} MB")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+    if args.json:
+        args.json.write_text(json.dumps({"rows": rows, "sizes": sizes, "compile": comp, "peak_mb": peak_mb},
+                                        indent=1))
+
+
+if __name__ == "__main__":
+    main()

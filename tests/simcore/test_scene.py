@@ -1,0 +1,97 @@
+"""Scene validation: every bad value is refused with the key, the value and the allowed range."""
+import math
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from simcore.scene import SceneError, load_scene, scene_schema, shortest_contact_time
+
+
+def test_defaults_are_the_papers():
+    sc = load_scene({})
+    assert (sc.geometry.R_i, sc.geometry.R_s, sc.geometry.R_o) == (0.0147, 0.085, 0.110)
+    assert sc.geometry.wedge_angle == pytest.approx(math.pi / 2)
+    assert sc.shear.omega_o == pytest.approx(2 * math.pi * 0.01)
+    assert (sc.material.k_n, sc.material.gamma_n, sc.material.k_t, sc.material.gamma_t) == (100.0, 2e-3, 12.0, 5e-4)
+    assert sc.numerics.dt == 5e-6
+    # dt = 5e-6 s is t_c/46 of two 0.5 mm particles (shared/PHYSICS.md: 2.30e-4 s)
+    assert shortest_contact_time(sc) == pytest.approx(2.27e-4, rel=0.02)
+
+
+@pytest.mark.parametrize("data,key", [
+    ({"material": {"mu": -0.1}}, "material.mu"),
+    ({"material": {"radius_min": -1e-3}}, "material.radius_min"),
+    ({"geometry": {"R_i": 0.09}}, "R_i"),
+    ({"geometry": {"R_s": 0.2}}, "R_s"),
+    ({"geometry": {"wedge_angle_deg": 70.0}}, "wedge_angle_deg"),
+    ({"numerics": {"dt": 0.0}}, "numerics.dt"),
+    ({"numerics": {"dt": 1.0e-4}}, "numerics.dt"),
+    ({"filling": {"fill_height": 3.0}}, "fill_height"),
+    ({"material": {"mu": "0.4"}}, "material.mu"),
+    ({"materail": {"mu": 0.4}}, "materail"),
+    ({"material": {"k": 100.0}}, "'k' was unexpected"),
+    ({"geometry": {"wedge_angle_deg": 10.0}}, "too narrow"),
+])
+def test_bad_values_are_refused_naming_the_key(data, key):
+    with pytest.raises(SceneError) as err:
+        load_scene(data)
+    msg = str(err.value)
+    assert key in msg
+    assert "allowed" in msg
+
+
+def test_unstable_time_step_message_names_dt_tc_and_ratio():
+    with pytest.raises(SceneError) as err:
+        load_scene({"numerics": {"dt": 5.0e-5}})
+    msg = str(err.value)
+    assert "t_c,min" in msg and "dt/t_c,min = 0.22" in msg
+    # an explicit override allows it
+    assert load_scene({"numerics": {"dt": 5.0e-5, "allow_unstable_dt": True}}).numerics.dt == 5e-5
+
+
+def test_vanishing_parameters_switch_effects_off():
+    sc = load_scene({"material": {"mu": 0.0}, "shear": {"f_o": 0.0}})
+    assert not sc.effects.friction and not sc.effects.rotation and not sc.effects.rotating_walls
+    assert load_scene({}).effects.friction
+
+
+def test_scene_hash_is_stable_and_changes_with_values():
+    assert load_scene({}).hash == load_scene({}).hash
+    assert load_scene({}).hash != load_scene({"material": {"mu": 0.3}}).hash
+
+
+def _numeric_fields():
+    schema = scene_schema()
+    out = []
+    for section, sub in schema["properties"].items():
+        for key, spec in sub.get("properties", {}).items():
+            if spec.get("type") in ("number", "integer") or spec.get("type") == ["integer", "null"]:
+                out.append((section, key, spec))
+    return out
+
+
+FIELDS = _numeric_fields()
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(FIELDS), st.floats(min_value=1e-3, max_value=1e6, allow_nan=False), st.booleans())
+def test_any_value_outside_its_schema_range_is_refused(field, excess, below):
+    section, key, spec = field
+    if below:
+        bound = spec.get("minimum", spec.get("exclusiveMinimum"))
+        if bound is None:
+            return
+        value = bound - excess if "minimum" in spec else bound - excess * 0  # exclusive: the bound itself
+    else:
+        bound = spec.get("maximum")
+        if bound is None:
+            return
+        value = bound + excess
+    if spec.get("type") != "number":
+        value = int(math.floor(value)) if below else int(math.ceil(value))
+        if below and "minimum" in spec and value >= spec["minimum"]:
+            value = spec["minimum"] - 1
+    with pytest.raises(SceneError) as err:
+        load_scene({section: {key: value}})
+    assert f"{section}.{key}" in str(err.value) or key in str(err.value)
