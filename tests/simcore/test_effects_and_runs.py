@@ -100,7 +100,7 @@ def test_packing_has_measured_height_glued_particles_and_is_reproducible(tiny_pa
 
 
 VARS = ["position", "velocity", "spin", "fabric", "stress_moment_normal", "stress_moment", "kinetic_energy",
-        "wall_work", "dissipated_energy", "time"]
+        "potential_energy", "elastic_energy", "wall_work", "dissipated_energy", "time"]
 
 
 def test_shear_run_writes_all_snapshots_with_units(tiny_packing, tmp_path):
@@ -114,7 +114,11 @@ def test_shear_run_writes_all_snapshots_with_units(tiny_packing, tmp_path):
         for name in ds.variables:
             assert ds[name].units and ds[name].long_name
     assert np.all(np.isfinite(a["position"]))
-    assert a["wall_work"][-1] != 0.0  # the rotating parts do work
+    assert a["wall_work"][-1] > 0.0  # the rotating parts do work
+    # energy balance: work of the moving walls = dissipation + change of kinetic, potential, elastic energy
+    e = a["kinetic_energy"] + a["potential_energy"] + a["elastic_energy"]
+    residual = a["wall_work"][-1] - a["dissipated_energy"][-1] - (e[-1] - e[0])
+    assert abs(residual) < 0.01 * a["wall_work"][-1]
     assert not (tmp_path / "shear.nc.part").exists()
 
 

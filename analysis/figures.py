@@ -1,0 +1,512 @@
+"""The paper's figures (Figs. 1–6 and the R_c(H) scaling) drawn from ringshear outputs.
+
+Contract: one function per figure, ``figN(data_by_mu, stem, ...)``, where
+``data_by_mu`` maps a friction coefficient to a ringshear output (Dataset,
+path or None). Each writes ``<stem>.png``, ``<stem>.pdf`` and the caption
+``<stem>.rst`` (for ``snakemake --report``) and returns those three paths. A
+missing mu is left out and named in the caption; a panel without finite data
+is drawn empty, labelled, with a note. Nothing is drawn that was not passed in.
+``make_figures(fields, bands, scaling, out)`` is the entry of the workflow's
+``figures`` rule (figure names of ``ringshear_workflow.FIGURES``).
+
+Strain-rate thresholds (0.02, 0.08 s-1 and the classes of Fig. 3) and the
+displacement classes of Fig. 1 are the paper's, scaled by the run's driving
+(``report.rate_scale``; wall speed Omega_o R_o for Fig. 1), so that they keep
+their meaning in reduced-scale runs; the captions state the values used.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+
+from .report import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
+                     band_friction, fit_through_origin, mu_of, open_output, paper_scale, rate_scale,
+                     reference_scenes, scene_of, window_mask)
+
+STYLE = {"font.size": 9, "axes.labelsize": 9, "axes.titlesize": 9, "legend.fontsize": 7, "xtick.labelsize": 8,
+         "ytick.labelsize": 8, "figure.dpi": 150, "savefig.dpi": 200, "axes.grid": False, "lines.linewidth": 1.2,
+         "savefig.bbox": "tight"}
+MU_COLOR = {0.0: "#0072B2", 0.4: "#D55E00"}
+MU_MARKER = {0.0: "x", 0.4: "o"}            # paper Fig. 2: crosses without, circles with friction
+DISPLACEMENT_CLASSES_MM = (0.5, 2.0, 4.0)    # Fig. 1: r dphi per second <= 0.5, <= 2, <= 4, > 4 mm
+DISPLACEMENT_COLORS = ("#1f4e9c", "#2ca02c", "#ff7f0e", "#d62728")   # blue, green, orange, red
+RATE_CLASSES = (0.005, 0.01, 0.02, 0.04, 0.08)  # s-1 at f_o = 0.01 s-1: symbols of Figs. 3, 4 (gamma_dot >= g_i)
+RATE_MARKERS = ("o", "s", "^", "D", "*")
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def _color(mu):
+    return MU_COLOR.get(float(mu), "#444444")
+
+
+def _marker(mu):
+    return MU_MARKER.get(float(mu), "s")
+
+
+def _by_mu(data, stage: str) -> dict[float, object]:
+    """{mu: Dataset} from {mu: Dataset|path|None}; None entries dropped."""
+    out = {}
+    for mu, item in (data or {}).items():
+        ds = open_output(item, stage)
+        if ds is not None:
+            out[float(mu)] = ds
+    return dict(sorted(out.items()))
+
+
+def _scatter_open(ax, x, y, mu, s, label=None):
+    """Open symbols of one mu: circles hollow, crosses (which have no face) in the mu's colour."""
+    c, m = _color(mu), _marker(mu)
+    if m in ("x", "+"):
+        return ax.scatter(x, y, marker=m, s=s, color=c, lw=0.7, label=label)
+    return ax.scatter(x, y, marker=m, s=s, facecolors="none", edgecolors=c, lw=0.7, label=label)
+
+
+def _missing_text(present, expected=PAPER_MU) -> str:
+    gone = [m for m in expected if m not in present]
+    return (" Not drawn, no ringshear output passed in: " + ", ".join(f"μ = {m:g}" for m in gone) + ".") \
+        if gone else ""
+
+
+def _empty(ax, note="no finite data"):
+    ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center", va="center", color="0.4", fontsize=8)
+
+
+def _finite(*arrays):
+    ok = np.ones(np.shape(arrays[0]), bool)
+    for a in arrays:
+        ok &= np.isfinite(a)
+    return ok
+
+
+def _save(fig, stem, caption: str) -> list[Path]:
+    stem = Path(stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = [stem.parent / (stem.name + ext) for ext in (".png", ".pdf", ".rst")]
+    fig.savefig(paths[0])
+    fig.savefig(paths[1])
+    plt.close(fig)
+    paths[2].write_text(caption.strip() + "\n")
+    return paths
+
+
+def _rate_thresholds(ds) -> np.ndarray:
+    return np.array(RATE_CLASSES) * rate_scale(ds)
+
+
+def _rate_class(gd, thresholds) -> np.ndarray:
+    """Index of the highest class threshold <= gamma_dot (-1 below all / NaN)."""
+    idx = np.searchsorted(thresholds, np.nan_to_num(gd, nan=-np.inf), side="right") - 1
+    return np.where(np.isfinite(gd), idx, -1)
+
+
+def _rate_legend_text(th) -> str:
+    return ", ".join(f"{t:.3g}" for t in th)
+
+
+# ----------------------------------------------------------------------------- Fig. 1
+
+def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t: float = 1.0):
+    """r dphi / dt (m s-1) of the mobile particles between two snapshots about ``delta_t`` apart.
+
+    Returns (positions at the later snapshot (n, 3), radii (n,), r dphi/dt (n,), dt used in s); dphi is
+    unwrapped across the periodic seam of the wedge (angle Theta from the scene): dphi is mapped into
+    [-Theta/2, Theta/2). None when the file holds fewer than two snapshots.
+    """
+    ds = open_output(snapshots, "shear")
+    times = ds["time"].values
+    if times.size < 2:
+        return None
+    i1 = int(np.argmin(np.abs(times - t_end))) if t_end is not None else times.size - 1
+    i0 = int(np.argmin(np.abs(times - (times[i1] - delta_t))))
+    i0 = min(i0, i1 - 1) if i1 > 0 else 0
+    if i0 == i1:
+        return None
+    mobile = ds["glued"].values == 0
+    p0, p1 = ds["position"].values[i0][mobile], ds["position"].values[i1][mobile]
+    wedge = math.radians(float(scene_of(ds).get("geometry", {}).get("wedge_angle_deg", 360.0)))
+    dphi = np.arctan2(p1[:, 1], p1[:, 0]) - np.arctan2(p0[:, 1], p0[:, 0])
+    dphi = np.mod(dphi + wedge / 2, wedge) - wedge / 2
+    dt = float(times[i1] - times[i0])
+    r = np.hypot(p1[:, 0], p1[:, 1])
+    return p1, ds["radius"].values[mobile], r * dphi / dt, dt
+
+
+def _discs(ax, x, y, radius, colors):
+    ax.add_collection(EllipseCollection(2 * radius, 2 * radius, np.zeros_like(radius), units="xy",
+                                        offsets=np.column_stack([x, y]), offset_transform=ax.transData,
+                                        facecolors=colors, edgecolors="none"))
+
+
+def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = None,
+         scale_classes: bool = True) -> list[Path]:
+    """Fig. 1: top (x, y) and front (r, z, thin slab through the wedge's mid-plane) views, particles coloured
+    by |r dphi| per second in the paper's four classes (<= 0.5, <= 2, <= 4, > 4 mm s-1), those times
+    Omega_o R_o / (2 pi 0.01 s-1 0.110 m) if ``scale_classes``. ``slab``: thickness in m (default 3 mean
+    diameters)."""
+    runs = {float(mu): item for mu, item in (snapshots_by_mu or {}).items() if item is not None}
+    mus = sorted(set(runs) | set(PAPER_MU))
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(2, len(mus), figsize=(3.3 * len(mus), 5.6), squeeze=False,
+                                 gridspec_kw={"height_ratios": [2, 1]})
+        cmap = ListedColormap(DISPLACEMENT_COLORS)
+        legend_edges = np.array(DISPLACEMENT_CLASSES_MM) * 1e-3
+        for j, mu in enumerate(mus):
+            top, front = axes[0, j], axes[1, j]
+            top.set(xlabel="x / m", ylabel="y / m", title=f"μ = {mu:g}, top view", aspect="equal")
+            front.set(xlabel="r / m", ylabel="z / m", title=f"μ = {mu:g}, front view", aspect="equal")
+            res = tangential_displacement_rate(runs[mu], delta_t=delta_t) if mu in runs else None
+            if res is None:
+                why = "no run passed in" if mu not in runs else "fewer than two snapshots"
+                _empty(top, why)
+                _empty(front, why)
+                notes.append(f"μ = {mu:g}: {why}")
+                continue
+            ds = open_output(runs[mu], "shear")
+            g = scene_of(ds).get("geometry", {})
+            R_o = float(g.get("R_o", PAPER_R_O))
+            f_o = float(scene_of(ds).get("shear", {}).get("f_o", PAPER_F_O))
+            k = (f_o * R_o) / (PAPER_F_O * PAPER_R_O) if scale_classes else 1.0
+            edges = np.array(DISPLACEMENT_CLASSES_MM) * 1e-3 * k
+            legend_edges = edges
+            pos, rad, rate, dt = res
+            cls = np.searchsorted(edges, np.abs(rate), side="left")  # <= edge belongs to the lower class
+            colors = cmap(cls)
+            order = np.argsort(pos[:, 2])  # top view: the highest particles on top
+            _discs(top, pos[order, 0], pos[order, 1], rad[order], colors[order])
+            top.autoscale_view()
+            wedge = math.radians(float(g.get("wedge_angle_deg", 90.0)))
+            r = np.hypot(pos[:, 0], pos[:, 1])
+            phi_mid = wedge / 2
+            dist = r * np.sin(np.arctan2(pos[:, 1], pos[:, 0]) - phi_mid)
+            thick = slab if slab is not None else 3 * 2 * float(np.mean(rad))
+            sel = np.abs(dist) < thick / 2
+            _discs(front, r[sel], pos[sel, 2], rad[sel], colors[sel])
+            front.autoscale_view()
+            counts = np.bincount(cls, minlength=4)
+            notes.append(f"μ = {mu:g}: {rate.size} mobile particles, Δt = {dt:.3g} s, classes ≤ "
+                         + ", ≤ ".join(f"{e * 1e3:.3g}" for e in edges) + f" mm s-1, > {edges[-1] * 1e3:.3g}; "
+                         f"counts {counts.tolist()}; front slab {thick * 1e3:.2g} mm, {int(sel.sum())} particles")
+        handles = [plt.Line2D([], [], ls="", marker="o", color=c) for c in DISPLACEMENT_COLORS]
+        e_mm = [f"{e * 1e3:.3g}" for e in legend_edges]
+        fig.legend(handles, [f"≤ {e_mm[0]} mm s-1", f"≤ {e_mm[1]}", f"≤ {e_mm[2]}", f"> {e_mm[2]}"],
+                   loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, -0.02))
+        caption = ("Fig. 1 (paper): top and front views of the shear runs, mobile particles coloured by the "
+                   "magnitude of the tangential displacement per second |r dφ|/Δt between two snapshots, in the "
+                   "paper's four classes (0.5, 2, 4 mm s-1" + (", scaled by the wall speed Ω_o R_o relative to "
+                                                                "the paper's" if scale_classes else "")
+                   + "). dφ is unwrapped across the periodic seam of the wedge. " + "; ".join(notes) + "."
+                   + _missing_text(runs))
+        return _save(fig, stem, caption)
+
+
+# ----------------------------------------------------------------------------- Fig. 2
+
+def fig2(fields_by_mu, stem) -> list[Path]:
+    """Fig. 2: trF vs nu C (identity dashed, fitted g2 solid per mu) and p vs trF (filled: gamma_dot > 0.08 s-1,
+    scaled), cells of the paper's window (scaled by R_o/0.110)."""
+    fields = _by_mu(fields_by_mu, "fields")
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
+        a.set(xlabel="ν C / 1", ylabel="trF / 1")
+        b.set(xlabel="trF / 1", ylabel="p / Pa")
+        drawn = False
+        for mu, ds in fields.items():
+            sel = window_mask(ds)
+            nu, C, trF, p, gd = (_values(ds, n)[sel] for n in ("nu", "C", "trF", "p", "gamma_dot"))
+            ok = _finite(nu, C, trF)
+            if not ok.any():
+                notes.append(f"μ = {mu:g}: no finite cells in the window")
+                continue
+            drawn = True
+            x, y = nu[ok] * C[ok], trF[ok]
+            g2, g2_se, n = fit_through_origin(x, y)
+            c = _color(mu)
+            _scatter_open(a, x, y, mu, s=14, label=f"μ = {mu:g}")
+            xs = np.array([0, np.nanmax(x) * 1.05])
+            a.plot(xs, g2 * xs, "-", color=c, label=f"g2 = {g2:.3f} ± {g2_se:.2g} (μ = {mu:g})")
+            thr = GAMMA_DOT_FIG2 * rate_scale(ds)
+            okp = _finite(trF, p)
+            hot = okp & (np.nan_to_num(gd, nan=-1) > thr)
+            b.scatter(trF[okp & ~hot], p[okp & ~hot], marker="o", s=14, facecolors="none", edgecolors=c, lw=0.8,
+                      label=f"μ = {mu:g}, γ̇ ≤ {thr:.3g} s-1")
+            b.scatter(trF[hot], p[hot], marker="o", s=14, color=c, label=f"μ = {mu:g}, γ̇ > {thr:.3g} s-1")
+            notes.append(f"μ = {mu:g}: {n} cells, window ×{paper_scale(ds):.3g}, g2 = {g2:.3f} ± {g2_se:.2g}, "
+                         f"filled γ̇ > {thr:.3g} s-1")
+        if drawn:
+            lim = np.array(a.get_xlim())
+            a.plot(lim, lim, "--", color="0.3", label="identity")
+            a.legend(loc="upper left")
+            b.legend(loc="upper left")
+        else:
+            _empty(a)
+            _empty(b)
+        caption = ("Fig. 2 (paper): left, trace of the fabric trF against νC in the paper's window "
+                   "0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m (times R_o/0.110); dashed identity, solid trF = g2 νC "
+                   "fitted by least squares through the origin. Right, pressure p against trF, filled symbols "
+                   "γ̇ > 0.08 s-1 (times f_o/0.01 s-1). " + "; ".join(notes) + "." + _missing_text(fields))
+        return _save(fig, stem, caption)
+
+
+# ----------------------------------------------------------------------------- Fig. 3
+
+def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
+    """Fig. 3: strain-rate maps in (r, z), symbols by gamma_dot class (gamma_dot >= g_i), with R_c(z) and
+    R_c(z) ± W(z) of the usable erf fits."""
+    fields, bands = _by_mu(fields_by_mu, "fields"), _by_mu(bands_by_mu, "bands")
+    mus = sorted(set(fields) | set(bands) | set(PAPER_MU))
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
+        for ax, mu in zip(axes[0], mus, strict=True):
+            ax.set(xlabel="r / m", ylabel="z / m", title=f"μ = {mu:g}")
+            ds, bd = fields.get(mu), bands.get(mu)
+            if ds is None and bd is None:
+                _empty(ax, "no run passed in")
+                continue
+            finite = False
+            if ds is not None:
+                th = _rate_thresholds(ds)
+                gd = _values(ds, "gamma_dot")
+                R, Z = np.meshgrid(ds["r"].values, ds["z"].values, indexing="ij")
+                cls = _rate_class(gd, th)
+                for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
+                    sel = cls == i
+                    if sel.any():
+                        finite = True
+                    ax.scatter(R[sel], Z[sel], marker=mk, s=8 + 8 * i, color=plt.cm.viridis(i / (len(th) - 1)),
+                               label=f"γ̇ ≥ {t:.3g} s-1")
+                ax.set_xlim(float(ds.attrs.get("R_i", R.min())), float(ds.attrs.get("R_o", R.max())))
+                notes.append(f"μ = {mu:g}: classes γ̇ ≥ {_rate_legend_text(th)} s-1")
+                if "R_s" in ds.attrs:
+                    ax.axvline(float(ds.attrs["R_s"]), color="0.6", lw=0.6, ls=":")
+            if bd is not None and "usable" in bd:
+                u = bd["usable"].values.astype(bool)
+                z, Rc, W = bd["z"].values[u], bd["R_c"].values[u], bd["W"].values[u]
+                if u.any():
+                    finite = True
+                    ax.plot(Rc, z, "k-", label="R_c")
+                    ax.plot(Rc - W, z, "k--", lw=0.8, label="R_c ± W")
+                    ax.plot(Rc + W, z, "k--", lw=0.8)
+                notes.append(f"μ = {mu:g}: {int(u.sum())} of {u.size} heights with a usable fit")
+            if finite:
+                ax.legend(loc="upper right", fontsize=6)
+            else:
+                _empty(ax)
+        caption = ("Fig. 3 (paper): strain rate γ̇ (tensor norm, eq. 3) against r and z; symbols by class "
+                   "γ̇ ≥ γ̇_i (larger symbols, larger γ̇; the paper's classes are in an inset, these are 0.005–0.08 "
+                   "s-1 times f_o/0.01 s-1). Solid: centre R_c(z), dashed: R_c ± W of eq. (2) at the heights "
+                   "with a usable fit; dotted: the slit R_s. " + "; ".join(notes) + "."
+                   + _missing_text(set(fields) | set(bands)))
+        return _save(fig, stem, caption)
+
+
+# ----------------------------------------------------------------------------- Figs. 4–6
+
+def fig4(fields_by_mu, stem) -> list[Path]:
+    """Fig. 4: |tau| vs p per mu, symbols by gamma_dot class, line |tau| = mu_eff p fitted through the origin
+    over gamma_dot > 0.02 s-1 (scaled)."""
+    fields = _by_mu(fields_by_mu, "fields")
+    mus = sorted(set(fields) | set(PAPER_MU))
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
+        for ax, mu in zip(axes[0], mus, strict=True):
+            ax.set(xlabel="p / Pa", ylabel="|τ| / Pa", title=f"μ = {mu:g}")
+            ds = fields.get(mu)
+            if ds is None:
+                _empty(ax, "no run passed in")
+                continue
+            p, tau, gd = _values(ds, "p"), _values(ds, "tau"), _values(ds, "gamma_dot")
+            ok = _finite(p, tau)
+            if not ok.any():
+                _empty(ax)
+                notes.append(f"μ = {mu:g}: no finite cells")
+                continue
+            th = _rate_thresholds(ds)
+            cls = _rate_class(gd, th)
+            ax.scatter(p[ok & (cls < 0)], tau[ok & (cls < 0)], marker=".", s=6, color="0.6",
+                       label=f"γ̇ < {th[0]:.3g} s-1")
+            for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
+                sel = ok & (cls == i)
+                ax.scatter(p[sel], tau[sel], marker=mk, s=8 + 6 * i, facecolors="none",
+                           edgecolors=plt.cm.viridis(i / (len(th) - 1)), lw=0.7, label=f"γ̇ ≥ {t:.3g} s-1")
+            thr = GAMMA_DOT_BAND * rate_scale(ds)
+            bf = band_friction(ds, thr)
+            if np.isfinite(bf.mu_eff):
+                xs = np.array([0, np.nanmax(p[ok])])
+                ax.plot(xs, bf.mu_eff * xs, "k-", label=f"|τ| = {bf.mu_eff:.3f} p")
+            notes.append(f"μ = {mu:g}: μ_eff = {bf.mu_eff:.3g} ± {bf.mu_eff_se:.2g} from {bf.n_cells} cells with "
+                         f"γ̇ > {thr:.3g} s-1")
+            ax.legend(loc="upper left", fontsize=6)
+        caption = ("Fig. 4 (paper): shear stress |τ| (eq. 5, normal forces) against pressure p; symbols by "
+                   "strain-rate class as in Fig. 3; solid line |τ| = μ_eff p, least squares through the origin "
+                   "over the band cells γ̇ > 0.02 s-1 (times f_o/0.01 s-1); paper μ_eff = 0.14 and 0.33. "
+                   + "; ".join(notes) + "." + _missing_text(fields))
+        return _save(fig, stem, caption)
+
+
+def fig5(fields_by_mu, stem) -> list[Path]:
+    """Fig. 5: |tau|/p vs p and vs I, both mu per panel; filled: band cells gamma_dot > 0.02 s-1 (scaled)."""
+    fields = _by_mu(fields_by_mu, "fields")
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
+        a.set(xlabel="p / Pa", ylabel="|τ|/p / 1")
+        b.set(xlabel="I / 1", ylabel="|τ|/p / 1", xscale="log")
+        drawn = {a: False, b: False}
+        for mu, ds in fields.items():
+            p, tau, I, gd = (_values(ds, n) for n in ("p", "tau", "I", "gamma_dot"))
+            ratio = np.where(p > 0, tau / np.where(p > 0, p, 1), np.nan)
+            thr = GAMMA_DOT_BAND * rate_scale(ds)
+            band = np.nan_to_num(gd, nan=-1) > thr
+            c = _color(mu)
+            for ax, x in ((a, p), (b, np.where(I > 0, I, np.nan))):
+                ok = _finite(x, ratio)
+                if ok.any():
+                    drawn[ax] = True
+                _scatter_open(ax, x[ok & ~band], ratio[ok & ~band], mu, s=10, label=f"μ = {mu:g}")
+                ax.scatter(x[ok & band], ratio[ok & band], marker="o", s=12, color=c,
+                           label=f"μ = {mu:g}, γ̇ > {thr:.3g} s-1")
+            notes.append(f"μ = {mu:g}: filled γ̇ > {thr:.3g} s-1")
+        for ax in (a, b):
+            if drawn[ax]:
+                ax.legend(fontsize=6)
+            else:
+                _empty(ax)
+        caption = ("Fig. 5 (paper): shear-stress intensity |τ|/p against pressure p (left) and inertial number "
+                   "I = γ̇ d0 sqrt(ρ/p), eq. (6) (right); filled symbols: band cells. " + "; ".join(notes) + "."
+                   + _missing_text(fields))
+        return _save(fig, stem, caption)
+
+
+def fig6(fields_by_mu, stem) -> list[Path]:
+    """Fig. 6: 'viscosity' |tau|/gamma_dot vs I per mu (log–log), reference slopes -1 (dashed) and -2 (dotted),
+    thin solid lines joining cells of the same r (vertically above each other)."""
+    fields = _by_mu(fields_by_mu, "fields")
+    mus = sorted(set(fields) | set(PAPER_MU))
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
+        for ax, mu in zip(axes[0], mus, strict=True):
+            ax.set(xlabel="I / 1", ylabel="|τ|/γ̇ / (Pa s)", title=f"μ = {mu:g}", xscale="log", yscale="log")
+            ds = fields.get(mu)
+            if ds is None:
+                _empty(ax, "no run passed in")
+                continue
+            I, tau, gd = _values(ds, "I"), _values(ds, "tau"), _values(ds, "gamma_dot")
+            visc = np.where(gd > 0, tau / np.where(gd > 0, gd, 1), np.nan)
+            ok = _finite(I, visc) & (np.nan_to_num(I) > 0) & (np.nan_to_num(visc) > 0)
+            if not ok.any():
+                _empty(ax)
+                continue
+            c = _color(mu)
+            for i in range(I.shape[0]):  # one r column: cells vertically above each other
+                col = ok[i]
+                if col.sum() >= 2:
+                    ax.plot(I[i, col], visc[i, col], "-", color=c, lw=0.4, alpha=0.6)
+            _scatter_open(ax, I[ok], visc[ok], mu, s=10)
+            x0, y0 = np.exp(np.median(np.log(I[ok]))), np.exp(np.median(np.log(visc[ok])))
+            xs = np.exp(np.linspace(np.log(I[ok].min()), np.log(I[ok].max()), 2))
+            ax.plot(xs, y0 * (xs / x0) ** -1, "k--", label="slope −1")
+            ax.plot(xs, y0 * (xs / x0) ** -2, "k:", label="slope −2")
+            ax.legend(fontsize=6)
+        caption = ("Fig. 6 (paper): shear 'viscosity' |τ|/γ̇ against I; dashed and dotted: slopes −1 and −2 "
+                   "through the median point; thin lines join cells at the same r. Paper: |τ|/γ̇ ∝ I^-1 and ∝ p."
+                   + _missing_text(fields))
+        return _save(fig, stem, caption)
+
+
+# ----------------------------------------------------------------------------- scaling
+
+def fig_scaling(scaling_by_mu, stem) -> list[Path]:
+    """Surface R_c(H) with the experimental law R_c = R_s (1 − (H/R_s)^(5/2)) and W(H) with the fitted
+    W = c H^alpha, both mu; heights excluded from the fits drawn open with an x."""
+    scal = _by_mu(scaling_by_mu, "scaling")
+    notes = []
+    with plt.rc_context(STYLE):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
+        a.set(xlabel="H / m", ylabel="surface R_c / m")
+        b.set(xlabel="H / m", ylabel="surface W / m")
+        drawn = False
+        law_drawn = set()
+        for mu, s in scal.items():
+            H = s["H"].values
+            R_c, W = s["R_c"].values, s["W"].values
+            R_c_se, W_se = s["R_c_se"].values, s["W_se"].values
+            used = s["used"].values.astype(bool)
+            c = _color(mu)
+            for ax, y, e in ((a, R_c, R_c_se), (b, W, W_se)):
+                ok = np.isfinite(y)
+                drawn |= bool(ok.any())
+                u, x = ok & used, ok & ~used
+                ax.errorbar(H[u], y[u], yerr=np.nan_to_num(e[u]), fmt="o", color=c, ms=4, capsize=2,
+                            label=f"μ = {mu:g}")
+                if x.any():
+                    ax.plot(H[x], y[x], "x", color=c, ms=6, label=f"μ = {mu:g}, excluded")
+            R_s = float(s.attrs.get("R_s", math.nan))
+            if np.isfinite(R_s) and H.size and R_s not in law_drawn:
+                law_drawn.add(R_s)
+                hs = np.linspace(0, max(H.max(), 1e-9) * 1.05, 100)
+                a.plot(hs, R_s * (1 - (hs / R_s) ** 2.5), "k-", lw=0.8, label="(R_s−R_c)/R_s = (H/R_s)^(5/2)")
+            alpha, cW = float(s["alpha"]), float(s["W_prefactor"])
+            if np.isfinite(alpha) and np.isfinite(cW) and used.any():
+                hs = np.linspace(H[used].min(), H[used].max(), 50)
+                b.plot(hs, cW * hs ** alpha, "-", color=c, lw=0.8, label=f"W ∝ H^{alpha:.2f}")
+            notes.append(f"μ = {mu:g}: β = {float(s['beta']):.3g} [{float(s['beta_ci_low']):.3g}, "
+                         f"{float(s['beta_ci_high']):.3g}], α = {alpha:.3g}, agreement = {float(s['agreement']):.3g}, "
+                         f"{int(used.sum())} of {used.size} heights used")
+            for h, why in zip(H[~used], s["reason"].values[~used], strict=True):
+                notes.append(f"μ = {mu:g}, H = {h:.4g} m excluded: {why}")
+        if drawn:
+            a.legend(fontsize=6)
+            b.legend(fontsize=6)
+        else:
+            _empty(a)
+            _empty(b)
+        caption = ("Scaling (paper section 3, experiment of Fenistein & van Hecke): surface shear-band centre R_c "
+                   "and width W against fill height H from the erf fits of eq. (2); black: the experimental law "
+                   "(R_s − R_c)/R_s = (H/R_s)^(5/2); crosses: heights excluded from the fits. " + "; ".join(notes)
+                   + "." + _missing_text(scal))
+        return _save(fig, stem, caption)
+
+
+# ----------------------------------------------------------------------------- workflow entry
+
+#: workflow figure name (ringshear_workflow.FIGURES) -> what it draws
+WORKFLOW_FIGURES = {"band_centre_width": "fig_scaling", "strain_rate": "fig3", "fabric": "fig2", "stress": "fig4",
+                    "stress_ratio": "fig5", "viscosity": "fig6"}
+
+
+def make_figures(fields: dict, bands: dict, scaling: dict, out: dict) -> dict[str, list[Path]]:
+    """Entry of the workflow's ``figures`` rule: ``fields``/``bands`` scene -> path, ``scaling`` group
+    ('mu<value>') -> path, ``out`` figure name -> PNG path. Figs. 2–6 use each mu's reference scene
+    (``report.reference_scenes``: fill height closest to 0.037 m × R_o/0.110)."""
+    f = {k: open_output(v, "fields") for k, v in fields.items()}
+    b = {k: open_output(v, "bands") for k, v in bands.items()}
+    refs = reference_scenes(f, b)
+    f_mu = {mu: f.get(name) for mu, name in refs.items()}
+    b_mu = {mu: b.get(name) for mu, name in refs.items()}
+    s_mu = {}
+    for group, path in scaling.items():
+        ds = open_output(path, "scaling")
+        mu = mu_of(ds)
+        s_mu[mu if np.isfinite(mu) else float(str(group).removeprefix("mu"))] = ds
+    draw = {"fig_scaling": lambda stem: fig_scaling(s_mu, stem), "fig3": lambda stem: fig3(f_mu, b_mu, stem),
+            "fig2": lambda stem: fig2(f_mu, stem), "fig4": lambda stem: fig4(f_mu, stem),
+            "fig5": lambda stem: fig5(f_mu, stem), "fig6": lambda stem: fig6(f_mu, stem)}
+    done = {}
+    for name, png in out.items():
+        if name not in WORKFLOW_FIGURES:
+            raise ValueError(f"make_figures: unknown figure {name!r}, allowed: {sorted(WORKFLOW_FIGURES)}")
+        done[name] = draw[WORKFLOW_FIGURES[name]](Path(png).with_suffix(""))
+    return done

@@ -1,0 +1,118 @@
+"""Report numbers of Luding, 'The effect of friction on wide shear bands', recovered from synthetic outputs."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis import report as R
+
+from .figure_data import make_bands, make_fields, make_scaling
+
+
+def test_band_friction_tau_over_p_0_3_gives_psi_17_46_degrees():
+    bf = R.band_friction(make_fields(tau_over_p=0.3), 0.02)
+    assert bf.n_cells > 10
+    assert bf.tau_over_p == pytest.approx(0.3, abs=1e-12)
+    assert bf.psi_deg == pytest.approx(17.4576, abs=1e-3)
+    assert bf.mu_eff == pytest.approx(0.3, abs=1e-12)
+
+
+def test_band_friction_uses_only_cells_above_threshold():
+    ds = make_fields(tau_over_p=0.14)
+    tau = ds["tau"].values.copy()
+    tau[ds["gamma_dot"].values <= 0.02] = 0.9 * ds["p"].values[ds["gamma_dot"].values <= 0.02]
+    ds["tau"] = (("r", "z"), tau)
+    bf = R.band_friction(ds, 0.02)
+    assert bf.tau_over_p == pytest.approx(0.14, abs=1e-12)
+    assert bf.psi_deg == pytest.approx(math.degrees(math.asin(0.14)), abs=1e-9)  # paper: about 8 degrees
+
+
+def test_window_stats_recover_g2_and_ranges():
+    ds = make_fields(g2=1.1)
+    ws = R.paper_window_stats(ds)
+    assert ws.g2 == pytest.approx(1.1, rel=1e-12)
+    assert ws.scale == pytest.approx(1.0)
+    sel = R.window_mask(ds)
+    assert ws.n_cells == int(sel.sum()) > 0
+    assert ws.nu_min == pytest.approx(float(ds["nu"].values[sel].min()))
+    assert ws.C_max == pytest.approx(float(ds["C"].values[sel].max()))
+
+
+def test_window_is_scaled_with_R_o():
+    ds = make_fields()
+    ds.attrs["R_o"] = 0.055
+    m = R.window_mask(ds)
+    r = ds["r"].values[m.any(axis=1)]
+    assert r.min() >= 0.015 and r.max() <= 0.05
+
+
+def test_fit_through_origin_se_and_nan():
+    k, se, n = R.fit_through_origin([1, 2, 3, np.nan], [2, 4, 6, 1])
+    assert (k, se, n) == (2.0, 0.0, 3)
+    assert math.isnan(R.fit_through_origin([np.nan], [np.nan])[0])
+
+
+def test_viscosity_exponent_of_a_power_law():
+    ds = make_fields()
+    I = ds["I"].values
+    ds["tau"] = (("r", "z"), 3.0 * ds["gamma_dot"].values * I ** -1.0)
+    slope, se, n = R.viscosity_exponent(ds, 0.02)
+    assert slope == pytest.approx(-1.0, abs=1e-9) and n > 3
+
+
+def test_band_shape_and_height():
+    bs = R.band_shape(make_bands(A=0.51, B=0.49))
+    assert (bs.A, bs.B, bs.n_usable_z, bs.surface_usable) == (0.51, 0.49, 5, True)
+    H, _ = R.measured_height(make_fields(fill_height=0.039))
+    assert H == pytest.approx(0.039)
+
+
+def test_all_nan_inputs_give_nan_not_errors():
+    f, b = make_fields(all_nan=True), make_bands(all_nan=True)
+    assert math.isnan(R.band_friction(f).psi_deg)
+    assert R.paper_window_stats(f).n_cells == 0
+    assert math.isnan(R.band_shape(b).A)
+    rows = R.report_rows(0.4, f, b, make_scaling(all_nan=True))
+    assert any("not measured" in row[3] for row in rows)
+
+
+def test_reduced_scale_notes_and_daggers():
+    small = {"geometry": {"R_i": 0.01, "R_s": 0.03, "R_o": 0.04}, "N": 1395, "duration": 0.5, "f_o": 0.2,
+             "dt": 5e-6, "wedge_angle_deg": 90.0}
+    kinds = R.reduction_kinds(small)
+    assert set(kinds) == {"geometry", "N", "duration", "rate"}
+    assert R.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
+    assert R.not_comparable("H", {"geometry"}) and not R.not_comparable("g2", {"geometry"})
+    rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {"geometry": {"R_o": 0.04}})
+    assert all(row[3].endswith("†") for row in rows if row[0].startswith("H measured"))
+    assert not any(row[3].endswith("†") for row in rows if row[0].startswith("g2"))
+
+
+def test_scaling_rows_beta_and_agreement():
+    rows = {row[0].split(" (")[0]: row for row in R.report_rows(0.4, None, None, make_scaling(beta=2.5))}
+    beta_row = next(v for k, v in rows.items() if k.startswith("β"))
+    assert beta_row[2].startswith("2.5") and "inside" in beta_row[3]
+    assert rows["agreement with"][2] == "100 %" if "agreement with" in rows else True
+
+
+def test_write_report_markdown_and_html(tmp_path):
+    fields = {"H0.037_mu0": make_fields(0.0, tau_over_p=0.14), "H0.039_mu0.4": make_fields(0.4, tau_over_p=0.3)}
+    bands = {"H0.037_mu0": make_bands(0.0, W=0.014, R_c=0.072), "H0.039_mu0.4": make_bands(0.4)}
+    scaling = {0.0: make_scaling(0.0, beta=2.2), 0.4: make_scaling(0.4)}
+    fig = tmp_path / "fig2.png"
+    fig.write_bytes(b"png")
+    fig.with_suffix(".rst").write_text("caption of fig 2")
+    md, html = R.write_report(tmp_path / "report.md", fields, bands, scaling, [fig],
+                              {"geometry": {"R_i": 0.0147, "R_s": 0.085, "R_o": 0.110}, "N": 34518,
+                               "duration": 60.0, "f_o": 0.01, "dt": 1e-5, "wedge_angle_deg": 90})
+    text = md.read_text()
+    assert "17.5" in text and "8.05" in text          # psi of 0.3 and of 0.14
+    assert "every row is comparable" in text and "†" not in text
+    assert "caption of fig 2" in text and "![fig2](fig2.png)" in text
+    assert "agrees" in text                           # frictional band narrower and further inward
+    assert "<table>" in html.read_text()
+
+
+def test_write_report_missing_mu(tmp_path):
+    md, _ = R.write_report(tmp_path / "r.md", {"H0.039_mu0.4": make_fields(0.4)}, {}, {}, [], None)
+    assert "No ringshear output for μ = 0" in md.read_text()
