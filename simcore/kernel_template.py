@@ -373,7 +373,7 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
                 energy[1] += acc[t, A_WALL_POWER] * dt
         if n_bad > 0:
             return NONFINITE, s + 1, -1
-        if (s + 1) % check_every == 0:
+        if (s + 1) % check_every == 0 or n_far > 0:
             k = _escaped(pos, radius, n_mobile, P)
             if k >= 0:
                 if not math.isfinite(pos[k, 0] + pos[k, 1] + pos[k, 2]):

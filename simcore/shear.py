@@ -28,7 +28,7 @@ import numpy as np
 from simcore import ncio
 from simcore.prepare import load_packing
 from simcore.scene import Scene
-from simcore.step import Simulator, steps_for
+from simcore.step import SimulationError, Simulator, steps_for
 
 CHECKPOINT_NAME = "checkpoint.npz"
 
@@ -46,6 +46,14 @@ def save_checkpoint(sim: Simulator, folder: Path, meta: dict) -> Path:
     tmp = folder / (CHECKPOINT_NAME + ".tmp.npz")
     np.savez(tmp, meta=np.array(json.dumps(meta)), **sim.checkpoint_arrays())
     os.replace(tmp, path)
+    return path
+
+
+def save_failure_state(sim: Simulator, folder: Path) -> Path:
+    """All simulator arrays at the moment of a failure (numpy .npz), for inspection."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "failure_state.npz"
+    np.savez(path, **sim.checkpoint_arrays())
     return path
 
 
@@ -147,11 +155,15 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
                              "neighbour_rebuilds": sim.rebuilds, "resumed": int(resumed)})
     except KeyboardInterrupt:
         raise
+    except SimulationError as exc:
+        # keep nothing half-written; keep the failed state for inspection
+        writer.abort()
+        dump = save_failure_state(sim, ckpt_dir)
+        raise SimulationError(f"{exc} The state at failure is in {dump}.", exc.step, exc.particle) from exc
     except BaseException:
-        # an error (not an interruption): keep nothing half-written
         writer.abort()
         raise
-    if ckpt_dir.exists():
+    if (ckpt_dir / CHECKPOINT_NAME).exists():
         shutil.rmtree(ckpt_dir)
     log(f"shear run written: {path} ({wall:.1f} s wall, {rate:.3g} particle-steps/s)")
     return path

@@ -1,0 +1,128 @@
+"""Hard cases stay stable, or stop with a clear error (never a silent NaN)."""
+import math
+
+import numpy as np
+import pytest
+
+from simcore.step import SimulationError
+from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene
+
+
+def test_exploding_run_stops_naming_particle_step_and_quantity():
+    sc = free_space_scene(friction=False).replace(numerics={"dt": 2.0e-3, "allow_unstable_dt": True})
+    ex = radial(0.5)
+    c = at_azimuth(0.06, 0.5, 0.02)
+    sim = make_sim(sc, [c - 0.5e-3 * ex, c + 0.5e-3 * ex], 1e-3)
+    with pytest.raises(SimulationError) as err:
+        sim.run(2000)
+    msg = str(err.value)
+    assert "step" in msg and "particle" in msg
+    assert "outside the cell" in msg or "non-finite" in msg
+    assert err.value.step is not None and err.value.step <= 2000
+
+
+def test_strong_initial_overlaps_relax_without_explosion():
+    """A lattice pressed to overlaps of 30 % of a radius relaxes under the settling damping: no energy is
+    created, speeds stay bounded, and no particle leaves the cell."""
+    sc = scene(effects={"rough_walls": False})
+    a = 1e-3
+    s = 2 * a * (1 - 0.15)  # overlap 0.3 a with each lattice neighbour
+    er, et = radial(0.7), np.array([-math.sin(0.7), math.cos(0.7), 0.0])
+    c = at_azimuth(0.06, 0.7, 0.0)
+    pos = [c + i * s * er + j * s * et + [0, 0, a + k * s] for i in range(-4, 5) for j in range(-4, 5)
+           for k in range(5)]
+    sim = make_sim(sc, pos, a, damp_scale=10.0)
+    ke, pe = sim.kinetic_potential()
+    e0 = ke + pe + sim.elastic_energy
+    assert sim.overlap_max == pytest.approx(0.3 * a, rel=1e-6)
+    vmax = 0.0
+    for _ in range(40):
+        sim.run(500)
+        ke, pe = sim.kinetic_potential()
+        assert ke + pe + sim.elastic_energy <= e0 * (1 + 1e-9)
+        vmax = max(vmax, float(np.linalg.norm(sim.state.vel, axis=1).max()))
+    r = np.hypot(sim.state.pos[:, 0], sim.state.pos[:, 1])
+    assert np.all(np.isfinite(sim.state.pos))
+    assert np.all((r > sc.geometry.R_i) & (r < sc.geometry.R_o) & (sim.state.pos[:, 2] > 0))
+    # all the elastic energy of one particle's contacts in its own motion would give ~2 m/s
+    assert vmax < 2.0
+    assert sim.overlap_max < 0.5 * 0.3 * a  # relaxing: at most half the initial overlap is left
+
+
+def test_stiffer_particles_with_scaled_step_keep_energy_bounded(rng):
+    k = 1.0e5  # 1000 x stiffer, dt scaled by 1/sqrt(1000)
+    sc = free_space_scene(friction=False, normal_damping=False).replace(
+        material={"k_n": k, "radius_min": 1e-3, "radius_max": 1e-3},
+        numerics={"dt": 5.0e-6 / math.sqrt(1000.0)})
+    ex = radial(0.5)
+    c = at_azimuth(0.06, 0.5, 0.02)
+    pos = [c + i * 2.001e-3 * ex for i in range(-3, 4)]
+    vel = rng.normal(0, 0.05, (7, 3))
+    sim = make_sim(sc, pos, 1e-3, vel=vel)
+    ke0, _ = sim.kinetic_potential()
+    e0 = ke0 + sim.elastic_energy
+    for _ in range(20):
+        sim.run(2000)
+        ke, _ = sim.kinetic_potential()
+        assert abs(ke + sim.elastic_energy - e0) < 1e-4 * e0
+
+
+@pytest.mark.parametrize("mu", [0.0, 10.0])
+def test_extreme_friction_is_stable(mu, rng):
+    """mu = 0 exactly and mu = 10 (sticking almost everywhere): a falling block settles without blowing up."""
+    sc = scene(effects={"rough_walls": False}, material={"mu": mu})
+    assert sc.effects.friction == (mu > 0)
+    a = 1e-3
+    er, et = radial(0.7), np.array([-math.sin(0.7), math.cos(0.7), 0.0])
+    c = at_azimuth(0.06, 0.7, 0.0)
+    pos = [c + (i * er + j * et) * 2.05 * a + [0, 0, a * 1.01 + k * 2.05 * a]
+           for i in range(4) for j in range(4) for k in range(4)]
+    sim = make_sim(sc, pos, a, vel=rng.normal(0, 0.05, (64, 3)), spin=rng.normal(0, 20.0, (64, 3)))
+    sim.run(20000)
+    assert np.all(np.isfinite(sim.state.vel))
+    # nothing can fall faster than from the top of the block: sqrt(2 g h) + the initial speeds
+    assert float(np.linalg.norm(sim.state.vel, axis=1).max()) < math.sqrt(2 * 9.81 * 8 * a) + 0.3
+    assert sim.overlap_max < 0.1 * a
+
+
+def test_high_rotation_rate_keeps_every_particle_inside():
+    sc = scene(shear={"f_o": 5.0})  # outer wall speed 3.5 m/s: I far above 0.1
+    rng = np.random.default_rng(5)
+    n = 200
+    phi = rng.uniform(0.1, 1.4, n)
+    r = rng.uniform(0.09, 0.105, n)
+    pos = np.stack([r * np.cos(phi), r * np.sin(phi), rng.uniform(1.6e-3, 0.006, n)], axis=1)
+    glued_r = np.linspace(0.087, 0.108, 12)
+    glued = np.stack([glued_r * np.cos(0.7), glued_r * np.sin(0.7), np.zeros(12)], axis=1)
+    sim = make_sim(sc, np.concatenate([pos, glued]), 0.7e-3, glued=[0] * n + [4] * 12)
+    for _ in range(20):
+        sim.run(1000)  # the run stops with SimulationError if a particle crosses a wall
+    rr = np.hypot(sim.state.pos[:n, 0], sim.state.pos[:n, 1])
+    assert np.all(rr > sc.geometry.R_i) and np.all(rr < sc.geometry.R_o)
+    assert np.all(sim.state.pos[:n, 2] > 0)
+
+
+def test_particles_on_the_seam_and_at_the_walls_start_cleanly():
+    sc = scene(effects={"gravity": False, "rough_walls": False})
+    theta = sc.geometry.wedge_angle
+    a = 1e-3
+    pos = [at_azimuth(0.05, 0.0, 0.01), at_azimuth(0.05, theta - 1e-12, 0.01 + 2.5 * a),
+           at_azimuth(0.05, 0.0, 0.01 + 2 * a * 0.999) + [0, 1e-4, 0],
+           at_azimuth(sc.geometry.R_i + a, 0.5, 0.01), at_azimuth(sc.geometry.R_o - a, 0.5, 0.01),
+           at_azimuth(0.05, theta * 0.5, a)]
+    sim = make_sim(sc, pos, a)
+    sim.run(5000)
+    assert np.all(np.isfinite(sim.state.pos))
+    assert sim.n_contacts >= 1
+
+
+def test_single_particle_and_only_glued_particles_run():
+    sc = scene()
+    sim = make_sim(sc, [at_azimuth(0.05, 0.5, 0.01)], 1e-3)
+    sim.run(1000)
+    assert sim.state.pos[0, 2] < 0.01
+    only_glued = make_sim(sc, [at_azimuth(0.1, 0.3, 0.0), at_azimuth(0.05, 0.3, 0.0)], 1e-3, glued=[4, 3])
+    only_glued.run(1000)
+    assert only_glued.state.n_mobile == 0
+    ke, pe = only_glued.kinetic_potential()
+    assert ke == 0.0 and pe == 0.0
