@@ -124,30 +124,34 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 j = nbr[e]
                 aj = radius[j]
                 xj, yj = pos[j, 0], pos[j, 1]
-                vjx, vjy = vel[j, 0], vel[j, 1]
-                if ROTATION:
-                    wjx, wjy = spin[j, 0], spin[j, 1]
                 sh = 0
+                s_ = 0.0
                 if PERIODIC:
                     sh = shift[e]
                     if sh != 0:
                         s_ = st * sh
                         xj, yj = rotate_z(xj, yj, ct, s_)
-                        vjx, vjy = rotate_z(vjx, vjy, ct, s_)
-                        if ROTATION:
-                            wjx, wjy = rotate_z(wjx, wjy, ct, s_)
                 dx, dy, dz = xi - xj, yi - yj, zi - pos[j, 2]
                 r2 = dx * dx + dy * dy + dz * dz
                 rc = ai + aj
                 if r2 >= rc * rc:
                     if FRICTION:
-                        if ENERGY:
-                            acc[t, A_DISSIPATION] += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2
-                                                                  + spring[e, 2] ** 2)
-                        spring[e, 0] = 0.0
-                        spring[e, 1] = 0.0
-                        spring[e, 2] = 0.0
+                        if spring[e, 0] != 0.0 or spring[e, 1] != 0.0 or spring[e, 2] != 0.0:
+                            if ENERGY:
+                                acc[t, A_DISSIPATION] += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2
+                                                                      + spring[e, 2] ** 2)
+                            spring[e, 0] = 0.0
+                            spring[e, 1] = 0.0
+                            spring[e, 2] = 0.0
                     continue
+                # in contact: now load the partner's velocities (rotated into i's frame across the seam)
+                vjx, vjy = vel[j, 0], vel[j, 1]
+                if ROTATION:
+                    wjx, wjy = spin[j, 0], spin[j, 1]
+                if PERIODIC and sh != 0:
+                    vjx, vjy = rotate_z(vjx, vjy, ct, s_)
+                    if ROTATION:
+                        wjx, wjy = rotate_z(wjx, wjy, ct, s_)
                 mi = mass[i]
                 if j >= n_mobile:
                     m_r = mi

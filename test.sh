@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Run every test: ./test.sh [pytest arguments]
+# Creates .venv from requirements.txt when it is missing or requirements.txt changed,
+# then runs pytest: the unit tests and the smoke workflow end to end.
+set -euo pipefail
+cd "$(dirname "$0")"
+source workflow/venv.sh
+ensure_venv
+exec .venv/bin/python -m pytest "$@"

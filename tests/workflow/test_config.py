@@ -1,0 +1,146 @@
+"""Config validation: a typo, a YAML string number or a value out of range is an error naming the key."""
+import copy
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import ringshear_workflow as rw
+from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
+
+SMOKE = load_yaml(ROOT / "config" / "smoke.yaml")
+CONFIG_SCHEMA = load_yaml(SCHEMA)
+
+
+def invalid(mutate):
+    cfg = copy.deepcopy(SMOKE)
+    mutate(cfg)
+    with pytest.raises(rw.ConfigError) as info:
+        rw.validate_config(cfg, SCHEMA)
+    return str(info.value)
+
+
+def test_unknown_key_is_named():
+    msg = invalid(lambda c: c.update(anaylsis={}))
+    assert "anaylsis" in msg and "known keys" in msg
+    msg = invalid(lambda c: c["analysis"].update(t_stop=1.0))
+    assert "t_stop" in msg
+
+
+def test_yaml_1e_minus_3_string_is_caught():
+    cfg = yaml.safe_load("grid: {fill_height: [1e-3], mu: [0.4]}")
+    assert cfg["grid"]["fill_height"] == ["1e-3"]  # the YAML pitfall itself
+    with pytest.raises(rw.ConfigError, match=r"grid\.fill_height\.0 = '1e-3'.*1\.0e-3"):
+        rw.validate_config(cfg, SCHEMA)
+
+
+def test_negative_mu_is_named():
+    msg = invalid(lambda c: c["grid"].update(mu=[-0.1]))
+    assert "grid.mu.0 = -0.1" in msg and ">= 0" in msg
+
+
+def test_method_enum():
+    assert "analysis.method = 'lucy'" in invalid(lambda c: c["analysis"].update(method="lucy"))
+
+
+def test_scene_defaults_checked_by_simcore_schema():
+    msg = invalid(lambda c: c["scene_defaults"]["shear"].update(f_0=0.1))
+    assert "scene_defaults" in msg and "f_0" in msg
+    msg = invalid(lambda c: c["scene_defaults"].setdefault("material", {}).update(density="2e3"))
+    assert "material.density" in msg
+
+
+@pytest.mark.parametrize("key,value", [("filling", {"fill_height": 0.01}), ("material", {"mu": 0.2}),
+                                       ("numerics", {"threads": 4})])
+def test_reserved_keys_refused(key, value):
+    msg = invalid(lambda c: c["scene_defaults"].update({key: value}))
+    assert f"{key}.{next(iter(value))}" in msg and "not set here" in msg
+
+
+def test_override_of_unknown_scene():
+    assert "H0.9_mu0.4" in invalid(lambda c: c.update(scene_overrides={"H0.9_mu0.4": {"shear": {"f_o": 0.5}}}))
+
+
+def test_override_bad_name_pattern():
+    assert "scene_overrides" in invalid(lambda c: c.update(scene_overrides={"H0.005_mu0.40.": {}}))
+
+
+def test_cross_scene_checks():
+    assert "t_end" in invalid(lambda c: c["analysis"].update(t_end=5.0))
+    assert "t_start < t_end" in invalid(lambda c: c["analysis"].update(t_start=0.15, t_end=0.1))
+    msg = invalid(lambda c: c["scene_defaults"]["numerics"].update(dt=1.0e-3))
+    assert "numerics.dt" in msg
+
+
+# --- property test: any one leaf of a valid config broken against its schema is named
+
+
+def _leaves(schema, path=()):
+    """(path, leaf schema) of the number/string/integer leaves of the config schema."""
+    for key, sub in schema.get("properties", {}).items():
+        if sub.get("type") == "object" and "properties" in sub:
+            yield from _leaves(sub, path + (key,))
+        elif sub.get("type") in ("number", "integer", "string"):
+            yield path + (key,), sub
+        elif sub.get("type") == "array":
+            yield path + (key, 0), sub["items"]
+
+
+LEAVES = list(_leaves(CONFIG_SCHEMA))
+
+
+def _bad_values(leaf):
+    """Strategies of values that the leaf schema refuses."""
+    opts = [st.sampled_from(["1e-3", "x", None, [1], {"a": 1}])] if leaf["type"] != "string" else \
+        [st.sampled_from([1, 2.5, None, [1]])]
+    if "minimum" in leaf:
+        opts.append(st.floats(max_value=leaf["minimum"], exclude_max=True, allow_nan=False, allow_infinity=False,
+                              min_value=-1e6))
+    if "exclusiveMinimum" in leaf:
+        opts.append(st.floats(max_value=leaf["exclusiveMinimum"], allow_nan=False, min_value=-1e6))
+    if "maximum" in leaf:
+        opts.append(st.floats(min_value=leaf["maximum"], exclude_min=True, allow_nan=False, allow_infinity=False,
+                              max_value=1e9))
+    if "enum" in leaf:
+        opts.append(st.text(min_size=1, max_size=8).filter(lambda s: s not in leaf["enum"]))
+    if leaf["type"] == "integer":
+        opts.append(st.just(1.5))
+    return st.one_of(opts)
+
+
+@st.composite
+def broken_config(draw):
+    path, leaf = draw(st.sampled_from(LEAVES))
+    value = draw(_bad_values(leaf))
+    cfg = copy.deepcopy(SMOKE)
+    node = cfg
+    for part in path[:-1]:
+        node = node.setdefault(part, {})
+    node[path[-1]] = value
+    return ".".join(map(str, path)), cfg
+
+
+@settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow], deadline=None)
+@given(broken_config())
+def test_any_broken_leaf_is_named(case):
+    dotted, cfg = case
+    with pytest.raises(rw.ConfigError) as info:
+        rw.validate_config(cfg, SCHEMA, check_scenes=False)
+    assert f"config: {dotted} = " in str(info.value)
+
+
+def test_snakemake_refuses_invalid_config(project):
+    cfg = copy.deepcopy(SMOKE)
+    cfg["grid"]["mu"] = [-1.0]
+    (project / "config" / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    proc = snakemake(project, "-n", "--configfile", "config/bad.yaml", "--replace-workflow-config", check=False)
+    assert proc.returncode != 0
+    assert "grid.mu.0 = -1.0" in proc.stdout + proc.stderr
+    assert job_counts(proc) == {}
+
+
+def test_snakemake_config_strings_are_caught(project):
+    proc = snakemake(project, "-n", "--config", "grid={'fill_height': [0.01], 'mu': [0.4]}", check=False)
+    assert proc.returncode != 0
+    assert "grid.fill_height.0 = '0.01'" in proc.stdout + proc.stderr

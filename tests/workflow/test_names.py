@@ -1,0 +1,86 @@
+"""Scene names, the grid, targets and code hashes (workflow/lib/ringshear_workflow.py)."""
+import re
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import ringshear_workflow as rw
+from conftest import ROOT, load_yaml
+
+
+def test_zero_and_float_noise_have_one_spelling():
+    assert rw.format_number(0) == rw.format_number(0.0) == "0"
+    assert rw.format_number(0.1 + 0.2) == "0.3"
+    assert rw.format_number(1.0) == rw.format_number(1) == "1"
+    assert rw.scene_name(0.037, 0.4) == "H0.037_mu0.4"
+    assert rw.scene_name(0.03, 0) == "H0.03_mu0"
+    assert rw.mu_group(0.40) == "mu0.4"
+
+
+@pytest.mark.parametrize("bad", [-0.1, "1e-3", True, None, 0.1234567])
+def test_format_number_refuses(bad):
+    with pytest.raises(rw.ConfigError):
+        rw.format_number(bad)
+
+
+decimal = st.integers(min_value=0, max_value=10**7).map(lambda i: i / 10**6)
+
+
+@given(decimal, decimal)
+def test_names_match_wildcards_and_round_trip(h, mu):
+    name = rw.scene_name(h, mu)
+    m = re.fullmatch(rf"H({rw.NUMBER_RE})_mu({rw.NUMBER_RE})", name)
+    assert m and re.fullmatch(rw.SCENE_RE, name)
+    assert float(m.group(1)) == pytest.approx(h, abs=1e-12)
+    assert float(m.group(2)) == pytest.approx(mu, abs=1e-12)
+    assert re.fullmatch(rw.GROUP_RE, rw.mu_group(mu))
+
+
+@given(st.lists(decimal, min_size=1, max_size=6, unique=True))
+def test_distinct_values_give_distinct_names(values):
+    assert len({rw.format_number(v) for v in values}) == len(values)
+
+
+def test_grid_groups_and_targets():
+    cfg = rw.validate_config(load_yaml(ROOT / "config" / "smoke.yaml"), ROOT / "workflow/schemas/config.schema.yaml",
+                             check_scenes=False)
+    names = rw.scene_names(cfg)
+    assert len(names) == len(cfg["grid"]["fill_height"]) * len(cfg["grid"]["mu"])
+    groups = rw.groups(cfg)
+    assert sorted(n for g in groups.values() for n in g) == sorted(names)
+    for g, members in groups.items():
+        hs = rw.group_fill_heights(cfg, g)
+        assert hs == sorted(hs) and all(n.endswith("_" + g) for n in members)
+    cfg["run_until"] = "shear"
+    assert all(t.endswith(("packing.nc", "shear.nc")) for t in rw.targets(cfg))
+    cfg["run_until"] = "report"
+    full = rw.targets(cfg)
+    assert "results/report.md" in full and len(full) == 4 * len(names) + len(groups) + len(rw.FIGURES) + 1
+
+
+def test_duplicate_names_refused():
+    with pytest.raises(rw.ConfigError, match="both give scene name"):
+        rw.grid({"grid": {"fill_height": [0.01, 0.0100000000001], "mu": [0.4]}})
+
+
+def test_source_hash_depends_on_contents_only(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "a.py").write_text("x = 1\n")
+    (pkg / "s.yaml").write_text("k: 1\n")
+    h0 = rw.source_hash(tmp_path, "pkg")
+    (pkg / "a.py").touch()
+    (pkg / "__pycache__").mkdir()
+    (pkg / "__pycache__" / "a.cpython-311.pyc").write_bytes(b"junk")
+    assert rw.source_hash(tmp_path, "pkg") == h0
+    (pkg / "s.yaml").write_text("k: 2\n")
+    assert rw.source_hash(tmp_path, "pkg") != h0
+    assert rw.source_hash(tmp_path, "missing") == rw.source_hash(tmp_path, "missing2")
+    assert rw.source_hash(tmp_path, "pkg", "pkg/a.py") == rw.source_hash(tmp_path, "pkg")
+    assert rw.source_hash(tmp_path, "pkg/a.py") != rw.source_hash(tmp_path, "pkg")
+
+
+def test_deep_merge_keeps_siblings():
+    assert rw.deep_merge({"a": {"x": 1, "y": 2}, "b": [1]}, {"a": {"y": 3}, "b": [2]}) == {"a": {"x": 1, "y": 3},
+                                                                                         "b": [2]}

@@ -1,0 +1,455 @@
+"""The workflow's own logic: config validation, the scene grid, per-job scenes, code hashes.
+
+Contract: the Snakefile and its rules hold declarations only; everything they
+compute comes from here, so it can be tested without Snakemake.
+
+- ``validate_config(config, schema)`` checks the workflow config against the
+  closed ``workflow/schemas/config.schema.yaml``, fills its defaults, checks
+  the partial scenes against simcore's scene schema and the cross-key rules,
+  and raises :class:`ConfigError` naming the key, the value and the allowed
+  range.
+- ``format_number`` is the ONE canonical spelling of a number in a file name;
+  ``scene_name(H, mu)`` (``H0.037_mu0.4``) and ``mu_group(mu)`` (``mu0.4``)
+  are built from it and only from it.
+- ``scene_json(config, name, stage)`` is the canonical JSON string of the
+  validated scene of one job; passed as ONE ``params`` value, so a change of
+  any value of that scene (and only of that scene) reruns its jobs.
+- ``source_hash(root, *paths)`` hashes the contents of source files and
+  ``rule_code_hash(root, package, script)`` those a rule depends on (its
+  library package and its script), so an edit reruns the dependent jobs and
+  a touch or a fresh clone does not.
+
+Nothing here imports Snakemake. simcore is imported lazily (scene checks only).
+"""
+from __future__ import annotations
+
+import contextlib
+import copy
+import hashlib
+import json
+import os
+import time
+import traceback
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import jsonschema
+import yaml
+
+#: number spelling in names: digits, optionally a point and digits (no sign, no exponent)
+NUMBER_RE = r"[0-9]+(?:\.[0-9]+)?"
+#: regex of the ``{scene}`` wildcard
+SCENE_RE = rf"H{NUMBER_RE}_mu{NUMBER_RE}"
+#: regex of the ``{group}`` wildcard (one friction coefficient)
+GROUP_RE = rf"mu{NUMBER_RE}"
+#: decimals kept in names; grid values with more are refused
+NAME_DECIMALS = 6
+
+#: stages of one scene and of the whole study, in DAG order
+STAGES = ("packing", "shear", "fields", "bands", "scaling", "report")
+#: scene sections that the packing depends on (the shear section does not)
+PREPARE_SECTIONS = ("name", "geometry", "material", "effects", "filling", "preparation", "numerics")
+#: keys a scene override may not set: the grid owns them, ``threads:`` owns threads
+RESERVED_SCENE_KEYS = (("name",), ("filling", "fill_height"), ("material", "mu"), ("numerics", "threads"))
+#: figures that the ``figures`` rule writes (results/figures/<name>.png), after the paper
+FIGURES = (
+    "band_centre_width",  # R_c(z), W(z) per scene and R_c(H), W(H) at the surface (eq. 2, Fig. 3)
+    "strain_rate",  # strain-rate maps with R_c and W (eq. 3, Fig. 3)
+    "fabric",  # trF vs nu C and p vs trF (eq. 1, Fig. 2)
+    "stress",  # |tau| vs p (eqs. 4-5, Fig. 4)
+    "stress_ratio",  # |tau|/p vs p and I (eq. 6, Fig. 5)
+    "viscosity",  # |tau|/gamma-dot vs I (Fig. 6)
+)
+
+
+STRING_NUMBER_HINT = (" (a string: YAML reads 1e-3, and snakemake --config reads every value, as a string;"
+                      " write 1.0e-3 in a config file)")
+
+
+class ConfigError(ValueError):
+    """Invalid workflow config; the message names the key, the value and the allowed range."""
+
+
+# ----------------------------------------------------------------------------- names
+
+
+def format_number(x: float) -> str:
+    """Canonical spelling of a grid value: ``0`` and ``0.0`` -> ``"0"``, ``0.30000000000000004`` -> ``"0.3"``.
+
+    Fixed-point with at most NAME_DECIMALS decimals, trailing zeros dropped.
+    Raises ConfigError for negative values, non-numbers and values with more decimals.
+    """
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ConfigError(f"grid value {x!r}: allowed: a number (write 1.0e-3, not 1e-3)")
+    if x < 0:
+        raise ConfigError(f"grid value {x!r}: allowed: >= 0")
+    rounded = round(float(x), NAME_DECIMALS)
+    if abs(rounded - float(x)) > 1e-12 * max(1.0, abs(float(x))):
+        raise ConfigError(f"grid value {x!r}: allowed: at most {NAME_DECIMALS} decimals")
+    text = f"{rounded:.{NAME_DECIMALS}f}".rstrip("0").rstrip(".")
+    return text or "0"
+
+
+def scene_name(fill_height: float, mu: float) -> str:
+    """Name of the scene at (H, mu), e.g. ``H0.037_mu0.4``."""
+    return f"H{format_number(fill_height)}_mu{format_number(mu)}"
+
+
+def mu_group(mu: float) -> str:
+    """Name of the scaling group of one friction coefficient, e.g. ``mu0.4``."""
+    return f"mu{format_number(mu)}"
+
+
+# ----------------------------------------------------------------------------- grid
+
+
+def grid(config: dict) -> dict[str, tuple[float, float]]:
+    """Scene name -> (H, mu) for every grid point, mu-major, in config order."""
+    out: dict[str, tuple[float, float]] = {}
+    for mu in config["grid"]["mu"]:
+        for h in config["grid"]["fill_height"]:
+            name = scene_name(h, mu)
+            if name in out:
+                raise ConfigError(
+                    f"grid: (fill_height={h!r}, mu={mu!r}) and {out[name]!r} both give scene name {name}; "
+                    "allowed: values distinct after rounding to 6 decimals")
+            out[name] = (float(h), float(mu))
+    return out
+
+
+def scene_names(config: dict) -> list[str]:
+    return list(grid(config))
+
+
+def groups(config: dict) -> dict[str, list[str]]:
+    """Scaling group (``mu0.4``) -> its scene names, sorted by H."""
+    out: dict[str, list[tuple[float, str]]] = {}
+    for name, (h, mu) in grid(config).items():
+        out.setdefault(mu_group(mu), []).append((h, name))
+    return {g: [n for _, n in sorted(items)] for g, items in out.items()}
+
+
+def group_fill_heights(config: dict, group: str) -> list[float]:
+    """The fill heights of one group, in the order of ``groups(config)[group]``, m."""
+    g = grid(config)
+    return [g[n][0] for n in groups(config)[group]]
+
+
+# ----------------------------------------------------------------------------- scenes
+
+
+def deep_merge(base: dict, update: dict) -> dict:
+    """A copy of ``base`` with ``update`` merged in, nested mappings merged, everything else replaced."""
+    out = copy.deepcopy(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def scene_dict(config: dict, name: str) -> dict:
+    """The partial scene of one grid point: scene_defaults, then (name, H, mu), then its override."""
+    g = grid(config)
+    if name not in g:
+        raise ConfigError(f"scene {name!r}: not on the grid; allowed: {', '.join(g)}")
+    h, mu = g[name]
+    scene = deep_merge(config.get("scene_defaults", {}),
+                       {"name": name, "filling": {"fill_height": h}, "material": {"mu": mu}})
+    return deep_merge(scene, config.get("scene_overrides", {}).get(name, {}))
+
+
+def full_scene(config: dict, name: str):
+    """The validated simcore Scene of one grid point (``simcore.scene.load_scene``)."""
+    from simcore.scene import load_scene
+
+    return load_scene(scene_dict(config, name))
+
+
+def scene_json(config: dict, name: str, stage: str) -> str:
+    """Canonical JSON of the scene that a job of ``stage`` ('prepare' or 'shear') depends on.
+
+    'shear' is the whole validated scene with its defaults filled in (Scene.to_json());
+    'prepare' leaves out the shear section, so a change of shearing time or rate
+    reruns the shear run but not the packing.
+    """
+    # null leaves (filling.n_mobile = None: "not given") are dropped: load_scene refuses them
+    full = _drop_none(json.loads(full_scene(config, name).to_json()))
+    if stage == "prepare":
+        full = {k: v for k, v in full.items() if k in PREPARE_SECTIONS}
+    elif stage != "shear":
+        raise ValueError(f"stage {stage!r}: allowed: 'prepare', 'shear'")
+    return canonical_json(full)
+
+
+def _drop_none(tree):
+    if isinstance(tree, dict):
+        return {k: _drop_none(v) for k, v in tree.items() if v is not None}
+    return tree
+
+
+def job_scene(scene_json_text: str, threads: int):
+    """The Scene a job runs: the scene from params, with numerics.threads set to the job's threads.
+
+    Threads are how to run, not what to compute, so they are not in the params string
+    (a change of ``threads:`` reruns nothing).
+    """
+    from simcore.scene import load_scene
+
+    data = json.loads(scene_json_text)
+    data.setdefault("numerics", {})["threads"] = int(threads)
+    return load_scene(data)
+
+
+# ----------------------------------------------------------------------------- analysis
+
+
+#: config analysis key -> keyword of analysis.fields.FieldSettings
+FIELD_SETTING_NAMES = {"t_start": "t_start", "t_end": "t_end", "dr": "dr", "dz": "dz", "method": "method",
+                       "kernel_width": "width"}
+
+
+def canonical_json(data: Any) -> str:
+    return json.dumps(data, sort_keys=True, separators=(",", ":"))
+
+
+def field_settings(config: dict) -> dict:
+    """Keyword arguments of ``analysis.fields.FieldSettings`` from config ``analysis`` (m, s)."""
+    a = config["analysis"]
+    return {kw: a[key] for key, kw in sorted(FIELD_SETTING_NAMES.items())}
+
+
+def band_settings(config: dict) -> dict:
+    """Keyword arguments of ``analysis.bands.compute_bands`` (config ``analysis.bands``)."""
+    return dict(sorted(config["analysis"]["bands"].items()))
+
+
+def scaling_settings(config: dict) -> dict:
+    """Keyword arguments of ``analysis.scaling.compute_scaling`` (config ``analysis.scaling``)."""
+    return dict(sorted(config["analysis"]["scaling"].items()))
+
+
+def digest(*values: str) -> str:
+    """sha256 (16 hex digits) of a job's params: written into its output as ``config_hash``."""
+    h = hashlib.sha256()
+    for v in values:
+        h.update(str(v).encode() + b"\0")
+    return h.hexdigest()[:16]
+
+
+# ----------------------------------------------------------------------------- code hashes
+
+
+def source_hash(root: str | Path, *paths: str, patterns: tuple[str, ...] = ("*.py", "*.yaml")) -> str:
+    """sha256 (16 hex digits) of the names and contents of source files under ``root``.
+
+    Each of ``paths`` is a file or a folder (searched recursively for ``patterns``);
+    __pycache__ is skipped and a missing path counts as empty. Depends on contents
+    only: a touch or a fresh clone gives the same hash, an edit a new one.
+    """
+    root = Path(root)
+    files: set[Path] = set()
+    for rel in paths:
+        base = root / rel
+        if base.is_file():
+            files.add(base)
+        elif base.is_dir():
+            files |= {p for pat in patterns for p in base.rglob(pat) if "__pycache__" not in p.parts}
+    digest = hashlib.sha256()
+    for path in sorted(files):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()[:16]
+
+
+def rule_code_hash(root: str | Path, package: str, script: str) -> str:
+    """Code a rule's outputs depend on: the library package it calls and its script (by content).
+
+    Used as ``params.code`` together with ``rerun-triggers`` without ``code`` (the
+    profiles): Snakemake's own code trigger reruns on a mere touch of a script.
+    """
+    return source_hash(root, package, f"workflow/scripts/{script}")
+
+
+# ----------------------------------------------------------------------------- targets
+
+
+def targets(config: dict) -> list[str]:
+    """The files ``rule all`` asks for: every stage up to ``run_until``."""
+    until = STAGES.index(config["run_until"])
+    names = scene_names(config)
+    per_scene = {"packing": "packing.nc", "shear": "shear.nc", "fields": "fields.nc", "bands": "bands.nc"}
+    out: list[str] = []
+    for stage in STAGES[: until + 1]:
+        if stage in per_scene:
+            out += [f"results/{n}/{per_scene[stage]}" for n in names]
+        elif stage == "scaling":
+            out += [f"results/scaling/{g}.nc" for g in groups(config)]
+        elif stage == "report":
+            out += [f"results/figures/{f}.png" for f in FIGURES] + ["results/report.md"]
+    return out
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+def _path_text(path) -> str:
+    return ".".join(str(p) for p in path) or "(top level)"
+
+
+def _range_text(schema: dict) -> str:
+    parts = [str(schema["type"])] if "type" in schema else []
+    for word, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
+        if word in schema:
+            parts.append(f"{sym} {schema[word]}")
+    if "enum" in schema:
+        parts.append(f"one of {schema['enum']}")
+    if "pattern" in schema:
+        parts.append(f"matching {schema['pattern']}")
+    if schema.get("additionalProperties") is False and "properties" in schema:
+        parts.append("known keys: " + ", ".join(sorted(schema["properties"])))
+    return ", ".join(parts) or "see the schema"
+
+
+def _schema_errors(schema: dict, data: Any, what: str) -> list[str]:
+    validator = jsonschema.Draft202012Validator(schema)
+    try:
+        found = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
+    except TypeError as exc:  # a bound of the schema itself is not a number
+        raise ConfigError(
+            f"{what}: the schema has a non-numeric bound ({exc}); PyYAML reads 1.0e5 as a string, "
+            "write 1.0e+5 in the schema") from exc
+    lines = []
+    for err in found:
+        value = err.instance
+        hint = STRING_NUMBER_HINT if isinstance(value, str) and _looks_numeric(value) else ""
+        lines.append(f"{what}: {_path_text(err.absolute_path)} = {value!r}: {err.message}; "
+                     f"allowed: {_range_text(err.schema)}{hint}")
+    return lines
+
+
+def _looks_numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _fill_defaults(schema: dict, data: dict) -> dict:
+    out = copy.deepcopy(data)
+    for key, sub in schema.get("properties", {}).items():
+        if key not in out and "default" in sub:
+            out[key] = copy.deepcopy(sub["default"])
+        if sub.get("type") == "object" and isinstance(out.get(key), dict):
+            out[key] = _fill_defaults(sub, out[key])
+    return out
+
+
+def load_schema(path: str | Path) -> dict:
+    return yaml.safe_load(Path(path).read_text())
+
+
+def validate_config(config: dict, schema: dict | str | Path, check_scenes: bool = True) -> dict:
+    """Validate the workflow config and return a copy with defaults filled in.
+
+    Checks, in order: the closed config schema; scene_defaults and each
+    scene_override against simcore's scene schema (partial scenes); reserved
+    keys in them; override names on the grid; every assembled scene with
+    ``simcore.scene.load_scene`` (cross-field rules, time step); the averaging
+    window inside every scene's shearing time. All problems of a step are
+    reported together, each naming its key.
+    """
+    if isinstance(schema, (str, Path)):
+        schema = load_schema(schema)
+    if not isinstance(config, dict):
+        raise ConfigError(f"config: top level must be a mapping, got {type(config).__name__}")
+    errors = _schema_errors(schema, config, "config")
+    if errors:
+        raise ConfigError("\n".join(errors))
+    cfg = _fill_defaults(schema, config)
+    names = scene_names(cfg)
+    if not check_scenes:
+        return cfg
+
+    from simcore.scene import SceneError, scene_schema
+
+    sschema = scene_schema()
+    partials = [("scene_defaults", cfg["scene_defaults"])]
+    partials += [(f"scene_overrides.{n}", p) for n, p in cfg["scene_overrides"].items()]
+    for where, partial in partials:
+        errors += _schema_errors(sschema, partial, f"config {where}")
+        for key in RESERVED_SCENE_KEYS:
+            node = partial
+            for part in key:
+                node = node.get(part, None) if isinstance(node, dict) else None
+            if node is not None:
+                owner = {"numerics": "threads:", "name": "the scene-name formatter"}.get(key[0], "grid:")
+                errors.append(f"config {where}: {'.'.join(key)} = {node!r}: allowed: not set here, "
+                              f"it is set by {owner}")
+    for n in cfg["scene_overrides"]:
+        if n not in names:
+            errors.append(f"config scene_overrides: {n!r}: not a scene of the grid; allowed: {', '.join(names)}")
+    if errors:
+        raise ConfigError("\n".join(errors))
+
+    a = cfg["analysis"]
+    if not a["t_start"] < a["t_end"]:
+        errors.append(f"config analysis: t_start = {a['t_start']} s, t_end = {a['t_end']} s: "
+                      "allowed: t_start < t_end")
+    for n in names:
+        try:
+            scene = full_scene(cfg, n)
+        except SceneError as exc:
+            errors.append(f"config scene {n} (scene_defaults + grid + scene_overrides): {exc}")
+            continue
+        if a["t_end"] > scene.shear.duration + 1e-12:
+            errors.append(f"config analysis.t_end = {a['t_end']} s: allowed: <= shear.duration = "
+                          f"{scene.shear.duration} s of scene {n}")
+    if errors:
+        raise ConfigError("\n".join(errors))
+    return cfg
+
+
+# ----------------------------------------------------------------------------- job helpers (scripts)
+
+
+def set_job_environment(root: str | Path) -> None:
+    """Environment of the job processes (called by the Snakefile, inherited by every script).
+
+    PYTHONPATH gets the project root (simcore, analysis) and workflow/lib (this
+    module) in front; NUMBA_CACHE_DIR defaults to <root>/.numba_cache, so jitted
+    kernels compiled by one job are loaded from disk by the next.
+    """
+    root = Path(root).resolve()
+    paths = [str(root), str(root / "workflow" / "lib")]
+    old = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p and p not in paths]
+    os.environ["PYTHONPATH"] = os.pathsep.join(paths + old)
+    os.environ.setdefault("NUMBA_CACHE_DIR", str(root / ".numba_cache"))
+
+
+
+@contextlib.contextmanager
+def job_log(path: str | Path) -> Iterator[Callable[[str], None]]:
+    """Open a job's log file; yield ``log(msg)`` (timestamped, flushed); log a traceback on failure."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", buffering=1) as fh:
+        def log(msg: str) -> None:
+            fh.write(f"{time.strftime('%Y-%m-%dT%H:%M:%S')} {msg}\n")
+
+        try:
+            yield log
+        except BaseException:
+            fh.write(traceback.format_exc())
+            raise
+
+
+def set_numba_threads(threads: int) -> int:
+    """``numba.set_num_threads(threads)``, capped at numba's maximum; returns the number set."""
+    import numba
+
+    n = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(n)
+    return n
+

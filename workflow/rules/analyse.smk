@@ -1,0 +1,61 @@
+# Analysis stages: fields (coarse-graining) and bands (fits) per scene, scaling per mu.
+# Only each rule's own analysis settings (one canonical JSON string) and the content
+# hash of analysis/ + its script flow in here.
+# rule all asks for these only when config run_until is fields, bands, scaling or report.
+
+
+rule fields:
+    input:
+        snapshots="results/{scene}/shear.nc",
+    output:
+        fields="results/{scene}/fields.nc",
+    log:
+        "logs/fields/{scene}.log",
+    benchmark:
+        "results/benchmarks/fields/{scene}.tsv"
+    params:
+        settings=rw.canonical_json(rw.field_settings(config)),
+        code=rw.rule_code_hash(ROOT, "analysis", "fields.py"),
+    threads: config["threads"]["analysis"]
+    conda:
+        "../envs/ringshear.yaml"
+    script:
+        "../scripts/fields.py"
+
+
+rule bands:
+    input:
+        fields="results/{scene}/fields.nc",
+    output:
+        bands="results/{scene}/bands.nc",
+    log:
+        "logs/bands/{scene}.log",
+    benchmark:
+        "results/benchmarks/bands/{scene}.tsv"
+    params:
+        settings=rw.canonical_json(rw.band_settings(config)),
+        code=rw.rule_code_hash(ROOT, "analysis", "bands.py"),
+    threads: config["threads"]["analysis"]
+    conda:
+        "../envs/ringshear.yaml"
+    script:
+        "../scripts/bands.py"
+
+
+rule scaling:
+    input:
+        bands=lambda wc: expand("results/{scene}/bands.nc", scene=rw.groups(config)[wc.group]),
+    output:
+        scaling="results/scaling/{group}.nc",
+    log:
+        "logs/scaling/{group}.log",
+    benchmark:
+        "results/benchmarks/scaling/{group}.tsv"
+    params:
+        settings=rw.canonical_json(rw.scaling_settings(config)),
+        code=rw.rule_code_hash(ROOT, "analysis", "scaling.py"),
+    threads: config["threads"]["analysis"]
+    conda:
+        "../envs/ringshear.yaml"
+    script:
+        "../scripts/scaling.py"
