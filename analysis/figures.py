@@ -482,31 +482,36 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
 
 # ----------------------------------------------------------------------------- workflow entry
 
-#: workflow figure name (ringshear_workflow.FIGURES) -> what it draws
-WORKFLOW_FIGURES = {"band_centre_width": "fig_scaling", "strain_rate": "fig3", "fabric": "fig2", "stress": "fig4",
-                    "stress_ratio": "fig5", "viscosity": "fig6"}
+#: the workflow's figure names (ringshear_workflow.FIGURES), after the paper's numbering
+WORKFLOW_FIGURES = ("fig1_snapshots", "fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio",
+                    "fig6_viscosity", "fig7_scaling")
 
 
-def make_figures(fields: dict, bands: dict, scaling: dict, out: dict) -> dict[str, list[Path]]:
-    """Entry of the workflow's ``figures`` rule: ``fields``/``bands`` scene -> path, ``scaling`` group
-    ('mu<value>') -> path, ``out`` figure name -> PNG path. Figs. 2–6 use each mu's reference scene
-    (``report.reference_scenes``: fill height closest to 0.037 m × R_o/0.110)."""
+def make_figures(fields: dict, bands: dict, scaling: dict, snapshots: dict, out_dir) -> dict[str, list[Path]]:
+    """Entry of the workflow's ``figures`` rule: draw every figure of WORKFLOW_FIGURES into ``out_dir``.
+
+    ``fields``/``bands``/``snapshots``: scene -> path; ``scaling``: group ('mu<value>') -> path. Figs. 1–6
+    use each mu's reference scene (``report.reference_scenes``: fill height closest to 0.037 m × R_o/0.110).
+    Returns figure name -> [png, pdf, rst].
+    """
     f = {k: open_output(v, "fields") for k, v in fields.items()}
     b = {k: open_output(v, "bands") for k, v in bands.items()}
     refs = reference_scenes(f, b)
     f_mu = {mu: f.get(name) for mu, name in refs.items()}
     b_mu = {mu: b.get(name) for mu, name in refs.items()}
+    snap_mu = {mu: snapshots.get(name) for mu, name in refs.items() if snapshots.get(name) is not None}
     s_mu = {}
     for group, path in scaling.items():
         ds = open_output(path, "scaling")
         mu = mu_of(ds)
         s_mu[mu if np.isfinite(mu) else float(str(group).removeprefix("mu"))] = ds
-    draw = {"fig_scaling": lambda stem: fig_scaling(s_mu, stem), "fig3": lambda stem: fig3(f_mu, b_mu, stem),
-            "fig2": lambda stem: fig2(f_mu, stem), "fig4": lambda stem: fig4(f_mu, stem),
-            "fig5": lambda stem: fig5(f_mu, stem), "fig6": lambda stem: fig6(f_mu, stem)}
-    done = {}
-    for name, png in out.items():
-        if name not in WORKFLOW_FIGURES:
-            raise ValueError(f"make_figures: unknown figure {name!r}, allowed: {sorted(WORKFLOW_FIGURES)}")
-        done[name] = draw[WORKFLOW_FIGURES[name]](Path(png).with_suffix(""))
-    return done
+    draw = {"fig1_snapshots": lambda stem: fig1(snap_mu, stem),
+            "fig2_fabric": lambda stem: fig2(f_mu, stem),
+            "fig3_strain_rate": lambda stem: fig3(f_mu, b_mu, stem),
+            "fig4_stress": lambda stem: fig4(f_mu, stem),
+            "fig5_stress_ratio": lambda stem: fig5(f_mu, stem),
+            "fig6_viscosity": lambda stem: fig6(f_mu, stem),
+            "fig7_scaling": lambda stem: fig_scaling(s_mu, stem)}
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return {name: draw[name](out_dir / name) for name in WORKFLOW_FIGURES}

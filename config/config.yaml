@@ -40,4 +40,4 @@ analysis:
 threads:
   simulation: 2
   analysis: 1
-run_until: scaling
+run_until: report

@@ -33,4 +33,4 @@ analysis:
 threads:
   simulation: 16
   analysis: 2
-run_until: scaling
+run_until: report

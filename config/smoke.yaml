@@ -32,4 +32,4 @@ analysis:
 threads:
   simulation: 1
   analysis: 1
-run_until: scaling
+run_until: report

@@ -181,7 +181,10 @@ class Scene:
 
     @property
     def hash(self) -> str:
-        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+        """Hash of what is computed (numerics.threads, a how-to-run setting, is left out)."""
+        d = self.to_dict()
+        d["numerics"].pop("threads")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
     def replace(self, **sections) -> "Scene":
         """A copy with whole sections or fields changed, e.g. replace(shear={'duration': 1.0})."""

@@ -1,10 +1,11 @@
 # Sourced by run.sh and test.sh: ensure_venv creates .venv from requirements.txt
 # (Python >= 3.11; python3.11 preferred) when it is missing, and reinstalls the
-# pinned requirements when requirements.txt changed since the last install.
+# pinned requirements (and the project, editable) when requirements.txt or
+# pyproject.toml changed since the last install.
 ensure_venv() {
     local py stamp want
     stamp=.venv/.requirements.sha256
-    want=$(sha256sum requirements.txt | cut -d' ' -f1)
+    want=$(cat requirements.txt pyproject.toml | sha256sum | cut -d' ' -f1)
     if [ -x .venv/bin/python ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
         return 0
     fi
@@ -24,5 +25,7 @@ ensure_venv() {
     fi
     .venv/bin/python -m pip install --quiet --upgrade pip
     .venv/bin/python -m pip install --quiet -r requirements.txt
+    # the project itself (simcore, analysis, the `ringshear` command), editable
+    .venv/bin/python -m pip install --quiet --no-deps -e .
     echo "$want" > "$stamp"
 }

@@ -76,14 +76,14 @@ def test_fig1_single_snapshot(tmp_path):
     assert "fewer than two snapshots" in _check(F.fig1({0.0: snaps}, tmp_path / "fig1"))
 
 
-def test_make_figures_workflow_names(tmp_path, both):
+def test_make_figures_draws_every_workflow_figure(tmp_path, both):
     fields, bands, scaling = both
     scenes = {"H0.037_mu0": 0.0, "H0.039_mu0.4": 0.4}
-    out = {name: tmp_path / f"{name}.png" for name in ("band_centre_width", "strain_rate", "stress")}
+    snaps = {"H0.037_mu0": make_synthetic_snapshots(100, 3)}  # mu = 0.4 has no snapshots: fig1 says so
     done = F.make_figures({s: fields[m] for s, m in scenes.items()}, {s: bands[m] for s, m in scenes.items()},
-                          {f"mu{m:g}": scaling[m] for m in (0.0, 0.4)}, out)
-    assert set(F.WORKFLOW_FIGURES) == {"band_centre_width", "strain_rate", "fabric", "stress", "stress_ratio",
-                                       "viscosity"}
-    assert set(done) == set(out) and all(p.stat().st_size > 0 for p in out.values())
-    with pytest.raises(ValueError, match="unknown figure"):
-        F.make_figures({}, {}, {}, {"nope": tmp_path / "nope.png"})
+                          {f"mu{m:g}": scaling[m] for m in (0.0, 0.4)}, snaps, tmp_path / "figs")
+    assert tuple(done) == F.WORKFLOW_FIGURES
+    for name, paths in done.items():
+        assert [p.suffix for p in paths] == [".png", ".pdf", ".rst"], name
+        assert all(p.stat().st_size > 0 for p in paths)
+    assert "μ = 0.4: no run passed in" in (tmp_path / "figs" / "fig1_snapshots.rst").read_text()

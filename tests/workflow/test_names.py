@@ -56,7 +56,7 @@ def test_grid_groups_and_targets():
     assert all(t.endswith(("packing.nc", "shear.nc")) for t in rw.targets(cfg))
     cfg["run_until"] = "report"
     full = rw.targets(cfg)
-    assert "results/report.md" in full and len(full) == 4 * len(names) + len(groups) + len(rw.FIGURES) + 1
+    assert "reports/report.md" in full and len(full) == 4 * len(names) + len(groups) + len(rw.FIGURES) + 2
 
 
 def test_duplicate_names_refused():

@@ -51,14 +51,15 @@ STAGES = ("packing", "shear", "fields", "bands", "scaling", "report")
 PREPARE_SECTIONS = ("name", "geometry", "material", "effects", "filling", "preparation", "numerics")
 #: keys a scene override may not set: the grid owns them, ``threads:`` owns threads
 RESERVED_SCENE_KEYS = (("name",), ("filling", "fill_height"), ("material", "mu"), ("numerics", "threads"))
-#: figures that the ``figures`` rule writes (results/figures/<name>.png), after the paper
+#: figures that the ``figures`` rule writes (reports/figures/<name>.png), numbered after the paper
 FIGURES = (
-    "band_centre_width",  # R_c(z), W(z) per scene and R_c(H), W(H) at the surface (eq. 2, Fig. 3)
-    "strain_rate",  # strain-rate maps with R_c and W (eq. 3, Fig. 3)
-    "fabric",  # trF vs nu C and p vs trF (eq. 1, Fig. 2)
-    "stress",  # |tau| vs p (eqs. 4-5, Fig. 4)
-    "stress_ratio",  # |tau|/p vs p and I (eq. 6, Fig. 5)
-    "viscosity",  # |tau|/gamma-dot vs I (Fig. 6)
+    "fig1_snapshots",  # top and front views coloured by r dphi per second (Fig. 1)
+    "fig2_fabric",  # trF vs nu C and p vs trF (eq. 1, Fig. 2)
+    "fig3_strain_rate",  # strain-rate maps with R_c(z) and R_c +- W (eq. 3, Fig. 3)
+    "fig4_stress",  # |tau| vs p (eqs. 4-5, Fig. 4)
+    "fig5_stress_ratio",  # |tau|/p vs p and I (eq. 6, Fig. 5)
+    "fig6_viscosity",  # |tau|/gamma-dot vs I (Fig. 6)
+    "fig7_scaling",  # surface R_c(H), W(H) against (H/R_s)^(5/2)
 )
 
 
@@ -287,7 +288,7 @@ def targets(config: dict) -> list[str]:
         elif stage == "scaling":
             out += [f"results/scaling/{g}.nc" for g in groups(config)]
         elif stage == "report":
-            out += [f"results/figures/{f}.png" for f in FIGURES] + ["results/report.md"]
+            out += [f"reports/figures/{f}.png" for f in FIGURES] + ["reports/report.md", "reports/report.html"]
     return out
 
 

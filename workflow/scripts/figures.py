@@ -1,4 +1,4 @@
-"""Snakemake script of rule figures: the paper's figures from all fields, bands and scaling fits."""
+"""Snakemake script of rule figures: the paper's figures from all fields, bands, scaling fits and snapshots."""
 from pathlib import Path
 
 import ringshear_workflow as rw
@@ -8,14 +8,16 @@ def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
         from analysis.figures import make_figures
 
-        out = {Path(p).stem: p for p in smk.output.figures}
-        log(f"figures {sorted(out)} (analysis {smk.params.code})")
-        make_figures(
+        out_dir = Path(smk.output.figures[0]).parent
+        log(f"figures into {out_dir} (analysis {smk.params.code})")
+        done = make_figures(
             fields=dict(zip(smk.params.scenes, smk.input.fields, strict=True)),
             bands=dict(zip(smk.params.scenes, smk.input.bands, strict=True)),
             scaling=dict(zip(smk.params.groups, smk.input.scaling, strict=True)),
-            out=out,
+            snapshots=dict(zip(smk.params.scenes, smk.input.snapshots, strict=True)),
+            out_dir=out_dir,
         )
+        log(f"wrote {sorted(done)}")
 
 
 main(snakemake)  # noqa: F821 - injected by Snakemake

@@ -1,14 +1,20 @@
-"""Snakemake script of rule report: the study's report (Markdown) from fits and figures."""
+"""Snakemake script of rule report: the reproduction report (Markdown + HTML) from fields, fits and figures."""
 import ringshear_workflow as rw
 
 
 def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
-        from analysis.report import write_report
+        from analysis.report import config_summary_from, open_output, write_report
 
-        log(f"report (analysis {smk.params.code})")
-        write_report(bands=list(smk.input.bands), scaling=list(smk.input.scaling),
-                     figures=list(smk.input.figures), out_path=smk.output.report)
+        fields = dict(zip(smk.params.scenes, smk.input.fields, strict=True))
+        scaling = {}
+        for group, path in zip(smk.params.groups, smk.input.scaling, strict=True):
+            scaling[float(group.removeprefix("mu"))] = path
+        first = open_output(smk.input.fields[0], "fields")
+        summary = config_summary_from(first)
+        log(f"report (analysis {smk.params.code}); configuration {summary}")
+        write_report(smk.output.report, fields, dict(zip(smk.params.scenes, smk.input.bands, strict=True)),
+                     scaling, list(smk.input.figures), summary)
 
 
 main(snakemake)  # noqa: F821 - injected by Snakemake
