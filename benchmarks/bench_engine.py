@@ -77,6 +77,36 @@ def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[fl
     return float(np.median(rates)), info
 
 
+def phase_times(scene, state, steps: int) -> dict:
+    """Seconds per step of each phase of the step, called one by one from Python (1 thread)."""
+    from simcore import kernel_template as kt
+
+    sim = Simulator(scene, state, threads=1)
+    k, st = sim.k, sim.state
+    dt = sim.P[kt.DT]
+    t = {"kick_drift": 0.0, "glued": 0.0, "forces": 0.0, "reduce_kick": 0.0}
+    for s in range(steps):
+        t0 = time.perf_counter()
+        k._kick_drift(st.pos, st.vel, st.spin, sim.force, sim.torque, sim.inv_mass, sim.inv_inertia, st.n_mobile,
+                      sim.pos_built, sim.P, dt)
+        t1 = time.perf_counter()
+        k.place_glued(st.pos, st.vel, st.spin, st.n_mobile, st.glued_ref, sim.glued_rot, st.glued_turns, sim.P,
+                      (s + 1) * dt, sim.pos_built)
+        t2 = time.perf_counter()
+        k.compute_forces(*sim._args_forces(sim.P))
+        t3 = time.perf_counter()
+        k._reduce_and_kick(st.vel, st.spin, sim.inv_mass, sim.inv_inertia, st.n_mobile, sim.fbuf, sim.tbuf,
+                           sim.force, sim.torque, sim.P, 0.5 * dt)
+        t4 = time.perf_counter()
+        for key, a, b in (("kick_drift", t0, t1), ("glued", t1, t2), ("forces", t2, t3), ("reduce_kick", t3, t4)):
+            t[key] += b - a
+    t0 = time.perf_counter()
+    for _ in range(5):
+        sim.rebuild()
+    t["rebuild (each)"] = (time.perf_counter() - t0) / 5 * steps  # reported per call below
+    return {key: v / steps for key, v in t.items()}
+
+
 def compile_times() -> dict:
     """Seconds to build + first-call the mu = 0.4 kernels in a new process: cold cache, then warm."""
     code = ("import time; t=time.perf_counter(); import numpy as np\n"
@@ -99,6 +129,7 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=2000, help="time steps per timed repeat")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--sizes", action="store_true", help="also sweep N from ~5 000 to 64 000")
+    ap.add_argument("--phases", action="store_true", help="time each phase of the step (mu = 0.4, 1 thread)")
     ap.add_argument("--json", type=Path, help="write the figures to this file as well")
     args = ap.parse_args(argv)
 
@@ -114,6 +145,14 @@ def main(argv=None) -> None:
             rate, info = throughput(scene, state, threads, args.steps, args.repeats)
             rows.append({"N": state.n, "mu": mu, "threads": threads, "rate": rate, **info})
             print(f"  mu={mu} threads={threads}: {rate:.3g} particle-steps/s", flush=True)
+    if args.phases:
+        state, _ = load_packing(packing(PAPER_SCENE))
+        ph = phase_times(load_scene({**PAPER_SCENE, "material": {"mu": 0.4}}), state, 200)
+        total = sum(v for k, v in ph.items() if not k.startswith("rebuild"))
+        print("\nphases of one step (mu = 0.4, 1 thread, ms per step; rebuild: ms per call)")
+        for key, v in ph.items():
+            share = "" if key.startswith("rebuild") else f"{100 * v / total:5.1f} %"
+            print(f"  {key:<16} {1e3 * v:8.3f} ms  {share}")
     sizes = []
     if args.sizes:
         tall, _ = load_packing(packing(TALL_SCENE))
