@@ -48,7 +48,7 @@ OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
-def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, m_r, sx, sy, sz, P, dt, k_n, k_t, damp):
+def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, P, dt, k_n, k_t, damp):
     """One contact between i and a partner at distance vector d = x_i - x_j (partner may be a wall).
 
     vr: v_i - v_j (centre velocities). ws: a_i w_i + a_j w_j (spin lever sum, rad s-1 m).
@@ -117,9 +117,16 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
             tb[:, :] = 0.0
         for q in range(N_ACC):
             acc[t, q] = 0.0
+        # energy terms and i's force/torque are summed in registers, written once
+        e_el = e_dis = e_pow = n_c = ov_max = 0.0
         for i in range(blocks[t], blocks[t + 1]):
             ai = radius[i]
             xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+            vix, viy, viz = vel[i, 0], vel[i, 1], vel[i, 2]
+            if ROTATION:
+                wix, wiy, wiz = ai * spin[i, 0], ai * spin[i, 1], ai * spin[i, 2]
+            fix = fiy = fiz = 0.0
+            tix = tiy = tiz = 0.0
             for e in range(start[i], start[i + 1]):
                 j = nbr[e]
                 aj = radius[j]
@@ -138,8 +145,7 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                     if FRICTION:
                         if spring[e, 0] != 0.0 or spring[e, 1] != 0.0 or spring[e, 2] != 0.0:
                             if ENERGY:
-                                acc[t, A_DISSIPATION] += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2
-                                                                      + spring[e, 2] ** 2)
+                                e_dis += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2 + spring[e, 2] ** 2)
                             spring[e, 0] = 0.0
                             spring[e, 1] = 0.0
                             spring[e, 2] = 0.0
@@ -152,31 +158,26 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                     vjx, vjy = rotate_z(vjx, vjy, ct, s_)
                     if ROTATION:
                         wjx, wjy = rotate_z(wjx, wjy, ct, s_)
-                mi = mass[i]
-                if j >= n_mobile:
-                    m_r = mi
-                else:
-                    m_r = mi * mass[j] / (mi + mass[j])
                 wsx = wsy = wsz = 0.0
                 if ROTATION:
-                    wsx = ai * spin[i, 0] + aj * wjx
-                    wsy = ai * spin[i, 1] + aj * wjy
-                    wsz = ai * spin[i, 2] + aj * spin[j, 2]
+                    wsx = wix + aj * wjx
+                    wsy = wiy + aj * wjy
+                    wsz = wiz + aj * spin[j, 2]
                 sx = sy = sz = 0.0
                 if FRICTION:
                     sx, sy, sz = spring[e, 0], spring[e, 1], spring[e, 2]
                 fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
-                    dx, dy, dz, ai, aj, vel[i, 0] - vjx, vel[i, 1] - vjy, vel[i, 2] - vel[j, 2],
-                    wsx, wsy, wsz, m_r, sx, sy, sz, P, dt, k_n, k_t, damp)
+                    dx, dy, dz, ai, aj, vix - vjx, viy - vjy, viz - vel[j, 2],
+                    wsx, wsy, wsz, sx, sy, sz, P, dt, k_n, k_t, damp)
                 if FRICTION:
                     spring[e, 0], spring[e, 1], spring[e, 2] = sx, sy, sz
-                fb[i, 0] += fx
-                fb[i, 1] += fy
-                fb[i, 2] += fz
+                fix += fx
+                fiy += fy
+                fiz += fz
                 # force on j, rotated back into j's frame
                 gx, gy = -fx, -fy
                 if PERIODIC and sh != 0:
-                    gx, gy = rotate_z(gx, gy, ct, -st * sh)
+                    gx, gy = rotate_z(gx, gy, ct, -s_)
                 fb[j, 0] += gx
                 fb[j, 1] += gy
                 fb[j, 2] -= fz
@@ -185,29 +186,43 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                     tx = -(ny * fz - nz * fy)
                     ty = -(nz * fx - nx * fz)
                     tz = -(nx * fy - ny * fx)
-                    tb[i, 0] += ai * tx
-                    tb[i, 1] += ai * ty
-                    tb[i, 2] += ai * tz
+                    tix += ai * tx
+                    tiy += ai * ty
+                    tiz += ai * tz
                     ux, uy = aj * tx, aj * ty
                     if PERIODIC and sh != 0:
-                        ux, uy = rotate_z(ux, uy, ct, -st * sh)
+                        ux, uy = rotate_z(ux, uy, ct, -s_)
                     tb[j, 0] += ux
                     tb[j, 1] += uy
                     tb[j, 2] += aj * tz
                 if ENERGY:
-                    acc[t, A_ELASTIC] += el
-                    acc[t, A_DISSIPATION] += dis
-                    acc[t, A_CONTACTS] += 1.0
-                    if delta > acc[t, A_OVERLAP_MAX]:
-                        acc[t, A_OVERLAP_MAX] = delta
+                    e_el += el
+                    e_dis += dis
+                    n_c += 1.0
+                    if delta > ov_max:
+                        ov_max = delta
                     if GLUED and j >= n_mobile and glued_rot[j - n_mobile]:
                         # power of the glued (moving) particle on i: F_i . v_glued(contact point)
                         cxp = xi - (ai - 0.5 * delta) * nx
                         cyp = yi - (ai - 0.5 * delta) * ny
                         gvx, gvy = _glued_velocity(cxp, cyp, omega)
-                        acc[t, A_WALL_POWER] += fx * gvx + fy * gvy
+                        e_pow += fx * gvx + fy * gvy
+            fb[i, 0] += fix
+            fb[i, 1] += fiy
+            fb[i, 2] += fiz
+            if ROTATION:
+                tb[i, 0] += tix
+                tb[i, 1] += tiy
+                tb[i, 2] += tiz
             if i < n_mobile:
                 _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp)
+        if ENERGY:
+            acc[t, A_ELASTIC] += e_el
+            acc[t, A_DISSIPATION] += e_dis
+            acc[t, A_WALL_POWER] += e_pow
+            acc[t, A_CONTACTS] += n_c
+            if ov_max > acc[t, A_OVERLAP_MAX]:
+                acc[t, A_OVERLAP_MAX] = ov_max
 
 
 @njit(cache=True)
@@ -227,9 +242,10 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
             gap, ux, uy, uz = z, 0.0, 0.0, 1.0
         if gap >= ai:
             if FRICTION:
-                wall_spring[i, w, 0] = 0.0
-                wall_spring[i, w, 1] = 0.0
-                wall_spring[i, w, 2] = 0.0
+                if wall_spring[i, w, 0] != 0.0 or wall_spring[i, w, 1] != 0.0 or wall_spring[i, w, 2] != 0.0:
+                    wall_spring[i, w, 0] = 0.0
+                    wall_spring[i, w, 1] = 0.0
+                    wall_spring[i, w, 2] = 0.0
             continue
         # a centre beyond the wall keeps the wall's normal; the escape guard stops such a run
         gap = max(gap, 1e-12 * ai)
@@ -247,7 +263,7 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
         if FRICTION:
             sx, sy, sz = wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2]
         fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
-            dx, dy, dz, ai, 0.0, vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2], wsx, wsy, wsz, mass[i],
+            dx, dy, dz, ai, 0.0, vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2], wsx, wsy, wsz,
             sx, sy, sz, P, dt, k_n, k_t, damp)
         if FRICTION:
             wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2] = sx, sy, sz

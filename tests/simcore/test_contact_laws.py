@@ -27,7 +27,8 @@ def clamped_oscillator(k, gamma, m_r):
 
 def head_on(dt, gamma=GAMMA):
     sc = free_space_scene(friction=False, normal_damping=gamma > 0)
-    sc = sc.replace(numerics={"dt": dt}, material={"gamma_n": gamma, "radius_min": A, "radius_max": A})
+    sc = sc.replace(numerics={"dt": dt}, material={"gamma_n": gamma, "radius_min": A, "radius_max": A},
+                    preparation={"dt_factor": 1.0})
     phi, v0 = math.pi / 4, 0.01
     ex = radial(phi)
     pos = [at_azimuth(0.06, phi, 0.02) - 1.01 * A * ex, at_azimuth(0.06, phi, 0.02) + 1.01 * A * ex]

@@ -26,11 +26,12 @@ def tiny(**sections):
 
 
 def _pile(sc, rng):
-    n = 60
-    pos = np.stack([rng.uniform(0.015, 0.025, n) * np.cos(0.7), rng.uniform(0.015, 0.025, n) * np.sin(0.7),
-                    rng.uniform(0.001, 0.01, n)], axis=1)
-    pos[:, 0] += rng.uniform(-2e-3, 2e-3, n)
-    return pos, rng.uniform(0.5e-3, 1.5e-3, n)
+    """60 particles on a loose lattice (no overlaps) above the bottom, with random radii."""
+    phi, r0 = 0.7, 0.02
+    er, et = np.array([np.cos(phi), np.sin(phi), 0.0]), np.array([-np.sin(phi), np.cos(phi), 0.0])
+    pos = np.array([r0 * er + (i - 2) * 2.5e-3 * er + (j - 1.5) * 2.5e-3 * et + [0, 0, 1.3e-3 + k * 2.5e-3]
+                    for i in range(5) for j in range(4) for k in range(3)])
+    return pos, rng.uniform(0.9e-3, 1.2e-3, len(pos))
 
 
 @pytest.mark.parametrize("effect,zeroed", [("friction", {"mu": 0.0}), ("normal_damping", {"gamma_n": 0.0}),
@@ -40,14 +41,18 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
     pos, radius = _pile(tiny(), rng)
     off = tiny(effects={effect: False}).replace(numerics={"allow_unstable_dt": True})
     general = tiny(material=zeroed).replace(numerics={"allow_unstable_dt": True})
-    vel = rng.normal(0, 0.02, pos.shape)
+    vel = rng.normal(0, 0.02, pos.shape) + [0.0, 0.0, -0.1]
     spin = rng.normal(0, 5.0, pos.shape)
     a = make_sim(off, pos, radius, vel=vel, spin=spin, spec=KernelSpec(off.effects))
     everything = KernelSpec(Effects())  # all effects compiled in, the parameter set to zero
     b = make_sim(general, pos, radius, vel=vel, spin=spin, spec=everything)
-    a.run(3000)
-    b.run(3000)
+    most = 0
+    for _ in range(10):
+        a.run(2000)
+        b.run(2000)
+        most = max(most, a.n_contacts)
     assert a.spec != b.spec
+    assert most >= 5  # the pile lands and bounces: contacts with each other and with the bottom
     np.testing.assert_allclose(a.state.pos, b.state.pos, rtol=0, atol=1e-13)
     np.testing.assert_allclose(a.state.vel, b.state.vel, rtol=0, atol=1e-11)
 
