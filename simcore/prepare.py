@@ -188,12 +188,14 @@ def volume_fraction_profile(pos, radius, scene: Scene, dz: float):
     top = float((pos[:, 2] + radius).max()) if len(radius) else dz
     edges = np.arange(0.0, top + dz, dz)
     z0, z1 = edges[:-1], edges[1:]
-    lo = np.clip(z0[None, :], (pos[:, 2] - radius)[:, None], (pos[:, 2] + radius)[:, None]) - pos[:, 2][:, None]
-    hi = np.clip(z1[None, :], (pos[:, 2] - radius)[:, None], (pos[:, 2] + radius)[:, None]) - pos[:, 2][:, None]
-    a2 = (radius**2)[:, None]
-    vol = np.pi * ((a2 * hi - hi**3 / 3) - (a2 * lo - lo**3 / 3))
+    vol = np.zeros(len(z0))
+    for c in range(0, len(radius), 2048):  # chunks keep the (particles x slabs) temporaries small
+        zc, a = pos[c:c + 2048, 2][:, None], radius[c:c + 2048][:, None]
+        lo = np.clip(z0[None, :], zc - a, zc + a) - zc
+        hi = np.clip(z1[None, :], zc - a, zc + a) - zc
+        vol += (np.pi * ((a**2 * hi - hi**3 / 3) - (a**2 * lo - lo**3 / 3))).sum(axis=0)
     slab = 0.5 * g.wedge_angle * (g.R_o**2 - g.R_i**2) * dz
-    return 0.5 * (z0 + z1), vol.sum(axis=0) / slab
+    return 0.5 * (z0 + z1), vol / slab
 
 
 def measure_fill_height(pos, radius, scene: Scene) -> tuple[float, float]:

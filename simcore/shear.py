@@ -19,6 +19,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import time
 from pathlib import Path
 
@@ -38,6 +39,12 @@ def _interval_steps(interval: float, dt: float, what: str) -> int:
     if n < 1 or abs(n * dt - interval) > 1e-6 * interval:
         raise ValueError(f"scene: shear.{what} = {interval} s must be a whole multiple of numerics.dt = {dt} s")
     return n
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 def save_checkpoint(sim: Simulator, folder: Path, meta: dict) -> Path:
@@ -102,16 +109,21 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
     ckpt = ckpt_dir / CHECKPOINT_NAME
     resumed = False
     if ckpt.exists() and part.exists():
-        data = dict(np.load(ckpt, allow_pickle=False))
-        meta = json.loads(str(data.pop("meta")))
-        if meta.get("scene_hash") == scene.hash:
-            sim.restore(data)
+        try:
+            data = dict(np.load(ckpt, allow_pickle=False))
+            meta = json.loads(str(data.pop("meta")))
+            if meta.get("scene_hash") != scene.hash:
+                raise ValueError("the checkpoint belongs to another scene")
             _truncate_records(part, meta["n_snapshots"], meta["n_energy"])
+            sim.restore(data)
             writer = ncio.SnapshotWriter(out_path, "shear", static, attrs, effects_on, resume_from=part)
             resumed = True
             log(f"resuming {scene.name} from checkpoint at t = {state.time:.4g} s (step {sim.step_count})")
-        else:
-            log("checkpoint belongs to another scene; starting afresh")
+        except (OSError, RuntimeError, ValueError, KeyError) as exc:
+            # a partial file damaged by a hard kill, or a foreign checkpoint: start again from the packing
+            log(f"cannot resume from {ckpt} and {part} ({exc}); starting afresh")
+            state, _ = load_packing(packing_path, scene)
+            sim = Simulator(scene, state)
     if not resumed:
         if ckpt_dir.exists():
             shutil.rmtree(ckpt_dir)
@@ -121,8 +133,20 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
     wall0 = time.perf_counter()
     steps0 = sim.step_count
     last_log = wall0
+    # a scheduler's SIGTERM (time limit, preemption): stop at the next record, checkpoint, exit cleanly
+    terminated = []
+    previous = signal.signal(signal.SIGTERM, lambda *_: terminated.append(True)) \
+        if _in_main_thread() else None
     try:
         while sim.step_count < n_total:
+            if terminated:
+                writer.sync()
+                save_checkpoint(sim, ckpt_dir, {"scene_hash": scene.hash, "n_snapshots": writer.n_snapshots,
+                                                "n_energy": writer.n_energy})
+                writer.ds.close()
+                log(f"SIGTERM at t = {state.time:.4g} s: checkpoint written to {ckpt_dir}; "
+                    "run again (or let the scheduler retry) to resume")
+                raise SystemExit(143)
             s = sim.step_count
             nxt = min(n_total, (s // every_energy + 1) * every_energy, (s // every_snap + 1) * every_snap)
             if stop_after_steps is not None:
@@ -153,7 +177,7 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
         rate = (sim.step_count - steps0) * state.n / wall if wall > 0 else math.nan
         path = writer.close({"wall_seconds": wall, "particle_steps_per_second": rate,
                              "neighbour_rebuilds": sim.rebuilds, "resumed": int(resumed)})
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemExit):
         raise
     except SimulationError as exc:
         # keep nothing half-written; keep the failed state for inspection
@@ -163,6 +187,9 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
     except BaseException:
         writer.abort()
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     if (ckpt_dir / CHECKPOINT_NAME).exists():
         shutil.rmtree(ckpt_dir)
     log(f"shear run written: {path} ({wall:.1f} s wall, {rate:.3g} particle-steps/s)")

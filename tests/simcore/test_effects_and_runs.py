@@ -53,8 +53,9 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
         most = max(most, a.n_contacts)
     assert a.spec != b.spec
     assert most >= 5  # the pile lands and bounces: contacts with each other and with the bottom
-    np.testing.assert_allclose(a.state.pos, b.state.pos, rtol=0, atol=1e-13)
-    np.testing.assert_allclose(a.state.vel, b.state.vel, rtol=0, atol=1e-11)
+    # equal to rounding: with spins compiled in, (w x n) . n is ~1e-19 rather than exactly 0
+    np.testing.assert_allclose(a.state.pos, b.state.pos, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(a.state.vel, b.state.vel, rtol=0, atol=1e-8)
 
 
 def test_frictionless_scene_allocates_no_history_and_no_spins():
@@ -151,3 +152,53 @@ def test_killed_run_resumes_from_checkpoint_bitwise(tiny_packing, tmp_path):
     for k in a:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     assert not (tmp_path / "resumed.nc.checkpoint").exists()
+
+
+def test_sigterm_checkpoints_and_the_rerun_resumes_bitwise(tiny_packing, tmp_path):
+    """A scheduler's SIGTERM (time limit) stops the run cleanly with a checkpoint; the rerun finishes it."""
+    import os
+    import signal
+    import threading
+
+    sc = tiny()
+    ref = tmp_path / "ref.nc"
+    run_shear(sc, tiny_packing, ref, log=lambda *_: None)
+    out = tmp_path / "term.nc"
+    timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGTERM))
+    timer.start()
+    try:
+        with pytest.raises(SystemExit) as stop:
+            # long enough that the signal arrives mid-run
+            run_shear(sc.replace(shear={"duration": 0.4}), tiny_packing, out, log=lambda *_: None)
+    finally:
+        timer.cancel()
+    assert stop.value.code == 143
+    assert (tmp_path / "term.nc.part").exists() and not out.exists()
+    ckpt = tmp_path / "term.nc.checkpoint" / "checkpoint.npz"
+    assert ckpt.exists()
+    long_ref = tmp_path / "long_ref.nc"
+    run_shear(sc.replace(shear={"duration": 0.4}), tiny_packing, long_ref, log=lambda *_: None)
+    run_shear(sc.replace(shear={"duration": 0.4}), tiny_packing, out, log=lambda *_: None)
+    a, _ = _arrays(long_ref, VARS)
+    b, attrs = _arrays(out, VARS)
+    assert attrs["resumed"] == 1
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_damaged_partial_file_is_not_resumed_but_rerun(tiny_packing, tmp_path):
+    sc = tiny()
+    out = tmp_path / "bad.nc"
+    with pytest.raises(KeyboardInterrupt):
+        run_shear(sc, tiny_packing, out, log=lambda *_: None, stop_after_steps=3000)
+    part = tmp_path / "bad.nc.part"
+    part.write_bytes(part.read_bytes()[:2000])  # a hard kill in the middle of a write
+    messages = []
+    run_shear(sc, tiny_packing, out, log=messages.append)
+    assert any("starting afresh" in m for m in messages)
+    ref = tmp_path / "ref2.nc"
+    run_shear(sc, tiny_packing, ref, log=lambda *_: None)
+    a, _ = _arrays(ref, VARS)
+    b, _ = _arrays(out, VARS)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)

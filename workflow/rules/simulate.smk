@@ -14,6 +14,11 @@ rule prepare:
         scene=lambda wc: rw.scene_json(config, wc.scene, "prepare"),
         code=rw.rule_code_hash(ROOT, "simcore", "prepare.py"),
     threads: config["threads"]["simulation"]
+    # derived from the scene (rw.job_mem_mb / rw.job_runtime_minutes; docs/cluster.md)
+    resources:
+        cpus_per_task=lambda wc, threads: threads,
+        mem_mb=lambda wc: rw.job_mem_mb(config, wc.scene, "prepare"),
+        runtime=lambda wc, threads: rw.job_runtime_minutes(config, wc.scene, "prepare", threads),
     conda:
         "../envs/ringshear.yaml"
     script:
@@ -34,6 +39,11 @@ rule shear:
         code=rw.rule_code_hash(ROOT, "simcore", "shear.py"),
         checkpoints=lambda wc: f"results/checkpoints/{wc.scene}",
     threads: config["threads"]["simulation"]
+    # derived from the scene (rw.job_mem_mb / rw.job_runtime_minutes; docs/cluster.md)
+    resources:
+        cpus_per_task=lambda wc, threads: threads,
+        mem_mb=lambda wc: rw.job_mem_mb(config, wc.scene, "shear"),
+        runtime=lambda wc, threads: rw.job_runtime_minutes(config, wc.scene, "shear", threads),
     conda:
         "../envs/ringshear.yaml"
     script:

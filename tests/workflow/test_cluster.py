@@ -1,0 +1,205 @@
+"""The SLURM profile: resources derived from the scene, and a real single-node SLURM run.
+
+The cheap tests (resources, profile keys) always run. The ``slurm`` test needs a
+running SLURM (``.ci/slurm-up.sh``, as root; ``.ci/slurm-down.sh`` stops it) and is
+skipped, saying why, when ``sbatch``/``sinfo`` are missing or the cluster does not answer.
+It runs one smoke scene (prepare, shear, fields through sbatch; bands local), cancels
+the shear job with ``scancel`` once it has written a checkpoint, and checks that the
+resubmitted job resumed and gives the same snapshots as an uninterrupted local run.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import ringshear_workflow as rw
+from conftest import ROOT, SCHEMA, copy_project, load_yaml
+
+SMOKE = rw.validate_config(load_yaml(ROOT / "config" / "smoke.yaml"), SCHEMA)
+PROFILE = load_yaml(ROOT / "profiles" / "slurm" / "profile.yaml")
+JOBCOMP = Path("/var/log/slurm/jobcomp.log")
+
+
+# ----------------------------------------------------------------------------- cheap
+
+
+def test_profile_keys():
+    assert PROFILE["executor"] == "slurm"
+    assert PROFILE["slurm-status-command"] == "squeue"  # no slurmdbd: sacct hangs the run
+    assert PROFILE["retries"] >= 2  # a job stopped at its time limit is resubmitted and resumes
+    assert PROFILE["rerun-triggers"] == load_yaml(ROOT / "profiles" / "smoke" / "profile.yaml")["rerun-triggers"]
+    assert "default-resources" not in PROFILE  # partition/account stay the user's (docs/cluster.md)
+    local = (ROOT / "workflow" / "rules" / "local.smk").read_text()
+    assert all(r in local for r in ("bands", "scaling", "figures", "report"))
+
+
+def test_resources_follow_the_scene(monkeypatch):
+    monkeypatch.delenv(rw.MAX_RUNTIME_ENV, raising=False)
+    small, big = "H0.005_mu0", "H0.008_mu0"
+    s_small, s_big = rw._resource_scene(SMOKE, small), rw._resource_scene(SMOKE, big)
+    from simcore.prepare import mobile_count
+
+    assert rw.estimated_particles(s_small) > mobile_count(s_small) > 0  # glued walls counted
+    assert rw.estimated_particles(s_big) > rw.estimated_particles(s_small)
+    n = rw.estimated_particles(s_small)
+    assert rw.particle_steps(s_small, "shear") == pytest.approx(n * 0.2 / 2e-5)
+    mem = rw.job_mem_mb(SMOKE, small, "shear")
+    assert mem % 100 == 0
+    assert mem >= (rw.RESOURCE_BASE_MB + rw.RESOURCE_BYTES_PER_PARTICLE * n / 2**20) * rw.RESOURCE_MEM_SAFETY
+    assert rw.job_mem_mb(SMOKE, big, "shear") >= mem
+    # runtime: particle-steps / throughput x safety + start-up, shorter with more threads, capped
+    minutes = rw.particle_steps(s_small, "shear") / rw.THROUGHPUT_PER_THREAD * rw.RUNTIME_SAFETY / 60
+    assert rw.job_runtime_minutes(SMOKE, small, "shear", 1) == int(np.ceil(minutes)) + rw.RUNTIME_STARTUP_MINUTES
+    paper = rw.validate_config(load_yaml(ROOT / "config" / "paper.yaml"), SCHEMA)
+    name = rw.scene_names(paper)[-1]
+    one, four = (rw.job_runtime_minutes(paper, name, "shear", t) for t in (16, 64))
+    assert rw.MAX_RUNTIME_MINUTES > one > four > 60
+    assert rw.job_runtime_minutes(paper, name, "shear", 16, cap=120) == 120
+    monkeypatch.setenv(rw.MAX_RUNTIME_ENV, "90")
+    assert rw.job_runtime_minutes(paper, name, "shear", 16) == 90
+    assert rw.job_attempts(paper, name, "shear", 16) >= 2  # resumes over several submissions
+    monkeypatch.setenv(rw.MAX_RUNTIME_ENV, "zero")
+    with pytest.raises(rw.ConfigError, match=rw.MAX_RUNTIME_ENV):
+        rw.max_runtime_minutes()
+
+
+# ----------------------------------------------------------------------------- real SLURM
+
+
+def _slurm_missing() -> str:
+    for tool in ("sbatch", "squeue", "scancel", "sinfo"):
+        if shutil.which(tool) is None:
+            return f"{tool} not on PATH (start a cluster with .ci/slurm-up.sh)"
+    try:
+        out = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True, timeout=10)
+    except subprocess.TimeoutExpired:
+        return "sinfo does not answer (is slurmctld running? .ci/slurm-up.sh)"
+    if out.returncode != 0 or not re.search(r"idle|mix|alloc", out.stdout):
+        return f"no usable SLURM node (sinfo: {out.stdout.strip() or out.stderr.strip()})"
+    return ""
+
+
+def _cluster_config(project: Path) -> Path:
+    """One smoke scene, sheared long enough (1 s, checkpoints every snapshot) to be cancelled mid-run."""
+    cfg = load_yaml(project / "config" / "smoke.yaml")
+    cfg["grid"] = {"fill_height": [0.005], "mu": [0.0]}
+    cfg["scene_defaults"]["shear"].update(duration=1.0, checkpoint_interval=0.02)
+    cfg["run_until"] = "bands"
+    path = project / "config" / "cluster-test.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def _prepare_copy(dest: Path) -> Path:
+    project = copy_project(dest)
+    snakefile = project / "Snakefile"
+    text = snakefile.read_text()
+    if "local.smk" not in text:  # until the Snakefile includes it
+        local = 'include: "workflow/rules/local.smk"\n'
+        snakefile.write_text(text.replace('include: "workflow/rules/simulate.smk"',
+                                          local + 'include: "workflow/rules/simulate.smk"'))
+    _cluster_config(project)
+    return project
+
+
+def _snakemake_cmd(project: Path, *args: str) -> list[str]:
+    return ["timeout", "-k", "10", "420", sys.executable, "-m", "snakemake", "--directory", str(project),
+            "--snakefile", str(project / "Snakefile"), "--configfile", "config/cluster-test.yaml",
+            "--replace-workflow-config", *args]
+
+
+def _env() -> dict:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["NUMBA_CACHE_DIR"] = os.environ.get("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def _cancel_shear_once(project: Path, scene: str, done: threading.Event, record: dict) -> None:
+    """scancel the running shear job as soon as it has written a checkpoint (once)."""
+    ckpt_root = project / "results" / "checkpoints" / scene
+    part = project / "results" / scene / "shear.nc.part"
+    while not done.is_set():
+        if part.exists() and list(ckpt_root.glob("*/checkpoint.npz")):
+            out = subprocess.run(["squeue", "-h", "-t", "R", "-o", "%i %k"], capture_output=True, text=True)
+            ids = [line.split()[0] for line in out.stdout.splitlines() if f"rule_shear_wildcards_{scene}" in line]
+            if ids:
+                subprocess.run(["scancel", *ids], check=True)
+                record["cancelled"] = ids
+                return
+        time.sleep(0.3)
+
+
+@pytest.mark.slurm
+@pytest.mark.workflow
+@pytest.mark.skipif(bool(_slurm_missing()), reason=_slurm_missing() or "SLURM available")
+def test_smoke_scene_through_slurm_resumes_after_scancel(tmp_path):
+    scene = "H0.005_mu0"
+    project = _prepare_copy(tmp_path / "slurm")
+    done, record = threading.Event(), {}
+    killer = threading.Thread(target=_cancel_shear_once, args=(project, scene, done, record), daemon=True)
+    killer.start()
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        _snakemake_cmd(project, "--workflow-profile", "profiles/slurm", "--jobs", "2",
+                       "--default-resources", "slurm_partition=debug",
+                       "--slurm-init-seconds-before-status-checks", "2", "--seconds-between-status-checks", "2",
+                       "--latency-wait", "5"),
+        cwd=project, capture_output=True, text=True, env=_env())
+    wall = time.perf_counter() - t0
+    done.set()
+    text = proc.stdout + proc.stderr
+    print(f"slurm run: {wall:.0f} s, cancelled {record.get('cancelled')}\n{text[-4000:]}")
+    assert proc.returncode == 0, text[-6000:]
+    assert record.get("cancelled"), "the shear job was never seen running with a checkpoint"
+
+    # every non-local job went through sbatch; bands ran on the submitting node
+    submitted = re.findall(r"submitted with SLURM jobid (\d+) \(log: (\S+)\)", text)
+    rules = [re.search(r"rule_(\w+?)/", log).group(1) for _, log in submitted]
+    assert sorted(rules) == ["fields", "prepare", "shear", "shear"], submitted
+    assert "bands" not in rules
+    # the scheduler's own record: cpus and memory as the rule asked for
+    cfg = rw.validate_config(load_yaml(project / "config" / "cluster-test.yaml"), SCHEMA)
+    ids = {jid: rule for (jid, _), rule in zip(submitted, rules, strict=True)}
+    comp = {m.group(1): m.group(0) for m in re.finditer(r"JobId=(\d+) .*", JOBCOMP.read_text())} \
+        if JOBCOMP.exists() else {}
+    for jid, rule in ids.items():
+        if comp:
+            line = comp[jid]
+            assert "ProcCnt=1 " in line, line
+            if rule in ("prepare", "shear"):
+                assert f"mem={rw.job_mem_mb(cfg, scene, rule)}M" \
+                    in line, line
+        print("slurm job", jid, rule, comp.get(jid, "")[:200])
+    states = [re.search(r"JobState=(\w+)", comp[j]).group(1) for j in ids if comp and ids[j] == "shear"]
+    assert not comp or sorted(states) == ["CANCELLED", "COMPLETED"], states
+
+    # the resubmitted job resumed from the checkpoint; nothing left behind
+    assert "resuming" in (project / "logs" / "shear" / f"{scene}.log").read_text()
+    assert not list((project / "results").rglob("*.part"))
+    assert not list((project / "results" / "checkpoints").rglob("checkpoint.npz"))
+
+    # same snapshots as an uninterrupted local run (same seed), complete and in order
+    local = _prepare_copy(tmp_path / "local")
+    ref = subprocess.run(_snakemake_cmd(local, "--cores", "1", f"results/{scene}/shear.nc"), cwd=local,
+                         capture_output=True, text=True, env=_env())
+    assert ref.returncode == 0, ref.stdout[-3000:] + ref.stderr[-3000:]
+    import xarray as xr
+
+    with xr.open_dataset(project / "results" / scene / "shear.nc") as a, \
+            xr.open_dataset(local / "results" / scene / "shear.nc") as b:
+        t = a["time"].values
+        assert t.size == 51 and np.all(np.diff(t) > 0), t  # 1 s / 0.02 s + the initial snapshot
+        assert set(a.data_vars) == set(b.data_vars)
+        for name in a.data_vars:
+            np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
