@@ -33,6 +33,7 @@ wildcard_constraints:
     group=rw.GROUP_RE,
 
 
+include: "workflow/rules/local.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
