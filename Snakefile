@@ -37,6 +37,7 @@ include: "workflow/rules/local.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/accuracy.smk"
 
 
 rule all:

@@ -77,3 +77,47 @@ properties:
     enum: [packing, shear, fields, bands, scaling, report]
     default: shear
     description: "last stage that rule all asks for; every earlier stage is built too"
+  accuracy_cost:
+    type: object
+    additionalProperties: false
+    required: [reference]
+    description: "the accuracy-cost study (snakemake accuracy_cost; workflow/lib/accuracy_study.py, config/accuracy.yaml)"
+    properties:
+      reference:
+        type: object
+        additionalProperties: false
+        required: [fill_height, mu, dt_fraction]
+        description: "the reference scene: scene_defaults + scene, at one (H, mu), dt = t_c,min / dt_fraction"
+        properties:
+          fill_height: {type: number, exclusiveMinimum: 0, maximum: 1.0, description: "fill height H of the reference, m"}
+          mu: {type: number, minimum: 0, maximum: 10.0, description: "friction coefficient of the reference, 1"}
+          dt_fraction: {type: number, minimum: 1, maximum: 10000, description: "reference dt = t_c,min / dt_fraction, 1"}
+          scene: {type: object, default: {}, description: "partial scene merged over scene_defaults (simcore/scene.schema.yaml)"}
+      knobs:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "per knob, the values of the study points (one knob changed per point)"
+        properties:
+          dt_fraction: {type: array, uniqueItems: true, items: {type: number, minimum: 1, maximum: 10000}, description: "dt = t_c,min / n, 1"}
+          f_o: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 100}, description: "rotation rates, strain kept, s-1"}
+          wedge_angle_deg: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 360}, description: "wedge opening angles (360/n), degrees"}
+          k_n: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+9}, description: "normal stiffnesses, dt/t_c kept, N m-1"}
+          t_start: {type: array, uniqueItems: true, items: {type: number, minimum: 0, maximum: 1.0e+5}, description: "window starts, window length kept (analysis only), s"}
+          window_snapshots: {type: array, uniqueItems: true, items: {type: integer, minimum: 2, maximum: 1000000}, description: "snapshots in the window (analysis only), 1"}
+          bin_size: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 1.0}, description: "coarse-graining cell size dr = dz (analysis only), m"}
+      compare:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "how points are compared with the reference (analysis/accuracy.py)"
+        properties:
+          gamma_dot_fraction: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "band cells: gamma_dot above this fraction of its maximum, 1"}
+          interior_margin: {type: number, minimum: 0, maximum: 1.0, default: 0.006, description: "bulk cells: this far from the walls, the bottom and the free surface, m"}
+          noise_sigmas: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0, description: "a deviation within this many combined standard errors reads as noise, 1"}
+          cheap_cost_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.8, description: "a point is cheaper when its wall time is below this fraction of the reference's, 1"}
+          tol_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface R_c, m"}
+          tol_W: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface W, m"}
+          tol_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of band |tau|/p (mu_eff), 1"}
+          tol_nu: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01, description: "tolerance of bulk nu, 1"}
+          tol_C: {type: number, exclusiveMinimum: 0, maximum: 20.0, default: 0.2, description: "tolerance of bulk C, 1"}

@@ -1,0 +1,467 @@
+"""The accuracy-cost study (issue 7): what each speed knob costs in accuracy and saves in time.
+
+Contract:
+- ``measure_point(fields, bands, shear, ...)`` reads one study point's
+  ``ringshear.fields`` / ``ringshear.bands`` datasets (or paths) and its shear
+  file and returns the measured quantities with standard errors
+  (:data:`QUANTITIES`) plus the largest overlap and the energy-balance error.
+- ``compare(records, reference, settings)`` turns per-point records (dicts:
+  name, knob, value, wall_time, particle_steps, the quantities and their
+  ``_se``) into a ``ringshear.accuracy`` xarray Dataset (dim ``point``):
+  deviation from the reference, its standard error (point and reference
+  combined in quadrature), |deviation|/se, within-noise and within-tolerance
+  flags, a tolerance-normalised error score and the Pareto front in
+  (wall time, score).
+- ``classify_knobs(ds)`` / ``summary_paragraph(ds)`` say from the numbers
+  which knobs are cheap (a setting that costs less than ``cheap_cost_ratio``
+  of the reference with every deviation within noise) and which are not;
+  ``markdown_table(ds)`` and ``plot_study(ds, path)`` render the study;
+  ``collect_study(spec, ...)`` does all of it from the workflow's spec
+  (workflow/lib/accuracy_study.study_spec) and writes the files.
+
+Statistical notes: the standard errors are the block-jackknife errors of the
+fields (``*_se``) and the fit errors of the bands; a point's deviation is
+``Q_point - Q_ref`` with ``se = sqrt(se_point^2 + se_ref^2)``. Analysis-only
+points (window, bin size) share particles with the reference, so their
+errors are correlated and the quadrature sum over-states the noise (a
+conservative "within noise"). Cell averages take ``se = sqrt(sum se^2)/n``
+(cells treated as independent).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+#: quantity -> (units, long name, tolerance key, tolerance is relative)
+QUANTITIES: dict[str, tuple[str, str, str, bool]] = {
+    "R_c": ("m", "surface shear-band centre R_c (erf fit, eq. 2)", "tol_R_c", False),
+    "W": ("m", "surface shear-band width W (erf fit, eq. 2)", "tol_W", False),
+    "tau_over_p": ("1", "band |tau|/p (mu_eff): mean over cells with gamma_dot above a fraction of its maximum",
+                   "tol_tau_over_p", True),
+    "nu": ("1", "bulk volume fraction: mean over interior cells", "tol_nu", False),
+    "C": ("1", "bulk coordination number: mean over interior cells", "tol_C", False),
+}
+DEFAULTS = {"gamma_dot_fraction": 0.5, "interior_margin": 0.006, "noise_sigmas": 2.0, "cheap_cost_ratio": 0.8,
+            "tol_R_c": 0.002, "tol_W": 0.002, "tol_tau_over_p": 0.1, "tol_nu": 0.01, "tol_C": 0.2}
+
+
+def settings_with_defaults(settings: dict | None) -> dict:
+    return {**DEFAULTS, **(settings or {})}
+
+
+# ----------------------------------------------------------------------------- per point
+
+
+def read_benchmark_seconds(path) -> float:
+    """Wall seconds (column ``s``) of a Snakemake benchmark file (mean over its repeats); nan if missing."""
+    path = Path(path)
+    if not path.is_file():
+        return math.nan
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh, delimiter="\t"))
+    values = [float(r["s"]) for r in rows if r.get("s") not in (None, "", "NA")]
+    return float(np.mean(values)) if values else math.nan
+
+
+def cell_mean(values, se, select) -> tuple[float, float]:
+    """Mean of ``values`` over the finite selected cells and its standard error sqrt(sum se^2)/n."""
+    values, select = np.asarray(values, float), np.asarray(select, bool)
+    se = np.full_like(values, np.nan) if se is None else np.asarray(se, float)
+    ok = select & np.isfinite(values)
+    n = int(ok.sum())
+    if n == 0:
+        return math.nan, math.nan
+    s = se[ok]
+    err = float(np.sqrt(np.sum(s[np.isfinite(s)] ** 2)) / n) if np.any(np.isfinite(s)) else math.nan
+    return float(values[ok].mean()), err
+
+
+def band_cells(gamma_dot, fraction: float) -> np.ndarray:
+    """Cells with gamma_dot > fraction * max(gamma_dot) (NaN cells excluded)."""
+    g = np.asarray(gamma_dot, float)
+    if not np.any(np.isfinite(g)):
+        return np.zeros(g.shape, bool)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(g) & (g > fraction * np.nanmax(g))
+
+
+def interior_cells(r, z, surface_height, R_i: float, R_o: float, margin: float) -> np.ndarray:
+    """Cells (r, z) at least ``margin`` from the cylinders, the bottom and the free surface of their column."""
+    r, z, h = np.asarray(r, float), np.asarray(z, float), np.asarray(surface_height, float)
+    rr, zz = np.meshgrid(r, z, indexing="ij")
+    hh = np.broadcast_to(h[:, None], rr.shape)
+    with np.errstate(invalid="ignore"):
+        return (rr >= R_i + margin) & (rr <= R_o - margin) & (zz >= margin) & np.isfinite(hh) & (zz <= hh - margin)
+
+
+def energy_balance_error(time, kinetic, potential, elastic, wall_work, dissipated, t_max: float = math.inf) -> float:
+    """|W - D - dE| / |W| between the first record and the last with time <= t_max (W, D cumulative)."""
+    t = np.asarray(time, float)
+    keep = np.flatnonzero(t <= t_max + 1e-12)
+    if keep.size < 2:
+        return math.nan
+    i, j = keep[0], keep[-1]
+    e = np.asarray(kinetic, float) + np.asarray(potential, float) + np.asarray(elastic, float)
+    w = float(np.asarray(wall_work, float)[j] - np.asarray(wall_work, float)[i])
+    d = float(np.asarray(dissipated, float)[j] - np.asarray(dissipated, float)[i])
+    if not (abs(w) > 0 and math.isfinite(w)):
+        return math.nan
+    return abs(w - d - float(e[j] - e[i])) / abs(w)
+
+
+def _open(data, stage):
+    if isinstance(data, xr.Dataset):
+        return data
+    from simcore.ncio import open_checked
+
+    return open_checked(Path(data), stage)
+
+
+def measure_point(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot_fraction: float = 0.5,
+                  interior_margin: float = 0.006) -> dict:
+    """Quantities (with ``_se``) of one point, its largest overlap and energy-balance error, from its files."""
+    f, b = _open(fields, "fields"), _open(bands, "bands")
+    out: dict = {}
+    for q in ("R_c", "W"):
+        usable = int(b["surface_usable"].values) if "surface_usable" in b else 1
+        out[q] = float(b[f"surface_{q}"].values) if usable else math.nan
+        out[q + "_se"] = float(b[f"surface_{q}_se"].values) if usable else math.nan
+    se = lambda name: f[name + "_se"].values if name + "_se" in f else None  # noqa: E731
+    out["tau_over_p"], out["tau_over_p_se"] = cell_mean(f["tau_over_p"].values, se("tau_over_p"),
+                                                        band_cells(f["gamma_dot"].values, gamma_dot_fraction))
+    inner = interior_cells(f["r"].values, f["z"].values, f["surface_height"].values, float(f.attrs["R_i"]),
+                           float(f.attrs["R_o"]), interior_margin)
+    for q in ("nu", "C"):
+        out[q], out[q + "_se"] = cell_mean(f[q].values, se(q), inner)
+    out["n_band_cells"] = int(band_cells(f["gamma_dot"].values, gamma_dot_fraction).sum())
+    out["n_interior_cells"] = int(inner.sum())
+    if shear is not None:
+        s = _open(shear, "shear")
+        t = s["time"].values
+        ov = s["overlap_max"].values[t <= t_max + 1e-12] if "overlap_max" in s else np.array([])
+        out["overlap_max"] = float(np.nanmax(ov)) if ov.size else math.nan
+        mobile = s["glued"].values == 0
+        out["overlap_rel"] = out["overlap_max"] / float(np.min(s["radius"].values[mobile]))
+        names = ("energy_time", "kinetic_energy", "potential_energy", "elastic_energy", "wall_work",
+                 "dissipated_energy")
+        out["energy_error"] = (energy_balance_error(*(s[n].values for n in names), t_max=t_max)
+                               if all(n in s for n in names) else math.nan)
+        n = int(s.attrs.get("n_mobile", 0)) + int(s.attrs.get("n_glued", 0))
+        steps = float(s.attrs.get("particle_steps_per_second", math.nan)) * float(s.attrs.get("wall_seconds", math.nan))
+        out["n_particles"] = n
+        out["particle_steps_run"] = steps
+        out["shear_wall_seconds"] = float(s.attrs.get("wall_seconds", math.nan))
+    return out
+
+
+# ----------------------------------------------------------------------------- the study
+
+
+def pareto_front(cost, error) -> np.ndarray:
+    """True where no other point has cost <= and error <= with one of them strictly less (NaN: never)."""
+    c, e = np.asarray(cost, float), np.asarray(error, float)
+    ok = np.isfinite(c) & np.isfinite(e)
+    front = np.zeros(c.shape, bool)
+    for i in np.flatnonzero(ok):
+        dominated = ok & (c <= c[i]) & (e <= e[i]) & ((c < c[i]) | (e < e[i]))
+        front[i] = not dominated.any()
+    return front
+
+
+def within_noise(deviation, deviation_se, sigmas: float) -> np.ndarray:
+    """|d| <= sigmas * se; a NaN deviation (a failed fit) is not within noise; se NaN counts as 0."""
+    d, s = np.asarray(deviation, float), np.nan_to_num(np.asarray(deviation_se, float), nan=0.0)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(d) & (np.abs(d) <= sigmas * s)
+
+
+def compare(records: list[dict], reference: str, settings: dict | None = None) -> xr.Dataset:
+    """The study dataset (dim point) from per-point records; see the module docstring."""
+    st = settings_with_defaults(settings)
+    names = [r["name"] for r in records]
+    if reference not in names:
+        raise ValueError(f"compare: reference {reference!r} not among the points {names}")
+    ref = records[names.index(reference)]
+    col = lambda key, default=math.nan: np.array([float(r.get(key, default)) for r in records])  # noqa: E731
+    data: dict = {}
+    wall = col("wall_time")
+    data["wall_time"] = wall
+    data["cost_ratio"] = wall / float(ref.get("wall_time", math.nan))
+    data["particle_steps"] = col("particle_steps")
+    for key in ("dt", "dt_over_tc", "R_i", "t_max", "overlap_max", "overlap_rel", "energy_error"):
+        data[key] = col(key)
+    scores, noise_all, sig_max = [], np.ones(len(records), bool), np.zeros(len(records))
+    for q, (_, _, tol_key, relative) in QUANTITIES.items():
+        v, se = col(q), col(q + "_se")
+        rv, rse = float(ref.get(q, math.nan)), float(ref.get(q + "_se", math.nan))
+        dev = v - rv
+        dev_se = np.sqrt(np.nan_to_num(se, nan=0.0) ** 2 + (0.0 if math.isnan(rse) else rse) ** 2)
+        is_ref = np.array([n == reference for n in names])
+        dev_se[is_ref] = np.where(np.isfinite(se[is_ref]), se[is_ref], 0.0)  # the reference against itself: 0 +- its se
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sig = np.where(dev_se > 0, np.abs(dev) / dev_se, np.where(dev == 0, 0.0, np.inf))
+            tol = st[tol_key] * (abs(rv) if relative else 1.0)
+            score = np.abs(dev) / tol
+        noise = within_noise(dev, dev_se, st["noise_sigmas"])
+        data.update({q: v, q + "_se": se, q + "_dev": dev, q + "_dev_se": dev_se, q + "_sigmas": sig,
+                     q + "_within_noise": noise.astype(np.int8), q + "_score": score})
+        noise_all &= noise
+        scores.append(np.where(np.isfinite(score), score, np.inf))
+        sig_max = np.maximum(sig_max, np.where(np.isfinite(sig), sig, np.inf))
+    score = np.max(scores, axis=0)
+    data["score"] = score
+    data["max_sigmas"] = sig_max
+    data["within_noise"] = noise_all.astype(np.int8)
+    data["within_tolerance"] = (score <= 1.0).astype(np.int8)
+    data["pareto"] = pareto_front(wall, np.where(np.isfinite(score), score, np.nan)).astype(np.int8)
+    ds = xr.Dataset({k: (("point",), np.asarray(v)) for k, v in data.items()},
+                    coords={"point": names, "knob": ("point", [r["knob"] for r in records]),
+                            "value": ("point", col("value")),
+                            "value_units": ("point", [r.get("unit", "") for r in records])})
+    _annotate(ds, st)
+    ds.attrs.update(reference=reference, settings=json.dumps(st, sort_keys=True),
+                    deviation_definition="Q_point - Q_reference; _dev_se = sqrt(se_point^2 + se_reference^2)",
+                    score_definition="max over quantities of |deviation| / tolerance (tolerance relative to the "
+                                     "reference value for tau_over_p); <= 1: within every tolerance",
+                    within_noise_definition=f"|deviation| <= {st['noise_sigmas']} _dev_se for every quantity",
+                    pareto_definition="no other point has wall_time <= and score <= with one strictly less")
+    return ds
+
+
+def _annotate(ds: xr.Dataset, st: dict) -> None:
+    table = {
+        "wall_time": ("s", "wall time to produce the point alone: packing + (share of) shear run + fields + bands"),
+        "cost_ratio": ("1", "wall_time / wall_time of the reference"),
+        "particle_steps": ("1", "particle-steps of the shear run the point needs (share of the reference's for "
+                                "analysis-only points)"),
+        "dt": ("s", "time step"), "dt_over_tc": ("1", "dt / t_c,min"), "R_i": ("m", "inner cylinder radius"),
+        "t_max": ("s", "shearing time the point needs"),
+        "overlap_max": ("m", "largest overlap over the snapshots"),
+        "overlap_rel": ("1", "largest overlap / smallest mobile radius"),
+        "energy_error": ("1", "energy-balance error |W - D - dE| / |W| over the run (wall work W, dissipation D)"),
+        "score": ("1", "max over quantities of |deviation| / tolerance"),
+        "max_sigmas": ("1", "max over quantities of |deviation| / its standard error"),
+        "within_noise": ("1", f"1 if every deviation is within {st['noise_sigmas']} standard errors"),
+        "within_tolerance": ("1", "1 if score <= 1"),
+        "pareto": ("1", "1 if on the Pareto front of (wall_time, score)"),
+        "value": ("1", "value of the knob (units in value_units)"),
+        "knob": ("1", "the knob changed at this point ('reference' for the reference)"),
+        "point": ("1", "name of the study point"),
+        "value_units": ("1", "units of value"),
+    }
+    for q, (units, long, _, _) in QUANTITIES.items():
+        table.update({q: (units, long), q + "_se": (units, "standard error of " + long),
+                      q + "_dev": (units, "deviation from the reference of " + long),
+                      q + "_dev_se": (units, "standard error of the deviation (quadrature with the reference)"),
+                      q + "_sigmas": ("1", "|deviation| / its standard error, " + q),
+                      q + "_within_noise": ("1", f"1 if |deviation| <= {st['noise_sigmas']} standard errors, " + q),
+                      q + "_score": ("1", "|deviation| / tolerance, " + q)})
+    for name in list(ds.data_vars) + list(ds.coords):
+        units, long = table.get(name, ("1", name))
+        ds[name].attrs.update(units=units, long_name=long)
+
+
+# ----------------------------------------------------------------------------- verdicts
+
+
+def classify_knobs(ds: xr.Dataset) -> dict[str, dict]:
+    """Per knob, judged on its settings below cheap_cost_ratio of the reference's wall time:
+    'cheap' (one has every deviation within noise and within tolerance), 'cheap_within_tolerance'
+    (within tolerance, not within noise), 'inconclusive' (within noise only: the noise exceeds the
+    tolerance), 'not_cheap' (every one leaves noise and tolerance) or 'no_saving' (none is cheaper)."""
+    st = json.loads(ds.attrs["settings"])
+    out: dict[str, dict] = {}
+    knobs = [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k != "reference"]
+    for knob in knobs:
+        sel = ds.where(ds["knob"] == knob, drop=True)
+        ratio = sel["cost_ratio"].values
+        cheaper = np.isfinite(ratio) & (ratio < st["cheap_cost_ratio"])
+        info = {"points": sel["point"].values.tolist()}
+        if not cheaper.any():
+            info.update(verdict="no_saving", best=None, min_cost_ratio=float(np.nanmin(ratio)) if np.any(
+                np.isfinite(ratio)) else math.nan)
+        else:
+            idx = np.flatnonzero(cheaper)
+            noise = idx[sel["within_noise"].values[idx] == 1]
+            tol = idx[sel["within_tolerance"].values[idx] == 1]
+            def pick(ii, ratio=ratio):
+                return int(ii[np.argmin(ratio[ii])])
+
+            both = np.intersect1d(noise, tol)
+            if both.size:
+                info.update(verdict="cheap", best=pick(both))
+            elif tol.size:
+                info.update(verdict="cheap_within_tolerance", best=pick(tol))
+            elif noise.size:
+                info.update(verdict="inconclusive", best=pick(noise))
+            else:
+                info.update(verdict="not_cheap", best=pick(idx))
+        if info["best"] is not None:
+            i = info["best"]
+            info.update(best_point=str(sel["point"].values[i]), best_value=float(sel["value"].values[i]),
+                        best_cost_ratio=float(ratio[i]), best_score=float(sel["score"].values[i]),
+                        best_sigmas=float(sel["max_sigmas"].values[i]))
+            worst_q = max(QUANTITIES, key=lambda q: np.nan_to_num(sel[q + "_score"].values[i], nan=np.inf))
+            info["worst_quantity"] = worst_q
+        out[knob] = info
+    return out
+
+
+def _fmt(x: float, digits: int = 3) -> str:
+    return "nan" if not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _pct(ratio: float) -> str:
+    return "nan %" if not np.isfinite(ratio) else f"{100 * ratio:.0f} %"
+
+
+def summary_paragraph(ds: xr.Dataset) -> str:
+    """A short paragraph, generated from the numbers, on which knobs are cheap and which are not."""
+    st = json.loads(ds.attrs["settings"])
+    verdicts = classify_knobs(ds)
+    ref = ds.sel(point=ds.attrs["reference"])
+    unit = lambda p: str(ds["value_units"].sel(point=p).values)  # noqa: E731
+    parts = [f"Against the reference ({ds.attrs['reference']}, {_fmt(float(ref['wall_time']))} s of wall time), "
+             f"a setting counts as cheaper below {st['cheap_cost_ratio']:g} of that wall time, and a deviation "
+             f"within {st['noise_sigmas']:g} combined standard errors reads as noise."]
+    cheap = [k for k, v in verdicts.items() if v["verdict"] == "cheap"]
+    if cheap:
+        parts.append("Cheap (deviation within noise at lower cost): " + "; ".join(
+            f"{k} down to {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+            f"({_pct(verdicts[k]['best_cost_ratio'])} of the reference's wall time, largest deviation "
+            f"{_fmt(verdicts[k]['best_sigmas'], 2)} sigma)" for k in cheap) + ".")
+    tol = [k for k, v in verdicts.items() if v["verdict"] == "cheap_within_tolerance"]
+    if tol:
+        parts.append("Cheap within the tolerances but outside the noise: " + "; ".join(
+            f"{k} at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+            f"({_pct(verdicts[k]['best_cost_ratio'])}, {verdicts[k]['worst_quantity']} at "
+            f"{_fmt(verdicts[k]['best_score'], 2)} of its tolerance)" for k in tol) + ".")
+    unsure = [k for k, v in verdicts.items() if v["verdict"] == "inconclusive"]
+    if unsure:
+        parts.append("Inconclusive (within the noise, but the noise is wider than a tolerance; average longer): "
+                     + "; ".join(f"{k} at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+                                 f"({_pct(verdicts[k]['best_cost_ratio'])})" for k in unsure) + ".")
+    bad = [k for k, v in verdicts.items() if v["verdict"] == "not_cheap"]
+    if bad:
+        parts.append("Not cheap (every cheaper setting leaves a tolerance): " + "; ".join(
+            f"{k} (at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])}, "
+            f"{_pct(verdicts[k]['best_cost_ratio'])} of the cost, {verdicts[k]['worst_quantity']} is off "
+            f"by {_fmt(verdicts[k]['best_score'], 2)} tolerances)" for k in bad) + ".")
+    none = [k for k, v in verdicts.items() if v["verdict"] == "no_saving"]
+    if none:
+        parts.append("No saving: " + ", ".join(f"{k} (cheapest setting {_pct(verdicts[k]['min_cost_ratio'])})"
+                                               for k in none) + ".")
+    front = [str(p) for p in ds["point"].values[ds["pareto"].values == 1]]
+    parts.append("Pareto front (wall time, error score): " + (", ".join(front) or "empty (no finite score)") + ".")
+    failed = [str(p) for p in ds["point"].values[~np.isfinite(ds["score"].values)]]
+    if failed:
+        parts.append("Not scored (a fit or a cell selection failed): " + ", ".join(failed) + ".")
+    return " ".join(parts)
+
+
+def markdown_table(ds: xr.Dataset) -> str:
+    cols = ["point", "knob", "value", "wall s", "cost", "steps"] + [f"d{q}" for q in QUANTITIES] + [
+        "score", "max σ", "noise", "overlap/a", "energy err", "Pareto"]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for i, p in enumerate(ds["point"].values):
+        row = [str(p), str(ds["knob"].values[i]), _fmt(float(ds["value"].values[i]), 4),
+               _fmt(float(ds["wall_time"].values[i])), _fmt(float(ds["cost_ratio"].values[i]), 2),
+               _fmt(float(ds["particle_steps"].values[i]), 3)]
+        for q in QUANTITIES:
+            scale = 1e3 if QUANTITIES[q][0] == "m" else 1.0
+            row.append(f"{_fmt(scale * float(ds[q + '_dev'].values[i]), 2)} ± "
+                       f"{_fmt(scale * float(ds[q + '_dev_se'].values[i]), 2)}")
+        row += [_fmt(float(ds["score"].values[i]), 2), _fmt(float(ds["max_sigmas"].values[i]), 2),
+                "yes" if ds["within_noise"].values[i] else "no", _fmt(float(ds["overlap_rel"].values[i]), 2),
+                _fmt(float(ds["energy_error"].values[i]), 2), "●" if ds["pareto"].values[i] else ""]
+        lines.append("| " + " | ".join(row) + " |")
+    lines.append("")
+    lines.append("Deviations from the reference ± their standard error (R_c, W in mm; |τ|/p, ν, C in 1); "
+                 "cost = wall time / the reference's; score = largest |deviation| / tolerance; "
+                 "noise: every deviation within the noise.")
+    return "\n".join(lines)
+
+
+def plot_study(ds: xr.Dataset, path) -> Path:
+    """Error score and |deviation|/sigma against wall time, one curve per knob (through the reference),
+    Pareto front marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    st = json.loads(ds.attrs["settings"])
+    ref = ds.attrs["reference"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    knobs = [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k != "reference"]
+    rsel = ds.sel(point=ref)
+    finite = lambda a: np.where(np.isfinite(a), a, np.nan)  # noqa: E731 - inf (failed fit) is not drawn
+    for name, ax, ylabel, line in (("score", axes[0], "error score (max |deviation| / tolerance)", 1.0),
+                                   ("max_sigmas", axes[1], "max |deviation| / standard error",
+                                    st["noise_sigmas"])):
+        for k in knobs:
+            sel = ds.where(ds["knob"] == k, drop=True)
+            x = np.append(sel["wall_time"].values, float(rsel["wall_time"]))
+            y = finite(np.append(sel[name].values, float(rsel[name])))
+            order = np.argsort(x)
+            ax.plot(x[order], y[order], "o-", label=k, ms=4)
+        ax.plot([float(rsel["wall_time"])], [finite(float(rsel[name]))], "k*", ms=12, label="reference")
+        if name == "score" and int(ds["pareto"].sum()) > 0:
+            front = ds.where(ds["pareto"] == 1, drop=True)
+            order = np.argsort(front["wall_time"].values)
+            ax.step(front["wall_time"].values[order], front["score"].values[order], "k--", where="post", lw=1,
+                    label="Pareto front")
+            ax.plot(front["wall_time"].values, front["score"].values, "o", mfc="none", mec="k", ms=10)
+        ax.axhline(line, color="grey", lw=0.8, ls=":")
+        if np.any(np.isfinite(ds["wall_time"].values) & (ds["wall_time"].values > 0)):
+            ax.set_xscale("log")
+        ax.set_xlabel("wall time to produce the point, s")
+        ax.set_ylabel(ylabel)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("accuracy against cost, one knob changed per curve")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- the workflow's entry
+
+
+def point_records(spec: dict, measure=measure_point, seconds=read_benchmark_seconds) -> list[dict]:
+    """One record per point of the workflow spec: its knob, cost and measured quantities."""
+    st = settings_with_defaults(spec.get("compare"))
+    records = []
+    for row in spec["points"]:
+        m = measure(row["fields"], row["bands"], row["shear"], t_max=row["t_max"],
+                    gamma_dot_fraction=st["gamma_dot_fraction"], interior_margin=st["interior_margin"])
+        wall = sum(seconds(p) * f for p, f in row["cost_parts"])
+        records.append({**{k: row[k] for k in ("name", "knob", "value", "unit", "dt", "dt_over_tc", "R_i", "t_max")},
+                        **m, "wall_time": wall,
+                        "particle_steps": m.get("particle_steps_run", math.nan) * row["share"]})
+    return records
+
+
+def collect_study(spec: dict, *, dataset, table, figure, paragraph, config_hash: str = "") -> str:
+    """Measure every point, compare, write the NetCDF, table, figure and paragraph; return the paragraph."""
+    from simcore.ncio import provenance_attrs, write_dataset_atomic
+
+    ds = compare(point_records(spec), spec["reference"], spec.get("compare"))
+    ds.attrs["knob_long_names"] = json.dumps(spec.get("knob_long_names", {}), sort_keys=True)
+    text = summary_paragraph(ds)
+    ds.attrs["summary"] = text
+    Path(dataset).parent.mkdir(parents=True, exist_ok=True)
+    inputs = sorted({p for row in spec["points"] for p in (row["fields"], row["bands"], row["shear"])})
+    write_dataset_atomic(ds, dataset, provenance_attrs("accuracy", None, inputs=inputs, config_hash=config_hash))
+    Path(table).parent.mkdir(parents=True, exist_ok=True)
+    Path(table).write_text("# Accuracy against cost\n\n" + markdown_table(ds) + "\n\n" + text + "\n")
+    Path(paragraph).write_text(text + "\n")
+    plot_study(ds, figure)
+    return text

@@ -1,0 +1,34 @@
+# The accuracy-cost study (issue 7) as it is meant to run: merged OVER config/config.yaml
+#   snakemake accuracy_cost --configfile config/accuracy.yaml
+# so the reference is one scene of the default config (its scene_defaults and analysis
+# window): H = 0.012 m (the lowest layer of the default grid), mu = 0.4, a 30-degree wedge at
+# R_i = 0.016 m, f_o = 0.1 s-1 sheared 4 s (0.4 turns), averaged over 1-4 s (60 snapshots),
+# but with dt = t_c,min / 20 (the default runs t_c,min / 11). Against the paper: about 1/40 of
+# its particles (wedge 1/3, layer 1/3 of H = 0.037 m), 10x its rate at the same strain, dt
+# 2.3x larger than its 5e-6 s (t_c,min / 45).
+# Estimated cost on 2 cores (2 jobs of 1 thread at ~3e6 particle-steps/s each): reference
+# ~10 min, the whole study ~60-70 min (dt40, fo0.05, wedge60, kn400 ~20 min each; the cheap
+# ends ~5 min; analysis-only points seconds).
+accuracy_cost:
+  reference:
+    fill_height: 0.012
+    mu: 0.4
+    dt_fraction: 20
+  knobs:
+    dt_fraction: [10, 11, 40]          # t_c,min/10 is the stability limit; /11 is the default's
+    f_o: [0.05, 0.2, 0.4]              # s-1; duration and window scale as 1/f_o (same strain)
+    wedge_angle_deg: [15.0, 60.0]      # 15 degrees needs R_i ~ 0.031 m (raised automatically)
+    k_n: [25.0, 400.0]                 # N m-1 (reference 100); dt ~ 1/sqrt(k_n)
+    t_start: [0.25, 0.5]               # s; window length kept (60 snapshots)
+    window_snapshots: [10, 20, 40]     # from t_start = 1 s
+    bin_size: [0.0015, 0.004]          # m (reference dr = 2.5 mm, dz = 2.8 mm)
+  compare:
+    gamma_dot_fraction: 0.5
+    interior_margin: 0.006
+    noise_sigmas: 2.0
+    cheap_cost_ratio: 0.8
+    tol_R_c: 0.002
+    tol_W: 0.002
+    tol_tau_over_p: 0.1
+    tol_nu: 0.01
+    tol_C: 0.2
