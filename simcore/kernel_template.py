@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from simcore.contact import normal_force, project_spring, tangential_force
+from simcore.contact import FASTMATH, normal_force, project_spring, tangential_force
 from simcore.geometry import rotate_z
 
 # --- effect constants (replaced per spec) -----------------------------------
@@ -47,7 +47,7 @@ N_ACC = 5
 OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, P, dt, k_n, k_t, damp):
     """One contact between i and a partner at distance vector d = x_i - x_j (partner may be a wall).
 
@@ -92,13 +92,13 @@ def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, P, dt
     return fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, elastic, dissipated
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _glued_velocity(x, y, omega):
     """Velocity of a point rigidly rotating about z at omega, m s-1."""
     return -omega * y, omega * x
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
                    blocks, fbuf, tbuf, acc, P):
     """Forces and torques on every particle into fbuf/tbuf (per thread); energy terms into acc."""
@@ -225,12 +225,21 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 acc[t, A_OVERLAP_MAX] = ov_max
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp):
     """Contacts of mobile particle i with the inner and outer cylinders and the split bottom."""
     ai = radius[i]
     x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
-    r = math.sqrt(x * x + y * y)
+    # most particles are far from every wall: nothing to do, not even a spring reset, because a
+    # particle moves far less than REBUILD_DISP per step, so it left any wall contact (and had its
+    # spring reset below) while it was still within that distance of the wall
+    margin = P[REBUILD_DISP]
+    r2 = x * x + y * y
+    lo = P[R_I] + ai + margin
+    hi = P[R_O] - ai - margin
+    if z > ai + margin and r2 > lo * lo and r2 < hi * hi:
+        return
+    r = math.sqrt(r2)
     dt = P[DT]
     k_n, k_t = P[K_N], P[K_T]
     for w in range(3):
@@ -283,7 +292,7 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
                 acc[t, A_OVERLAP_MAX] = delta
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half_dt):
     """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles."""
     n_threads = fbuf.shape[0]
@@ -309,7 +318,7 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
                     spin[i, d] += torque[i, d] * inv_inertia[i] * half_dt
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt):
     """First half kick and drift of mobile particles; counts particles past the rebuild distance."""
     half = 0.5 * dt
@@ -333,7 +342,7 @@ def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, 
     return n_far, n_bad
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_now, pos_built):
     """Prescribed rigid rotation of glued particles on the rotating parts; returns how many moved far."""
     theta = P[THETA]
@@ -356,7 +365,7 @@ def place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, 
     return n_far
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _escaped(pos, radius, n_mobile, P):
     """Index of the first mobile particle outside the cell (or with a non-finite position), else -1."""
     for i in range(n_mobile):
@@ -367,7 +376,7 @@ def _escaped(pos, radius, n_mobile, P):
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, n_mobile,
             glued_ref, glued_rot, glued_turns, start, nbr, shift, spring, wall_spring, blocks,
             fbuf, tbuf, acc, energy, pos_built, P, t0, n_steps, check_every):
@@ -404,7 +413,7 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
     return OK, n_steps, -1
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, P,
             contacts_particle, contacts_wall, fabric, moment_normal, moment_full):
     """Per-particle contact reductions for a snapshot (no state is changed).
@@ -498,7 +507,7 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
             contacts_particle[i] -= 1  # _add_moments counted it as a particle contact
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _add_moments(k, ux, uy, uz, fn, ftx, fty, ftz, a, contacts, fabric, moment_normal, moment_full):
     """Add one contact (normal u pointing towards particle k) to k's fabric and stress moments."""
     contacts[k] += 1
@@ -530,7 +539,7 @@ def _add_moments(k, ux, uy, uz, fn, ftx, fty, ftz, a, contacts, fabric, moment_n
         moment_full[k, 8] += a * f2 * u2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kinetic_potential(vel, spin, pos, mass, radius, n_mobile, P):
     """(translational + rotational kinetic energy, potential energy m g z) of mobile particles, J."""
     ke = 0.0

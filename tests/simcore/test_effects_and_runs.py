@@ -47,9 +47,9 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
     everything = KernelSpec(Effects())  # all effects compiled in, the parameter set to zero
     b = make_sim(general, pos, radius, vel=vel, spin=spin, spec=everything)
     most = 0
-    for _ in range(10):
-        a.run(2000)
-        b.run(2000)
+    for _ in range(10):  # 30 ms: long enough for many contacts, short enough that chaos has not
+        a.run(600)       # amplified the rounding differences of two different machine codes
+        b.run(600)
         most = max(most, a.n_contacts)
     assert a.spec != b.spec
     assert most >= 5  # the pile lands and bounces: contacts with each other and with the bottom
