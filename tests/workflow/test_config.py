@@ -87,7 +87,20 @@ def _leaves(schema, path=()):
             yield path + (key, 0), sub["items"]
 
 
-LEAVES = list(_leaves(CONFIG_SCHEMA))
+def _present(cfg, path):
+    """Whether every parent of the leaf exists in cfg (optional sections such as accuracy_cost may be absent)."""
+    node = cfg
+    for part in path[:-1]:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+        else:
+            return False
+    return True
+
+
+LEAVES = [leaf for leaf in _leaves(CONFIG_SCHEMA) if _present(SMOKE, leaf[0])]
 
 
 def _bad_values(leaf):
@@ -116,7 +129,7 @@ def broken_config(draw):
     cfg = copy.deepcopy(SMOKE)
     node = cfg
     for part in path[:-1]:
-        node = node.setdefault(part, {})
+        node = node[part]
     node[path[-1]] = value
     return ".".join(map(str, path)), cfg
 
