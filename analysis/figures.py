@@ -117,9 +117,11 @@ def _rate_legend_text(th) -> str:
 def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t: float = 1.0):
     """r dphi / dt (m s-1) of the mobile particles between two snapshots about ``delta_t`` apart.
 
-    Returns (positions at the later snapshot (n, 3), radii (n,), r dphi/dt (n,), dt used in s); dphi is
-    unwrapped across the periodic seam of the wedge (angle Theta from the scene): dphi is mapped into
-    [-Theta/2, Theta/2). None when the file holds fewer than two snapshots.
+    Returns (positions at the later snapshot (n, 3), radii (n,), r dphi/dt (n,), dt used in s). dphi is the
+    sum of the increments between consecutive snapshots, each unwrapped across the periodic seam of the
+    wedge (angle Theta from the scene) into [-Theta/2, Theta/2): exact as long as no particle turns by
+    Theta/2 between two snapshots (a single difference over delta_t would alias when Omega_o delta_t is
+    near Theta). None when the file holds fewer than two snapshots.
     """
     ds = open_output(snapshots, "shear")
     times = ds["time"].values
@@ -131,10 +133,12 @@ def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t:
     if i0 == i1:
         return None
     mobile = ds["glued"].values == 0
-    p0, p1 = ds["position"].values[i0][mobile], ds["position"].values[i1][mobile]
     wedge = math.radians(float(scene_of(ds).get("geometry", {}).get("wedge_angle_deg", 360.0)))
-    dphi = np.arctan2(p1[:, 1], p1[:, 0]) - np.arctan2(p0[:, 1], p0[:, 0])
-    dphi = np.mod(dphi + wedge / 2, wedge) - wedge / 2
+    pos = ds["position"].values[i0:i1 + 1][:, mobile]
+    phi = np.arctan2(pos[..., 1], pos[..., 0])
+    steps = np.mod(np.diff(phi, axis=0) + wedge / 2, wedge) - wedge / 2
+    dphi = steps.sum(axis=0)
+    p1 = pos[-1]
     dt = float(times[i1] - times[i0])
     r = np.hypot(p1[:, 0], p1[:, 1])
     return p1, ds["radius"].values[mobile], r * dphi / dt, dt

@@ -87,3 +87,26 @@ def test_make_figures_draws_every_workflow_figure(tmp_path, both):
         assert [p.suffix for p in paths] == [".png", ".pdf", ".rst"], name
         assert all(p.stat().st_size > 0 for p in paths)
     assert "μ = 0.4: no run passed in" in (tmp_path / "figs" / "fig1_snapshots.rst").read_text()
+
+
+def test_displacement_rate_does_not_alias_when_particles_turn_more_than_half_the_wedge(tmp_path):
+    """Omega dt over the whole delta_t exceeds Theta/2 (30 degree wedge, fast wall): the rate is still exact,
+    because the increments of consecutive snapshots are unwrapped one by one."""
+    scene = make_scene_dict()
+    scene["geometry"]["wedge_angle_deg"] = 30.0
+    wedge = math.radians(30.0)
+    omega = 0.628  # rad/s: turns 0.628 rad > wedge/2 = 0.26 rad in 1 s
+    n_snap = 21  # every 0.05 s
+    snaps = make_synthetic_snapshots(200, n_snap, scene=scene, dt=0.05)
+    pos = snaps["position"].values.copy()
+    x0, y0 = pos[0, :, 0], pos[0, :, 1]
+    r, phi0 = np.hypot(x0, y0), np.arctan2(y0, x0)
+    for k in range(n_snap):
+        phi = np.mod(phi0 + omega * 0.05 * k, wedge)
+        pos[k, :, 0], pos[k, :, 1] = r * np.cos(phi), r * np.sin(phi)
+        pos[k, :, 2] = pos[0, :, 2]
+    snaps["position"] = (("time", "particle", "vec3"), pos)
+    _, _, rate, dt = F.tangential_displacement_rate(snaps, delta_t=1.0)
+    mobile = snaps["glued"].values == 0
+    assert dt == pytest.approx(1.0)
+    np.testing.assert_allclose(rate, (r * omega)[mobile], rtol=1e-9)
