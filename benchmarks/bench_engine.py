@@ -51,11 +51,12 @@ def packing(scene_dict: dict) -> Path:
 
 
 def cut_state(state, z_cut: float):
-    """Keep mobile particles below z_cut (and every glued one): a settled packing of fewer particles."""
+    """Keep the particles below z_cut: a settled packing of fewer particles (the free surface is cut flat)."""
     from simcore.step import State
 
-    keep = np.concatenate([np.nonzero(state.pos[: state.n_mobile, 2] < z_cut)[0],
-                           np.arange(state.n_mobile, state.n)])
+    # glued particles on the cylinders above the cut go too, so the glued share stays that of a real packing
+    glued_keep = state.n_mobile + np.nonzero(state.pos[state.n_mobile:, 2] < z_cut + 2 * state.radius.max())[0]
+    keep = np.concatenate([np.nonzero(state.pos[: state.n_mobile, 2] < z_cut)[0], glued_keep])
     g = state.glued[keep]
     return State(pos=state.pos[keep].copy(), vel=state.vel[keep].copy(), spin=state.spin[keep].copy(),
                  radius=state.radius[keep].copy(), mass=state.mass[keep].copy(), glued=g,

@@ -252,6 +252,9 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
         if gap >= ai:
             if FRICTION:
                 if wall_spring[i, w, 0] != 0.0 or wall_spring[i, w, 1] != 0.0 or wall_spring[i, w, 2] != 0.0:
+                    if ENERGY:  # the energy left in the spring of an opening contact is lost
+                        acc[t, A_DISSIPATION] += 0.5 * k_t * (wall_spring[i, w, 0] ** 2 + wall_spring[i, w, 1] ** 2
+                                                              + wall_spring[i, w, 2] ** 2)
                     wall_spring[i, w, 0] = 0.0
                     wall_spring[i, w, 1] = 0.0
                     wall_spring[i, w, 2] = 0.0

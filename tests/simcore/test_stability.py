@@ -126,3 +126,26 @@ def test_single_particle_and_only_glued_particles_run():
     assert only_glued.state.n_mobile == 0
     ke, pe = only_glued.kinetic_potential()
     assert ke == 0.0 and pe == 0.0
+
+
+def test_energy_balance_closes_over_a_million_steps():
+    """Work of the moving walls = dissipation + change of kinetic, potential and elastic energy, within 1 %,
+    over 1e6 steps of a small frictional pile sheared by the rotating bottom and outer wall."""
+    sc = scene(shear={"f_o": 0.5}, material={"radius_min": 1.0e-3, "radius_max": 1.2e-3})  # dt = 5e-6 s
+    rng = np.random.default_rng(11)
+    a = 1.1e-3
+    phi = np.linspace(0.2, 1.3, 8)
+    r = np.linspace(0.088, 0.104, 4)
+    pos = [at_azimuth(rr, pp, a * (1.02 + 2.2 * k)) for rr in r for pp in phi for k in range(2)]
+    glued_r = np.linspace(0.087, 0.108, 8)
+    glued = [at_azimuth(rr, pp, 0.0) for rr in glued_r for pp in np.linspace(0.1, 1.45, 12)]
+    radius = np.concatenate([rng.uniform(1.0e-3, 1.2e-3, len(pos)), np.full(len(glued), 1.0e-3)])
+    sim = make_sim(sc, np.concatenate([pos, glued]), radius, glued=[0] * len(pos) + [4] * len(glued))
+    ke0, pe0 = sim.kinetic_potential()
+    e0 = ke0 + pe0 + sim.elastic_energy
+    sim.run(1_000_000)
+    ke, pe = sim.kinetic_potential()
+    d_e = ke + pe + sim.elastic_energy - e0
+    dissipated, wall_work = sim.energy
+    assert wall_work > 0 and dissipated > 0
+    assert abs(wall_work - dissipated - d_e) < 0.01 * wall_work

@@ -172,5 +172,14 @@ def test_script_edit_reruns_its_rule_and_touch_does_not(finished):
 
 def test_analysis_edit_reruns_analysis_only(finished):
     project, _ = finished
-    (project / "analysis" / "new_module.py").write_text("X = 1\n")
+    path = project / "analysis" / "cg.py"  # imported by every analysis stage
+    path.write_text(path.read_text() + "\n# an edit\n")
     assert dry(project) == chain(N, N_MU, sims=False)
+
+
+def test_edit_of_a_module_no_rule_imports_reruns_nothing(finished):
+    project, _ = finished
+    (project / "analysis" / "new_module.py").write_text("X = 1\n")
+    path = project / "analysis" / "accuracy.py"  # only the accuracy study imports it
+    path.write_text(path.read_text() + "\n# an edit\n")
+    assert dry(project) == {}

@@ -15,7 +15,7 @@ compute comes from here, so it can be tested without Snakemake.
   validated scene of one job; passed as ONE ``params`` value, so a change of
   any value of that scene (and only of that scene) reruns its jobs.
 - ``source_hash(root, *paths)`` hashes the contents of source files and
-  ``rule_code_hash(root, package, script)`` those a rule depends on (its
+  ``rule_code_hash(root, module, script)`` those a rule depends on (the import closure of its
   library package and its script), so an edit reruns the dependent jobs and
   a touch or a fresh clone does not.
 
@@ -264,13 +264,63 @@ def source_hash(root: str | Path, *paths: str, patterns: tuple[str, ...] = ("*.p
     return digest.hexdigest()[:16]
 
 
-def rule_code_hash(root: str | Path, package: str, script: str) -> str:
-    """Code a rule's outputs depend on: the library package it calls and its script (by content).
+def module_closure(root: str | Path, module: str) -> list[str]:
+    """Source files (relative to ``root``) of ``module`` and of every project module it imports, recursively.
 
-    Used as ``params.code`` together with ``rerun-triggers`` without ``code`` (the
-    profiles): Snakemake's own code trigger reruns on a mere touch of a script.
+    Project modules are those of the packages ``simcore`` and ``analysis``; imports are read with
+    ``ast`` (absolute ``simcore.x`` / ``analysis.x`` and relative ``.x``), so nothing is executed. The
+    YAML files of each package reached (schemas read at run time) are included too.
     """
-    return source_hash(root, package, f"workflow/scripts/{script}")
+    import ast
+
+    root = Path(root)
+    seen: set[str] = set()
+    todo = [module]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        rel = Path(*name.split("."))
+        path = root / rel.with_suffix(".py")
+        if not path.is_file():
+            path = root / rel / "__init__.py"
+        if not path.is_file():
+            continue
+        seen.add(name)
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = ".".join(name.split(".")[: -node.level] if path.name != "__init__.py" else
+                                    name.split(".")[: len(name.split(".")) - node.level + 1])
+                    target = f"{base}.{node.module}" if node.module else base
+                else:
+                    target = node.module or ""
+                if target.split(".")[0] in ("simcore", "analysis"):
+                    todo.append(target)
+                    todo += [f"{target}.{a.name}" for a in node.names]  # "from pkg import module"
+            elif isinstance(node, ast.Import):
+                todo += [a.name for a in node.names if a.name.split(".")[0] in ("simcore", "analysis")]
+    files = set()
+    for name in seen:
+        rel = Path(*name.split("."))
+        py = rel.with_suffix(".py")
+        files.add(str(py if (root / py).is_file() else rel / "__init__.py"))
+        pkg_dir = root / name.split(".")[0]
+        files |= {str(p.relative_to(root)) for p in pkg_dir.glob("*.yaml")}
+    return sorted(files)
+
+
+def rule_code_hash(root: str | Path, module: str, script: str) -> str:
+    """Code a rule's outputs depend on, by content: the library module the rule's script calls, every
+    project module that one imports (``module_closure``), and the script itself.
+
+    ``module`` is a dotted name (``"analysis.fields"``); a bare package name (``"simcore"``) means the
+    whole package. Used as ``params.code`` together with ``rerun-triggers`` without ``code`` (the
+    profiles): Snakemake's own code trigger reruns on a mere touch of a script. An edit of a module a
+    rule does not import (say ``analysis/accuracy.py`` for the fields rule) reruns nothing of it.
+    """
+    paths = [module] if "." not in module else module_closure(root, module)
+    return source_hash(root, *paths, f"workflow/scripts/{script}")
 
 
 # ----------------------------------------------------------------------------- targets

@@ -26,7 +26,7 @@ rule acc_prepare:
         point=acc.POINT_RE,
     params:
         scene=lambda wc: acc.scene_json(config, wc.point, "prepare"),
-        code=rw.rule_code_hash(ROOT, "simcore", "prepare.py"),
+        code=rw.rule_code_hash(ROOT, "simcore.prepare", "prepare.py"),
     threads: config["threads"]["simulation"]
     resources:
         cpus_per_task=lambda wc, threads: threads,
@@ -51,7 +51,7 @@ rule acc_shear:
         point=acc.POINT_RE,
     params:
         scene=lambda wc: acc.scene_json(config, wc.point, "shear"),
-        code=rw.rule_code_hash(ROOT, "simcore", "shear.py"),
+        code=rw.rule_code_hash(ROOT, "simcore.shear", "shear.py"),
         checkpoints=lambda wc: f"results/checkpoints/accuracy/{wc.point}",
     threads: config["threads"]["simulation"]
     resources:
@@ -77,7 +77,7 @@ rule acc_fields:
         point=acc.POINT_RE,
     params:
         settings=lambda wc: rw.canonical_json(acc.field_settings(config, wc.point)),
-        code=rw.rule_code_hash(ROOT, "analysis", "fields.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.fields", "fields.py"),
     threads: config["threads"]["analysis"]
     conda:
         "../envs/ringshear.yaml"
@@ -98,7 +98,7 @@ rule acc_bands:
         point=acc.POINT_RE,
     params:
         settings=rw.canonical_json(rw.band_settings(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "bands.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.bands", "bands.py"),
     threads: config["threads"]["analysis"]
     conda:
         "../envs/ringshear.yaml"
@@ -120,7 +120,7 @@ rule accuracy_cost:
         "logs/accuracy/accuracy_cost.log",
     params:
         spec=_acc_spec_json(),
-        code=rw.rule_code_hash(ROOT, "analysis", "accuracy_cost.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.accuracy", "accuracy_cost.py"),
     threads: 1
     conda:
         "../envs/ringshear.yaml"

@@ -15,7 +15,7 @@ rule fields:
         "results/benchmarks/fields/{scene}.tsv"
     params:
         settings=rw.canonical_json(rw.field_settings(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "fields.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.fields", "fields.py"),
     threads: config["threads"]["analysis"]
     conda:
         "../envs/ringshear.yaml"
@@ -34,7 +34,7 @@ rule bands:
         "results/benchmarks/bands/{scene}.tsv"
     params:
         settings=rw.canonical_json(rw.band_settings(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "bands.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.bands", "bands.py"),
     threads: config["threads"]["analysis"]
     conda:
         "../envs/ringshear.yaml"
@@ -53,7 +53,7 @@ rule scaling:
         "results/benchmarks/scaling/{group}.tsv"
     params:
         settings=rw.canonical_json(rw.scaling_settings(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "scaling.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.scaling", "scaling.py"),
     threads: config["threads"]["analysis"]
     conda:
         "../envs/ringshear.yaml"

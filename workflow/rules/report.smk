@@ -21,7 +21,7 @@ rule figures:
     params:
         scenes=rw.scene_names(config),
         groups=list(rw.groups(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "figures.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.figures", "figures.py"),
     threads: 1
     conda:
         "../envs/ringshear.yaml"
@@ -45,7 +45,7 @@ rule report:
     params:
         scenes=rw.scene_names(config),
         groups=list(rw.groups(config)),
-        code=rw.rule_code_hash(ROOT, "analysis", "report.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.report", "report.py"),
     threads: 1
     conda:
         "../envs/ringshear.yaml"

@@ -12,7 +12,7 @@ rule prepare:
         "results/benchmarks/prepare/{scene}.tsv"
     params:
         scene=lambda wc: rw.scene_json(config, wc.scene, "prepare"),
-        code=rw.rule_code_hash(ROOT, "simcore", "prepare.py"),
+        code=rw.rule_code_hash(ROOT, "simcore.prepare", "prepare.py"),
     threads: config["threads"]["simulation"]
     # derived from the scene (rw.job_mem_mb / rw.job_runtime_minutes; docs/cluster.md)
     resources:
@@ -36,7 +36,7 @@ rule shear:
         "results/benchmarks/shear/{scene}.tsv"
     params:
         scene=lambda wc: rw.scene_json(config, wc.scene, "shear"),
-        code=rw.rule_code_hash(ROOT, "simcore", "shear.py"),
+        code=rw.rule_code_hash(ROOT, "simcore.shear", "shear.py"),
         checkpoints=lambda wc: f"results/checkpoints/{wc.scene}",
     threads: config["threads"]["simulation"]
     # derived from the scene (rw.job_mem_mb / rw.job_runtime_minutes; docs/cluster.md)
