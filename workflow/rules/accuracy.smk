@@ -11,10 +11,6 @@ if acc.enabled(config):
     acc.validate(config)
 
 
-def _acc_spec_json():
-    return rw.canonical_json(acc.study_spec(config)) if acc.enabled(config) else ""
-
-
 rule acc_prepare:
     output:
         packing="results/accuracy/{point}/packing.nc",
@@ -119,7 +115,7 @@ rule accuracy_cost:
     log:
         "logs/accuracy/accuracy_cost.log",
     params:
-        spec=_acc_spec_json(),
+        spec=rw.canonical_json(acc.study_spec(config)) if acc.enabled(config) else "",
         code=rw.rule_code_hash(ROOT, "analysis.accuracy", "accuracy_cost.py"),
     threads: 1
     conda:
