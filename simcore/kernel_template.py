@@ -453,14 +453,8 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
             fn = P[K_N] * delta
             ent[e, 0], ent[e, 1], ent[e, 2], ent[e, 3] = nx, ny, nz, fn
             if FRICTION:
-                sx, sy, sz = project_spring(spring[e, 0], spring[e, 1], spring[e, 2], nx, ny, nz)
-                ftx, fty, ftz = -P[K_T] * sx, -P[K_T] * sy, -P[K_T] * sz
-                f2 = ftx * ftx + fty * fty + ftz * ftz
-                lim = P[MU] * fn
-                if f2 > lim * lim:
-                    sc = lim / math.sqrt(f2)
-                    ftx, fty, ftz = ftx * sc, fty * sc, ftz * sc
-                ent[e, 4], ent[e, 5], ent[e, 6] = ftx, fty, ftz
+                ent[e, 4], ent[e, 5], ent[e, 6] = _spring_force(spring[e, 0], spring[e, 1], spring[e, 2],
+                                                                nx, ny, nz, fn, P)
             ent[e, 7] = 1.0
     for i in range(n):
         for e in range(start[i], start[i + 1]):
@@ -497,17 +491,24 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
             fn = P[K_N] * (ai - gap)
             fx = fy = fz = 0.0
             if FRICTION:
-                sx, sy, sz = project_spring(wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2],
-                                            ux, uy, uz)
-                fx, fy, fz = -P[K_T] * sx, -P[K_T] * sy, -P[K_T] * sz
-                f2 = fx * fx + fy * fy + fz * fz
-                lim = P[MU] * fn
-                if f2 > lim * lim:
-                    sc = lim / math.sqrt(f2)
-                    fx, fy, fz = fx * sc, fy * sc, fz * sc
+                fx, fy, fz = _spring_force(wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2],
+                                           ux, uy, uz, fn, P)
             contacts_wall[i] += 1
             _add_moments(i, ux, uy, uz, fn, fx, fy, fz, ai, contacts_particle, fabric, moment_normal, moment_full)
             contacts_particle[i] -= 1  # _add_moments counted it as a particle contact
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _spring_force(sx, sy, sz, nx, ny, nz, fn, P):
+    """Elastic tangential force of a stored spring at a snapshot: -k_t s in the tangent plane, capped at mu f_n."""
+    sx, sy, sz = project_spring(sx, sy, sz, nx, ny, nz)
+    fx, fy, fz = -P[K_T] * sx, -P[K_T] * sy, -P[K_T] * sz
+    f2 = fx * fx + fy * fy + fz * fz
+    lim = P[MU] * fn
+    if f2 > lim * lim:
+        sc = lim / math.sqrt(f2)
+        fx, fy, fz = fx * sc, fy * sc, fz * sc
+    return fx, fy, fz
 
 
 @njit(cache=True, fastmath=FASTMATH)

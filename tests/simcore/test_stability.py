@@ -149,3 +149,28 @@ def test_energy_balance_closes_over_a_million_steps():
     dissipated, wall_work = sim.energy
     assert wall_work > 0 and dissipated > 0
     assert abs(wall_work - dissipated - d_e) < 0.01 * wall_work
+
+
+def test_time_step_at_the_stability_limit_runs_stably():
+    """dt = dt_max_fraction * t_c,min (the largest step the scene accepts): two of the smallest particles
+    collide and separate with a restitution close to the analytic one, no blow-up."""
+    from simcore.scene import restitution, shortest_contact_time
+
+    base = free_space_scene(friction=False)
+    dt = base.numerics.dt_max_fraction * shortest_contact_time(base)
+    sc = base.replace(numerics={"dt": dt}, preparation={"dt_factor": 1.0})
+    a = sc.material.radius_min
+    ex = radial(0.5)
+    c = at_azimuth(0.06, 0.5, 0.02)
+    sim = make_sim(sc, [c - 1.02 * a * ex, c + 1.02 * a * ex], a, vel=[0.01 * ex, -0.01 * ex])
+    sim.run(int(0.02 / dt))
+    v_out = float(np.dot(sim.state.vel[1] - sim.state.vel[0], ex))
+    m = 4.0 / 3.0 * math.pi * a**3 * sc.material.density
+    assert np.all(np.isfinite(sim.state.vel))
+    assert v_out / 0.02 == pytest.approx(restitution(sc.material.k_n, sc.material.gamma_n, m / 2), rel=0.05)
+
+
+def test_empty_scene_runs():
+    sim = make_sim(scene(), np.zeros((0, 3)), np.zeros(0))
+    sim.run(100)
+    assert sim.state.n == 0 and sim.kinetic_potential() == (0.0, 0.0)

@@ -388,16 +388,6 @@ def _looks_numeric(text: str) -> bool:
     return True
 
 
-def _fill_defaults(schema: dict, data: dict) -> dict:
-    out = copy.deepcopy(data)
-    for key, sub in schema.get("properties", {}).items():
-        if key not in out and "default" in sub:
-            out[key] = copy.deepcopy(sub["default"])
-        if sub.get("type") == "object" and isinstance(out.get(key), dict):
-            out[key] = _fill_defaults(sub, out[key])
-    return out
-
-
 def load_schema(path: str | Path) -> dict:
     return yaml.safe_load(Path(path).read_text())
 
@@ -419,7 +409,9 @@ def validate_config(config: dict, schema: dict | str | Path, check_scenes: bool 
     errors = _schema_errors(schema, config, "config")
     if errors:
         raise ConfigError("\n".join(errors))
-    cfg = _fill_defaults(schema, config)
+    from simcore.scene import fill_defaults
+
+    cfg = fill_defaults(schema, config)
     names = scene_names(cfg)
     if not check_scenes:
         return cfg
