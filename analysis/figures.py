@@ -94,7 +94,8 @@ def _save(fig, stem, caption: str) -> list[Path]:
     fig.savefig(paths[0])
     fig.savefig(paths[1])
     plt.close(fig)
-    paths[2].write_text(caption.strip() + "\n")
+    # reStructuredText reads |x| as a substitution: escape the bars of |tau| (Markdown shows \| as | too)
+    paths[2].write_text(caption.strip().replace("|", "\\|") + "\n")
     return paths
 
 

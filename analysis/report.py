@@ -520,7 +520,7 @@ def write_report(out_md, fields_by_scene: dict, bands_by_scene: dict, scaling_by
             lines += [f"![{p.stem}]({rel})", ""]
             cap = p.with_suffix(".rst")
             if cap.exists():
-                lines += [cap.read_text().strip(), ""]
+                lines += [cap.read_text().strip().replace("\\|", "|"), ""]  # the .rst escapes bars
     out_md.parent.mkdir(parents=True, exist_ok=True)
     out_md.write_text("\n".join(lines) + "\n")
     out_html = out_md.with_suffix(".html")

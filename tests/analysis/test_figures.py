@@ -87,6 +87,11 @@ def test_make_figures_draws_every_workflow_figure(tmp_path, both):
         assert [p.suffix for p in paths] == [".png", ".pdf", ".rst"], name
         assert all(p.stat().st_size > 0 for p in paths)
     assert "μ = 0.4: no run passed in" in (tmp_path / "figs" / "fig1_snapshots.rst").read_text()
+    # captions are reStructuredText for snakemake --report: |tau| must not read as a substitution
+    import re
+
+    for name in done:
+        assert re.search(r"(?<!\\)\|", (tmp_path / "figs" / f"{name}.rst").read_text()) is None, name
 
 
 def test_displacement_rate_does_not_alias_when_particles_turn_more_than_half_the_wedge(tmp_path):
