@@ -84,7 +84,16 @@ DIM_SIZES = {"vec3": 3, "sym6": 6, "tens9": 9}
 
 
 class NetCDFSchemaError(RuntimeError):
-    """A ringshear NetCDF file is missing, truncated, corrupt, or of the wrong stage/version."""
+    """A ringshear NetCDF file is missing, truncated, corrupt, or of the wrong stage/version.
+
+    ``path`` is set (and ``corrupt`` is True) when the file exists but is unreadable or incomplete:
+    such a file can only be regenerated, and the workflow removes it so that its stage reruns.
+    """
+
+    def __init__(self, message: str, path: str | os.PathLike | None = None, corrupt: bool = False):
+        super().__init__(message)
+        self.path = Path(path) if path is not None else None
+        self.corrupt = corrupt
 
 
 def code_version() -> str:
@@ -254,7 +263,8 @@ def check_file(path, stage: str) -> dict:
         with netCDF4.Dataset(path, "r") as ds:
             attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
     except OSError as exc:
-        raise NetCDFSchemaError(f"{path}: not a readable NetCDF file (truncated or corrupt?): {exc}") from exc
+        raise NetCDFSchemaError(f"{path}: not a readable NetCDF file (truncated or corrupt?): {exc}", path,
+                                corrupt=True) from exc
     want = f"ringshear.{stage}"
     if attrs.get("schema_name") != want:
         raise NetCDFSchemaError(f"{path}: schema_name is {attrs.get('schema_name')!r}, expected {want!r}")
@@ -262,7 +272,8 @@ def check_file(path, stage: str) -> dict:
         raise NetCDFSchemaError(
             f"{path}: schema_version {attrs.get('schema_version')!r}, this code reads {SCHEMA_VERSION!r}")
     if int(attrs.get("complete", 0)) != 1:
-        raise NetCDFSchemaError(f"{path}: file is incomplete (the run that wrote it did not finish)")
+        raise NetCDFSchemaError(f"{path}: file is incomplete (the run that wrote it did not finish)", path,
+                                corrupt=True)
     return attrs
 
 

@@ -93,3 +93,27 @@ def test_rule_code_is_the_import_closure_of_the_module_it_calls():
     shear = rw.module_closure(ROOT, "simcore.shear")
     assert {"simcore/kernel_template.py", "simcore/contact.py", "simcore/scene.schema.yaml"} <= set(shear)
     assert "simcore/cli.py" not in shear and not any(f.startswith("analysis/") for f in shear)
+
+
+def test_a_corrupt_input_is_removed_so_that_its_stage_reruns(tmp_path):
+    """A truncated NetCDF input fails the job with the file named, and is removed (its producer reruns)."""
+    import pytest
+
+    from simcore.ncio import NetCDFSchemaError, check_file
+
+    bad = tmp_path / "shear.nc"
+    bad.write_bytes(b"CDF\x01 truncated")
+    log = tmp_path / "job.log"
+    with pytest.raises(RuntimeError) as err:
+        with rw.job_log(log):
+            check_file(bad, "shear")
+    assert str(bad) in str(err.value) and "run snakemake again" in str(err.value)
+    assert not bad.exists()
+    assert "removed the corrupt input" in log.read_text()
+    # a missing file is only reported, nothing is removed
+    keep = tmp_path / "other.nc"
+    keep.write_text("x")
+    with pytest.raises(NetCDFSchemaError, match="file not found"):
+        with rw.job_log(log):
+            check_file(tmp_path / "missing.nc", "shear")
+    assert keep.exists()

@@ -483,8 +483,17 @@ def job_log(path: str | Path) -> Iterator[Callable[[str], None]]:
 
         try:
             yield log
-        except BaseException:
+        except BaseException as exc:
             fh.write(traceback.format_exc())
+            bad = getattr(exc, "path", None) if getattr(exc, "corrupt", False) else None
+            if bad is not None and Path(bad).is_file():
+                # a truncated or corrupt input can only be regenerated: remove it, so that the next
+                # snakemake run rebuilds it (its producer's output is missing) instead of using it
+                Path(bad).unlink()
+                msg = (f"{exc}\nremoved the corrupt input {bad}; run snakemake again: it rebuilds that file "
+                       "and then this job")
+                fh.write(msg + "\n")
+                raise RuntimeError(msg) from exc
             raise
 
 
