@@ -64,18 +64,24 @@ def cut_state(state, z_cut: float):
                  glued_turns=np.zeros(int(np.sum(g > 0)), np.int64))
 
 
-def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[float, dict]:
-    """Median particle-steps per second of Simulator.run(steps) over repeats (after a warm-up)."""
-    sim = Simulator(scene, state, threads=threads)
+def median_rate(sim, steps: int, repeats: int) -> float:
+    """Median particle-steps per second of sim.run(steps) over repeats, after a 200-step warm-up."""
     sim.run(200)
     rates = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         sim.run(steps)
-        rates.append(steps * state.n / (time.perf_counter() - t0))
+        rates.append(steps * sim.state.n / (time.perf_counter() - t0))
+    return float(np.median(rates))
+
+
+def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[float, dict]:
+    """Median particle-steps per second of Simulator.run(steps) over repeats (after a warm-up)."""
+    sim = Simulator(scene, state, threads=threads)
+    rate = median_rate(sim, steps, repeats)
     info = {"contacts_per_particle": 2.0 * sim.n_contacts / max(state.n, 1), "rebuilds": sim.rebuilds,
             "list_entries_per_particle": sim.nbr.size / max(state.n, 1)}
-    return float(np.median(rates)), info
+    return rate, info
 
 
 def phase_times(scene, state, steps: int) -> dict:

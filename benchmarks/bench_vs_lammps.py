@@ -63,7 +63,6 @@ import shutil
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +72,7 @@ RESULTS = ROOT / "benchmarks" / "results"
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_engine import PAPER_SCENE, packing  # noqa: E402
+from bench_engine import PAPER_SCENE, median_rate, packing  # noqa: E402
 from simcore.prepare import load_packing  # noqa: E402
 from simcore.scene import particle_mass, scene_from_json  # noqa: E402
 from simcore.step import Simulator  # noqa: E402
@@ -203,13 +202,7 @@ def ringshear_rate(path: Path, mu: float, threads: int, steps: int, repeats: int
     """(median particle-steps/s of sim.run(steps) after a 200-step warm-up, list entries per particle)."""
     state, attrs = load_packing(path)
     sim = Simulator(ring_scene(attrs, mu, threads), state, omega=0.0, threads=threads)
-    sim.run(200)
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        sim.run(steps)
-        rates.append(steps * state.n / (time.perf_counter() - t0))
-    return statistics.median(rates), sim.nbr.size / state.n
+    return median_rate(sim, steps, repeats), sim.nbr.size / state.n
 
 
 def seam_contacts(sim) -> float:

@@ -51,18 +51,19 @@ def fill_defaults(schema: dict, data: dict) -> dict:
     return out
 
 
-def _range_text(schema: dict) -> str:
-    parts = []
+def range_text(schema: dict) -> str:
+    """The allowed values of a JSON-schema node in words ("number, >= 0, <= 100"), for error messages."""
+    parts = [str(schema["type"])] if "type" in schema else []
     for word, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
         if word in schema:
             parts.append(f"{sym} {schema[word]}")
     if "enum" in schema:
         parts.append(f"one of {schema['enum']}")
-    if "type" in schema:
-        parts.insert(0, str(schema["type"]))
+    if "pattern" in schema:
+        parts.append(f"matching {schema['pattern']}")
     if schema.get("additionalProperties") is False and "properties" in schema:
         parts.append("known keys: " + ", ".join(sorted(schema["properties"])))
-    return ", ".join(parts) if parts else "see the schema"
+    return ", ".join(parts) or "see the schema"
 
 
 def validate_against(schema: dict, data: Any, what: str) -> None:
@@ -74,7 +75,7 @@ def validate_against(schema: dict, data: Any, what: str) -> None:
     lines = []
     for err in errors:
         key = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        lines.append(f"{what}: {key} = {err.instance!r}: {err.message}; allowed: {_range_text(err.schema)}")
+        lines.append(f"{what}: {key} = {err.instance!r}: {err.message}; allowed: {range_text(err.schema)}")
     raise SceneError("\n".join(lines))
 
 

@@ -349,21 +349,9 @@ def _path_text(path) -> str:
     return ".".join(str(p) for p in path) or "(top level)"
 
 
-def _range_text(schema: dict) -> str:
-    parts = [str(schema["type"])] if "type" in schema else []
-    for word, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
-        if word in schema:
-            parts.append(f"{sym} {schema[word]}")
-    if "enum" in schema:
-        parts.append(f"one of {schema['enum']}")
-    if "pattern" in schema:
-        parts.append(f"matching {schema['pattern']}")
-    if schema.get("additionalProperties") is False and "properties" in schema:
-        parts.append("known keys: " + ", ".join(sorted(schema["properties"])))
-    return ", ".join(parts) or "see the schema"
-
-
 def _schema_errors(schema: dict, data: Any, what: str) -> list[str]:
+    from simcore.scene import range_text
+
     validator = jsonschema.Draft202012Validator(schema)
     try:
         found = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
@@ -376,7 +364,7 @@ def _schema_errors(schema: dict, data: Any, what: str) -> list[str]:
         value = err.instance
         hint = STRING_NUMBER_HINT if isinstance(value, str) and _looks_numeric(value) else ""
         lines.append(f"{what}: {_path_text(err.absolute_path)} = {value!r}: {err.message}; "
-                     f"allowed: {_range_text(err.schema)}{hint}")
+                     f"allowed: {range_text(err.schema)}{hint}")
     return lines
 
 
