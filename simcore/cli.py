@@ -14,17 +14,20 @@ Subcommands (``ringshear --help``, ``ringshear CMD --help``):
 
 Bad input is a message on stderr naming the file or key and exit status 1
 (2 for a wrong command line), never a traceback; outputs are written under
-temporary names and renamed when complete.
+temporary names and renamed when complete. An interrupted ``run`` exits 130
+(Ctrl-C) or 143 (SIGTERM); once the engine's loop runs, both stop it cleanly
+at its next record with a checkpoint, and ``--resume`` continues from there.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 from pathlib import Path
 
-EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
 
 class CLIError(Exception):
@@ -46,6 +49,86 @@ def _packing_default(out: Path) -> Path:
     return out.with_name(stem + ".packing.nc")
 
 
+def run_interval_errors(scene) -> list[str]:
+    """The shear run's rules that the scene schema does not check, as messages (empty: none broken).
+
+    ``run_shear`` refuses a snapshot or energy interval that is not a whole
+    multiple of dt, but only after the packing is prepared; ``run`` and
+    ``validate`` ask the engine's own rule here first, so a refused run costs
+    nothing and leaves nothing behind.
+    """
+    from simcore.shear import _interval_steps
+
+    errors = []
+    for what in ("snapshot_interval", "energy_interval"):
+        try:
+            _interval_steps(getattr(scene.shear, what), scene.numerics.dt, what)
+        except ValueError as exc:
+            errors.append(str(exc))
+    return errors
+
+
+class Interrupted(CLIError):
+    """A run stopped by a signal; ``code`` is its exit status (130 Ctrl-C, 143 SIGTERM)."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+def _is_keyboard_interrupt(exc: BaseException) -> bool:
+    """A KeyboardInterrupt, also when numba wrapped it (a Ctrl-C inside a jitted call's Python callback
+    surfaces as ``SystemError: ... returned a result with an exception set`` caused by it)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def _resume_hint(part: Path, ckpt: Path) -> str:
+    if part.exists() and ckpt.exists():
+        return f"the checkpoint {ckpt} and the partial file {part} are kept; continue with --resume"
+    return "no checkpoint yet, nothing to resume; run again to start afresh"
+
+
+@contextlib.contextmanager
+def _ctrl_c_stops_the_engine():
+    """While the engine's loop runs, Ctrl-C (SIGINT) makes the same clean stop as SIGTERM.
+
+    ``run_shear`` installs a SIGTERM handler that stops at the next record with
+    a checkpoint at that time. A KeyboardInterrupt instead lands wherever
+    Python happens to be, possibly inside numba's callbacks, and loses the work
+    since the last periodic checkpoint. So, while the engine's SIGTERM handler
+    is installed (one that was not there on entry), SIGINT calls it; before
+    that (preparation) Ctrl-C raises KeyboardInterrupt as usual. Yields a list
+    that holds True once Ctrl-C came.
+    """
+    import signal
+    import threading
+
+    pressed: list[bool] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield pressed
+        return
+    outer = signal.getsignal(signal.SIGTERM)
+
+    def on_sigint(signum, frame):
+        engine = signal.getsignal(signal.SIGTERM)
+        if engine is outer or not callable(engine):
+            raise KeyboardInterrupt
+        pressed.append(True)
+        engine(signal.SIGTERM, frame)
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield pressed
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def cmd_run(args) -> int:
     from simcore import ncio
     from simcore.prepare import prepare_packing
@@ -53,6 +136,9 @@ def cmd_run(args) -> int:
     from simcore.shear import CHECKPOINT_NAME, run_shear
 
     scene = load_scene(args.scene)
+    errors = run_interval_errors(scene)
+    if errors:
+        raise CLIError(f"{args.scene}: " + "; ".join(errors))
     if args.threads is not None:
         if args.threads < 1:
             raise CLIError(f"--threads {args.threads}: allowed: an integer >= 1")
@@ -86,17 +172,30 @@ def cmd_run(args) -> int:
     if args.packing:
         packing = Path(args.packing)
         ncio.check_file(packing, "packing")
-    else:
+    elif args.resume:
         packing = _packing_default(out)
-        if args.resume:
-            ncio.check_file(packing, "packing")
-            _say(f"using the packing of the interrupted run: {packing}")
-        else:
-            prepare_packing(scene, packing, log=_say)
+        ncio.check_file(packing, "packing")
+        _say(f"using the packing of the interrupted run: {packing}")
+    else:
+        packing = None
     if not args.resume and part.exists():
         part.unlink()  # a partial file without checkpoint: start afresh (run_shear would too)
-    path = run_shear(scene, packing, out, checkpoint_dir=ckpt_dir, log=_say,
-                     progress_seconds=args.progress_seconds)
+    try:
+        with _ctrl_c_stops_the_engine() as ctrl_c:
+            if packing is None:
+                packing = prepare_packing(scene, _packing_default(out), log=_say)
+            path = run_shear(scene, packing, out, checkpoint_dir=ckpt_dir, log=_say,
+                             progress_seconds=args.progress_seconds)
+    except SystemExit as exc:  # the engine's clean stop on SIGTERM (or Ctrl-C): checkpoint written
+        if exc.code != EXIT_TERMINATED:
+            raise
+        how = "Ctrl-C" if ctrl_c else "SIGTERM"
+        raise Interrupted(f"stopped by {how}: {_resume_hint(part, ckpt)}",
+                          EXIT_INTERRUPTED if ctrl_c else EXIT_TERMINATED) from None
+    except BaseException as exc:
+        if _is_keyboard_interrupt(exc):  # Ctrl-C before the engine's loop (preparation)
+            raise Interrupted(f"interrupted: {_resume_hint(part, ckpt)}", EXIT_INTERRUPTED) from None
+        raise
     for line in run_summary(path):
         _say(line)
     return EXIT_OK
@@ -162,7 +261,7 @@ def cmd_validate(args) -> int:
         if lib not in sys.path:
             sys.path.insert(0, lib)
         try:
-            from ringshear_workflow import ConfigError, scene_names, validate_config
+            from ringshear_workflow import ConfigError, full_scene, scene_names, validate_config
         except ImportError as exc:
             raise CLIError(f"{path}: looks like a workflow config (has 'grid:') but the workflow library "
                            f"({lib}) cannot be imported: {exc}") from exc
@@ -172,9 +271,15 @@ def cmd_validate(args) -> int:
         except (ConfigError, SceneError) as exc:
             raise CLIError(f"{path}: invalid workflow config:\n{exc}") from exc
         names = scene_names(cfg)
+        errors = [f"config scene {n}: {e}" for n in names for e in run_interval_errors(full_scene(cfg, n))]
+        if errors:
+            raise CLIError(f"{path}: invalid workflow config:\n" + "\n".join(errors))
         _say(f"{path}: valid workflow config ({len(names)} scenes)")
         return EXIT_OK
     scene = load_scene(path)
+    errors = run_interval_errors(scene)
+    if errors:
+        raise CLIError(f"{path}: invalid scene: " + "; ".join(errors))
     _say(f"{path}: valid scene {scene.name!r} (hash {scene.hash}; effects on: {' '.join(scene.effects.names_on())})")
     return EXIT_OK
 
@@ -363,12 +468,16 @@ def main(argv=None) -> int:
             return EXIT_ERROR
     try:
         return args.func(args)
+    except Interrupted as exc:
+        print(f"ringshear {args.command}: {exc}", file=sys.stderr)
+        return exc.code
     except (CLIError, SceneError, NetCDFSchemaError, ExportError, SimulationError) as exc:
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)
         return EXIT_ERROR
-    except KeyboardInterrupt:
-        hint = " (continue with --resume)" if args.command == "run" else ""
-        print(f"ringshear {args.command}: interrupted{hint}", file=sys.stderr)
+    except (KeyboardInterrupt, SystemError) as exc:  # run's interruptions are handled (and hinted) in cmd_run
+        if not _is_keyboard_interrupt(exc):
+            raise
+        print(f"ringshear {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except OSError as exc:
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)

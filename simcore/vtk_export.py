@@ -16,7 +16,9 @@ Contract:
   the mid-plane of the wedge, joined by quads (a structured grid written as
   an unstructured one), each (r, z) variable as point data; ``revolve = N``
   sweeps the grid over the wedge angle in N azimuthal steps (hexahedra), so
-  the fields overlay the particles in 3D.
+  the fields overlay the particles in 3D. Point k is bin (i_r, i_z) of plane
+  i_phi with k = (i_phi n_r + i_r) n_z + i_z, so a reader restores the grid
+  with ``reshape(n_phi, n_r, n_z)`` (n_phi = 1 unrevolved, N + 1 revolved).
 
 Files are written with ``meshio`` into a temporary folder next to ``out_dir``
 and moved into place only when all of them are written, so a failure leaves

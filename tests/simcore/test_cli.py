@@ -1,197 +1,418 @@
-"""The ringshear command line: run, validate, info, export-vtk on a tiny scene."""
-import json
-import os
+"""The ringshear command line through its installed entry point, and its VTK files read back with VTK.
+
+Every command runs as a subprocess of ``.venv/bin/ringshear`` (the console
+script that ``pip install -e .`` writes from pyproject.toml), on a tiny scene
+of 278 particles; the VTK files are read with VTK's own XML readers.
+"""
+import signal
 import subprocess
 import sys
-import xml.etree.ElementTree as ET
+import time
 from pathlib import Path
+from types import SimpleNamespace
 
-import meshio
 import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkCommonDataModel import VTK_HEXAHEDRON, VTK_QUAD, VTK_VERTEX
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+from vtkmodules.vtkIOXMLParser import vtkXMLDataParser
 
 from simcore import ncio
-from simcore.cli import main
-from simcore.scene import load_scene
-from simcore.shear import run_shear
-from simcore.step import steps_for
 
 REPO = Path(__file__).resolve().parents[2]
+RINGSHEAR = Path(sys.executable).with_name("ringshear")  # the installed console script beside the venv's python
 
 TINY = {"name": "tiny", "geometry": {"R_i": 0.01, "R_s": 0.022, "R_o": 0.03, "wedge_angle_deg": 90.0},
         "filling": {"n_mobile": 150, "seed": 7}, "preparation": {"max_time": 0.05},
         "shear": {"duration": 0.01, "snapshot_interval": 0.005, "energy_interval": 0.001,
                   "checkpoint_interval": 0.005, "f_o": 0.5},
         "numerics": {"threads": 1}}
+# long enough (0.1 s, ~1 s wall) that a signal sent after the first checkpoint (0.005 s) lands mid-run
+LONG = {**TINY, "name": "tiny_long", "shear": {**TINY["shear"], "duration": 0.1}}
+OMEGA_O = 2 * np.pi * TINY["shear"]["f_o"]  # rad s-1
+
+
+def ringshear(*args, cwd, timeout=300):
+    """Run the installed ``ringshear`` command; returns the CompletedProcess (text stdout/stderr)."""
+    return subprocess.run([str(RINGSHEAR), *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def listing(folder: Path) -> dict:
+    """Every file below ``folder`` with its size and modification time (to show nothing was touched)."""
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def assert_refused(res, *words):
+    assert res.returncode == 1, (res.returncode, res.stdout, res.stderr)
+    assert "Traceback" not in res.stderr, res.stderr
+    for w in words:
+        assert str(w) in res.stderr, (w, res.stderr)
+
+
+def write_scene(path: Path, scene: dict) -> Path:
+    path.write_text(yaml.safe_dump(scene))
+    return path
 
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
-    """One CLI run of the tiny scene: (folder, scene path, run file, stdout of the run)."""
+    """``ringshear run`` of the tiny scene: folder, scene, run and packing files, stdout."""
+    if not RINGSHEAR.is_file():
+        pytest.fail(f"{RINGSHEAR}: the ringshear command is not installed; run `pip install -e .` "
+                    "(./test.sh does) so the tests use the real entry point")
     d = tmp_path_factory.mktemp("cli")
-    scene_path = d / "tiny.yaml"
-    scene_path.write_text(yaml.safe_dump(TINY))
-    out = d / "run.nc"
-    import contextlib
-    import io
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        rc = main(["run", str(scene_path), "-o", str(out), "--threads", "1"])
-    assert rc == 0, buf.getvalue()
-    return d, scene_path, out, buf.getvalue()
+    scene = write_scene(d / "tiny.yaml", TINY)
+    res = ringshear("run", scene, "-o", d / "run.nc", "--threads", 1, cwd=d)
+    assert res.returncode == 0, res.stderr
+    return SimpleNamespace(dir=d, scene=scene, run=d / "run.nc", packing=d / "run.packing.nc", stdout=res.stdout)
 
 
-def test_help_through_the_module_entry_point():
-    res = subprocess.run([sys.executable, "-m", "simcore.cli", "--help"], capture_output=True, text=True,
-                         cwd=REPO, timeout=60, env={**os.environ, "PYTHONPATH": str(REPO)})
+@pytest.fixture(scope="module")
+def analysed(tiny_run):
+    """Fields and bands files of the tiny run (the workflow's analysis functions, coarse bins)."""
+    from analysis.bands import compute_bands
+    from analysis.fields import FieldSettings, compute_fields
+
+    fields = compute_fields(tiny_run.run, tiny_run.dir / "fields.nc",
+                            FieldSettings(dr=0.005, dz=0.002, n_blocks=2, min_particles=1.0))
+    bands = compute_bands(fields, tiny_run.dir / "bands.nc")
+    return SimpleNamespace(fields=fields, bands=bands)
+
+
+@pytest.fixture(scope="module")
+def long_reference(tiny_run):
+    """An uninterrupted ``ringshear run`` of the longer scene on the tiny packing."""
+    d = tiny_run.dir
+    scene = write_scene(d / "long.yaml", LONG)
+    res = ringshear("run", scene, "-o", d / "long_ref.nc", "--packing", tiny_run.packing, cwd=d)
+    assert res.returncode == 0, res.stderr
+    return SimpleNamespace(scene=scene, run=d / "long_ref.nc")
+
+
+# ---------------------------------------------------------------- the command itself
+
+def test_help_lists_every_subcommand_and_a_usage_error_exits_2(tmp_path):
+    res = subprocess.run([str(RINGSHEAR), "--help"], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr
     for cmd in ("run", "validate", "info", "export-vtk"):
         assert cmd in res.stdout
+    res = ringshear("run", "scene.yaml", cwd=tmp_path)  # -o missing
+    assert res.returncode == 2 and "-o/--output" in res.stderr
+    res = ringshear("frobnicate", cwd=tmp_path)
+    assert res.returncode == 2 and "frobnicate" in res.stderr
+    assert list(tmp_path.iterdir()) == []
 
+
+# ---------------------------------------------------------------- run, interrupt, resume
 
 def test_run_writes_a_complete_file_a_packing_and_a_summary(tiny_run):
-    d, _, out, text = tiny_run
+    out, text = tiny_run.run, tiny_run.stdout
     assert ncio.check_file(out, "shear")["complete"] == 1
-    ncio.check_file(d / "run.packing.nc", "packing")
-    assert not (d / "run.nc.part").exists() and not (d / "run.nc.checkpoint").exists()
+    ncio.check_file(tiny_run.packing, "packing")
+    assert sorted(p.name for p in tiny_run.dir.iterdir() if p.name.startswith("run")) == \
+        ["run.nc", "run.packing.nc"]  # no .part, no checkpoint folder left
     assert "particle-steps per second" in text and "largest overlap" in text and "|W - D - dE| / W" in text
     with netCDF4.Dataset(out) as ds:
         assert len(ds.dimensions["time"]) == 3
+        np.testing.assert_allclose(ds["time"][:], [0.0, 0.005, 0.01])
         ov = float(np.max(ds["overlap_max"][:]))
-    assert f"{ov:.4g}" in text
+        assert int(ds.getncattr("resumed")) == 0
+    assert f"largest overlap: {ov:.4g} m" in text
 
 
-def test_run_refuses_resume_without_an_interrupted_run_and_a_bad_scene(tiny_run, tmp_path, capsys):
-    d, scene_path, _, _ = tiny_run
-    assert main(["run", str(scene_path), "-o", str(tmp_path / "x.nc"), "--resume"]) == 1
-    assert "nothing to resume" in capsys.readouterr().err
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(yaml.safe_dump({**TINY, "shear": {**TINY["shear"], "f_o": -1.0}}))
-    assert main(["run", str(bad), "-o", str(tmp_path / "y.nc")]) == 1
-    err = capsys.readouterr().err
-    assert "shear.f_o" in err and "Traceback" not in err
-    assert list(tmp_path.iterdir()) == [bad]
+def _start(cmd, cwd) -> subprocess.Popen:
+    # SIGINT is ignored in processes started in the background (CI, nohup); Ctrl-C's default is restored here
+    return subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
-def test_resume_continues_an_interrupted_run(tiny_run, tmp_path, capsys):
-    d, scene_path, _, _ = tiny_run
-    scene = load_scene(scene_path)
+def _interrupt_after_first_checkpoint(cmd, cwd, checkpoint: Path, sig) -> subprocess.CompletedProcess:
+    proc = _start(cmd, cwd)
+    try:
+        deadline = time.monotonic() + 240
+        while not checkpoint.exists():
+            if proc.poll() is not None or time.monotonic() > deadline:
+                out, err = proc.communicate()
+                pytest.fail(f"no checkpoint {checkpoint} before the run ended (rc {proc.returncode}): {out} {err}")
+            time.sleep(0.005)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+
+
+@pytest.mark.parametrize("sig, rc, says", [(signal.SIGTERM, 143, "ringshear run: stopped by SIGTERM: the checkpoint"),
+                                           (signal.SIGINT, 130, "ringshear run: stopped by Ctrl-C: the checkpoint")],
+                         ids=["SIGTERM", "SIGINT"])
+def test_interrupted_run_resumes_to_the_uninterrupted_result(tiny_run, long_reference, tmp_path, sig, rc, says):
     out = tmp_path / "r.nc"
-    with pytest.raises(KeyboardInterrupt):  # killed after the checkpoint at 0.005 s
-        run_shear(scene, d / "run.packing.nc", out, log=lambda *a: None,
-                  stop_after_steps=steps_for(0.0075, scene.numerics.dt))
-    assert (tmp_path / "r.nc.part").exists() and (tmp_path / "r.nc.checkpoint" / "checkpoint.npz").exists()
-    # without --resume the interrupted run is not thrown away silently
-    assert main(["run", str(scene_path), "-o", str(out), "--packing", str(d / "run.packing.nc")]) == 1
-    assert "--resume" in capsys.readouterr().err
-    assert main(["run", str(scene_path), "-o", str(out), "--packing", str(d / "run.packing.nc"), "--resume"]) == 0
-    assert "resuming tiny" in capsys.readouterr().out
-    with netCDF4.Dataset(out) as ds, netCDF4.Dataset(d / "run.nc") as ref:
-        assert int(ds.getncattr("resumed")) == 1
-        np.testing.assert_allclose(ds["time"][:], ref["time"][:])
+    part, ckpt = tmp_path / "r.nc.part", tmp_path / "r.nc.checkpoint" / "checkpoint.npz"
+    cmd = [str(RINGSHEAR), "run", str(long_reference.scene), "-o", str(out), "--packing", str(tiny_run.packing)]
+    res = _interrupt_after_first_checkpoint(cmd, tmp_path, ckpt, sig)
+    assert res.returncode == rc, (res.returncode, res.stdout, res.stderr)
+    assert says in res.stderr and "continue with --resume" in res.stderr and "Traceback" not in res.stderr
+    assert "checkpoint written to" in res.stdout  # the engine's clean stop, for Ctrl-C as for SIGTERM
+    assert part.exists() and ckpt.exists() and not out.exists()
+
+    # the partial file is readable and says it is incomplete; it cannot be exported
+    info = ringshear("info", part, cwd=tmp_path)
+    assert info.returncode == 0, info.stderr
+    assert "stage: shear" in info.stdout and "complete: NO" in info.stdout and "scene: tiny_long" in info.stdout
+    assert_refused(ringshear("export-vtk", part, tmp_path / "vtk", cwd=tmp_path), part)
+
+    # without --resume the interrupted run is neither thrown away nor touched
+    before = listing(tmp_path)
+    assert_refused(ringshear(*cmd[1:], cwd=tmp_path), "--resume", part)
+    assert listing(tmp_path) == before
+
+    res = ringshear(*cmd[1:], "--resume", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "resuming tiny_long from checkpoint at t = " in res.stdout and "resumed part only" in res.stdout
+    assert not part.exists() and not ckpt.parent.exists()
+    # one thread: the resumed file holds exactly the numbers of the uninterrupted run
+    with netCDF4.Dataset(out) as ds, netCDF4.Dataset(long_reference.run) as ref:
+        assert int(ds.getncattr("resumed")) == 1 and int(ds.getncattr("complete")) == 1
+        assert set(ds.variables) == set(ref.variables)
+        assert len(ref.dimensions["time"]) == 21
+        for name in ref.variables:
+            np.testing.assert_array_equal(ds[name][:], ref[name][:], err_msg=name)
 
 
-def test_validate_scene_and_workflow_config(tiny_run, tmp_path, capsys):
-    _, scene_path, _, _ = tiny_run
-    assert main(["validate", str(scene_path)]) == 0
-    assert "valid" in capsys.readouterr().out
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(yaml.safe_dump({**TINY, "geometry": {**TINY["geometry"], "R_i": -0.01}}))
-    assert main(["validate", str(bad)]) == 1
-    err = capsys.readouterr().err
-    assert "geometry.R_i" in err and "-0.01" in err and "allowed" in err
-    assert main(["validate", str(REPO / "config" / "smoke.yaml")]) == 0
-    assert "valid workflow config" in capsys.readouterr().out
+def test_ctrl_c_during_preparation_leaves_nothing_behind(tmp_path):
+    scene = write_scene(tmp_path / "tiny.yaml", TINY)
+    proc = _start([str(RINGSHEAR), "run", str(scene), "-o", str(tmp_path / "p.nc")], tmp_path)
+    try:
+        first = proc.stdout.readline()  # printed before the settling (~0.7 s wall) starts
+        assert first.startswith("preparing tiny"), first
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, (proc.returncode, out, err)
+    assert "ringshear run: interrupted: no checkpoint yet, nothing to resume" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.yaml"]
+
+
+def test_refused_runs_leave_nothing_behind(tiny_run, tmp_path):
+    d = tmp_path
+    bad = write_scene(d / "bad.yaml", {**TINY, "shear": {**TINY["shear"], "f_o": -1.0}})
+    # an interval the engine refuses (not a whole multiple of dt): refused before the packing is prepared
+    odd = write_scene(d / "odd.yaml", {**TINY, "shear": {**TINY["shear"], "snapshot_interval": 0.0050001}})
+    good = write_scene(d / "good.yaml", TINY)
+    before = listing(d)
+    assert_refused(ringshear("run", bad, "-o", d / "a.nc", cwd=d), "shear.f_o", "-1.0")
+    assert_refused(ringshear("run", odd, "-o", d / "b.nc", cwd=d), "shear.snapshot_interval = 0.0050001 s",
+                   "whole multiple of numerics.dt")
+    assert_refused(ringshear("run", good, "-o", d / "c.nc", "--resume", cwd=d), "nothing to resume")
+    assert_refused(ringshear("run", good, "-o", d / "no" / "d.nc", cwd=d), "does not exist")
+    assert_refused(ringshear("run", good, "-o", d / "e.nc", "--threads", 0, cwd=d), "--threads 0")
+    # a shear file is not a packing
+    assert_refused(ringshear("run", good, "-o", d / "f.nc", "--packing", tiny_run.run, cwd=d), tiny_run.run)
+    assert listing(d) == before
+
+
+# ---------------------------------------------------------------- validate
+
+def test_validate_good_and_bad_files_exit_0_and_1(tiny_run, tmp_path):
+    d = tmp_path
+    res = ringshear("validate", tiny_run.scene, cwd=d)
+    assert res.returncode == 0 and "valid scene 'tiny'" in res.stdout, res.stderr
+    bad = write_scene(d / "bad.yaml", {**TINY, "geometry": {**TINY["geometry"], "R_i": -0.01}})
+    assert_refused(ringshear("validate", bad, cwd=d), "geometry.R_i", "-0.01", "allowed")
+    odd = write_scene(d / "odd.yaml", {**TINY, "shear": {**TINY["shear"], "energy_interval": 0.0010001}})
+    assert_refused(ringshear("validate", odd, cwd=d), "shear.energy_interval = 0.0010001 s")
+    res = ringshear("validate", REPO / "config" / "smoke.yaml", cwd=d)
+    assert res.returncode == 0 and "valid workflow config" in res.stdout, res.stderr
     cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
     cfg["grid"]["mu"] = [-0.5]
-    badcfg = tmp_path / "badcfg.yaml"
+    badcfg = d / "badcfg.yaml"
     badcfg.write_text(yaml.safe_dump(cfg))
-    assert main(["validate", str(badcfg)]) == 1
-    err = capsys.readouterr().err
-    assert "mu" in err and "Traceback" not in err
-    assert main(["validate", str(tmp_path / "missing.yaml")]) == 1
-    assert "missing.yaml" in capsys.readouterr().err
+    assert_refused(ringshear("validate", badcfg, cwd=d), "mu", "-0.5")
+    assert_refused(ringshear("validate", d / "missing.yaml", cwd=d), "missing.yaml", "not found")
+    notyaml = d / "notyaml.yaml"
+    notyaml.write_text("grid: [unclosed\n")
+    assert_refused(ringshear("validate", notyaml, cwd=d), "notyaml.yaml", "not valid YAML")
 
 
-def test_info_on_a_good_file_and_on_a_truncated_copy(tiny_run, tmp_path, capsys):
-    _, _, out, _ = tiny_run
-    assert main(["info", str(out)]) == 0
-    text = capsys.readouterr().out
-    for part in ("stage: shear", "version 1", "complete: yes", "scene: tiny", "R_i = 0.01", "code version",
-                 "config hash", "run.packing.nc", "snapshots: 3, t = 0 .. 0.01 s", "position", "[m s-1]"):
-        assert part in text, part
+# ---------------------------------------------------------------- info
+
+@pytest.mark.parametrize("stage, variable, units, source", [
+    ("packing", "position", "m", None),
+    ("shear", "velocity", "m s-1", "run.packing.nc"),
+    ("fields", "nu", "1", "run.nc"),
+    ("bands", "R_c", "m", "fields.nc"),
+])
+def test_info_on_each_stage_file(tiny_run, analysed, stage, variable, units, source):
+    path = {"packing": tiny_run.packing, "shear": tiny_run.run, "fields": analysed.fields,
+            "bands": analysed.bands}[stage]
+    res = ringshear("info", path, cwd=tiny_run.dir)
+    assert res.returncode == 0, res.stderr
+    text = res.stdout
+    for part in (f"stage: {stage} (schema ringshear.{stage}, version {ncio.SCHEMA_VERSION})", "complete: yes",
+                 "scene: tiny", "R_i = 0.01 m", "code version", "config hash"):
+        assert part in text, (part, text)
+    assert any(line.split()[:1] == [variable] and f"[{units}]" in line for line in text.splitlines()), text
+    if source is not None:  # provenance: the input file the stage was made from, with its checksum
+        entry = f"{tiny_run.dir / source} sha256 {ncio.file_sha256(tiny_run.dir / source)[:16]}"
+        assert entry in text, (entry, text)
+    if stage == "shear":
+        assert "snapshots: 3, t = 0 .. 0.01 s" in text and "energy records: 11" in text
+
+
+def test_info_refuses_truncated_and_foreign_files(tiny_run, tmp_path):
     trunc = tmp_path / "trunc.nc"
-    data = out.read_bytes()
+    data = tiny_run.run.read_bytes()
     trunc.write_bytes(data[: len(data) // 2])
-    assert main(["info", str(trunc)]) == 1
-    err = capsys.readouterr().err
-    assert str(trunc) in err and "Traceback" not in err
+    assert_refused(ringshear("info", trunc, cwd=tmp_path), trunc)
     other = tmp_path / "other.nc"
     with netCDF4.Dataset(other, "w") as ds:
         ds.createDimension("x", 2)
-    assert main(["info", str(other)]) == 1
-    assert "not a ringshear file" in capsys.readouterr().err
+    assert_refused(ringshear("info", other, cwd=tmp_path), "not a ringshear file")
+    assert_refused(ringshear("info", tmp_path / "missing.nc", cwd=tmp_path), "missing.nc", "not found")
 
 
-def test_export_vtk_particles(tiny_run, tmp_path, capsys):
-    _, scene_path, out, _ = tiny_run
-    target = tmp_path / "vtk"
-    assert main(["export-vtk", str(out), str(target)]) == 0
-    vtus = sorted(target.glob("*.vtu"))
-    assert len(vtus) == 3
-    root = ET.parse(target / "run.pvd").getroot()
-    entries = root.findall("./Collection/DataSet")
-    assert [float(e.get("timestep")) for e in entries] == pytest.approx([0.0, 0.005, 0.01])
-    assert all((target / e.get("file")).is_file() for e in entries)
-    with netCDF4.Dataset(out) as ds:
-        pos = np.asarray(ds["position"][1])
+# ---------------------------------------------------------------- export-vtk, read back with VTK
+
+def read_vtu(path: Path):
+    """The vtkUnstructuredGrid of a .vtu file, read by VTK's XML reader."""
+    assert path.is_file(), path
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    assert grid.GetNumberOfPoints() > 0, f"VTK read no points from {path}"
+    return grid
+
+
+def point_array(grid, name: str) -> np.ndarray:
+    arr = grid.GetPointData().GetArray(name)
+    assert arr is not None, f"point data {name!r} missing"
+    return vtk_to_numpy(arr)
+
+
+def read_pvd(path: Path) -> list[tuple[float, str]]:
+    """(time, file) of each data set of a ParaView collection, parsed by VTK's XML parser."""
+    parser = vtkXMLDataParser()
+    parser.SetFileName(str(path))
+    assert parser.Parse() == 1, f"VTK cannot parse {path}"
+    root = parser.GetRootElement()
+    assert root.GetName() == "VTKFile" and root.GetAttribute("type") == "Collection"
+    coll = root.FindNestedElementWithName("Collection")
+    sets = [coll.GetNestedElement(k) for k in range(coll.GetNumberOfNestedElements())]
+    return [(float(e.GetAttribute("timestep")), e.GetAttribute("file")) for e in sets]
+
+
+@pytest.fixture(scope="module")
+def particles_vtk(tiny_run):
+    target = tiny_run.dir / "vtk"
+    res = ringshear("export-vtk", tiny_run.run, target, cwd=tiny_run.dir)
+    assert res.returncode == 0, res.stderr
+    assert "3 snapshot(s)" in res.stdout
+    return target
+
+
+def test_particle_files_read_back_with_vtk(tiny_run, particles_vtk):
+    series = read_pvd(particles_vtk / "run.pvd")
+    with netCDF4.Dataset(tiny_run.run) as ds:
+        times = np.asarray(ds["time"][:])
+        pos = np.asarray(ds["position"][:])
+        vel = np.asarray(ds["velocity"][:])
         radius = np.asarray(ds["radius"][:])
-    mesh = meshio.read(target / entries[1].get("file"))
-    assert mesh.points.shape == pos.shape
-    np.testing.assert_allclose(mesh.points, pos)
-    np.testing.assert_allclose(mesh.point_data["radius"], radius)
-    for name in ("velocity", "spin", "glued", "contacts", "displacement_rate"):
-        assert name in mesh.point_data
-    # the bottom r > R_s turns with Omega_o: its glued particles move at r Omega_o
-    rate = mesh.point_data["displacement_rate"]
-    rot = mesh.point_data["glued"] == ncio.GLUED_BOTTOM_ROTATING
+        glued = np.asarray(ds["glued"][:])
+    n = radius.size
+    assert n == TINY["filling"]["n_mobile"] + int(np.count_nonzero(glued))
+    # the series: one file per snapshot, at the snapshot's simulated time (s)
+    assert [t for t, _ in series] == pytest.approx(times.tolist(), abs=1e-15)
+    assert [f for _, f in series] == [f"run_{i:04d}.vtu" for i in range(times.size)]
+    assert sorted(p.name for p in particles_vtk.iterdir()) == ["run.pvd"] + [f for _, f in series]
+    k = int(np.argmax(radius))  # one particle: the largest
+    for i, (_, name) in enumerate(series):
+        grid = read_vtu(particles_vtk / name)
+        assert grid.GetNumberOfPoints() == n and grid.GetNumberOfCells() == n
+        assert grid.GetCellType(0) == VTK_VERTEX
+        points = vtk_to_numpy(grid.GetPoints().GetData())
+        np.testing.assert_array_equal(points[k], pos[i, k])  # m, float64 both
+        assert point_array(grid, "radius")[k] == radius[k]
+        np.testing.assert_array_equal(points, pos[i])
+        np.testing.assert_array_equal(point_array(grid, "velocity"), vel[i])
+        np.testing.assert_array_equal(point_array(grid, "glued"), glued)
+        for name_ in ("id", "spin", "contacts", "displacement_rate"):
+            point_array(grid, name_)
+    # displacement per second: the outer bottom's glued particles move at r Omega_o
+    grid = read_vtu(particles_vtk / series[1][1])
+    rate = point_array(grid, "displacement_rate")
+    rot = glued == ncio.GLUED_BOTTOM_ROTATING
     assert rot.any()
-    r = np.hypot(pos[rot, 0], pos[rot, 1])
-    np.testing.assert_allclose(rate[rot], r * 2 * np.pi * 0.5, rtol=1e-6)
-    # a selection, and bad input leaves nothing behind
+    np.testing.assert_allclose(rate[rot], np.hypot(pos[1, rot, 0], pos[1, rot, 1]) * OMEGA_O, rtol=1e-6)
+
+
+def test_export_selection_and_refusals_leave_nothing_behind(tiny_run, tmp_path):
     sel = tmp_path / "sel"
-    assert main(["export-vtk", str(out), str(sel), "--time", "0.01"]) == 0
+    res = ringshear("export-vtk", tiny_run.run, sel, "--time", 0.01, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
     assert sorted(p.name for p in sel.iterdir()) == ["run.pvd", "run_0002.vtu"]
-    capsys.readouterr()
-    assert main(["export-vtk", str(out), str(tmp_path / "none"), "--time", "5"]) == 1
-    assert "--time 5" in capsys.readouterr().err
-    assert main(["export-vtk", str(scene_path), str(tmp_path / "none")]) == 1
-    assert str(scene_path) in capsys.readouterr().err
-    assert not (tmp_path / "none").exists()
+    assert read_pvd(sel / "run.pvd") == [(pytest.approx(0.01), "run_0002.vtu")]
+    before = listing(tmp_path)
+    none = tmp_path / "none"
+    assert_refused(ringshear("export-vtk", tiny_run.run, none, "--time", 5, cwd=tmp_path), "--time 5")
+    assert_refused(ringshear("export-vtk", tiny_run.run, none, "--every", 0, cwd=tmp_path), "--every 0")
+    assert_refused(ringshear("export-vtk", tiny_run.scene, none, cwd=tmp_path), tiny_run.scene)
+    assert_refused(ringshear("export-vtk", tiny_run.run, none, "--revolve", 4, cwd=tmp_path), "--revolve")
+    assert not none.exists()
+    assert listing(tmp_path) == before  # no staging folder (.none.tmp-*) left either
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
-def test_export_vtk_fields_grid_and_revolved(tmp_path, capsys):
-    r, z = np.linspace(0.011, 0.029, 4), np.linspace(0.001, 0.005, 3)
-    ds = xr.Dataset({"nu": (("r", "z"), np.arange(12.0).reshape(4, 3)), "H": (("r",), np.ones(4))},
-                    coords={"r": r, "z": z})
-    scene_json = load_scene(TINY).to_json()
-    path = ncio.write_dataset_atomic(ds, tmp_path / "f.nc", ncio.provenance_attrs("fields", scene_json))
-    assert main(["info", str(path)]) == 0
-    assert "stage: fields" in capsys.readouterr().out
-    assert main(["export-vtk", str(path), str(tmp_path / "v")]) == 0
-    mesh = meshio.read(tmp_path / "v" / "f_fields.vtu")
-    assert mesh.points.shape == (12, 3) and mesh.cells[0].data.shape == (6, 4)
-    k = 2 * 3 + 1  # r index 2, z index 1
-    assert mesh.point_data["nu"][k] == 7.0
-    np.testing.assert_allclose(np.hypot(*mesh.points[k, :2]), r[2])
-    np.testing.assert_allclose(mesh.points[k, 2], z[1])
-    assert main(["export-vtk", str(path), str(tmp_path / "w"), "--revolve", "5"]) == 0
-    mesh = meshio.read(tmp_path / "w" / "f_fields.vtu")
-    assert mesh.points.shape == (12 * 6, 3) and mesh.cells[0].type == "hexahedron"
-    phi = np.arctan2(mesh.points[:, 1], mesh.points[:, 0])
-    assert phi.min() == pytest.approx(0.0, abs=1e-12) and phi.max() == pytest.approx(np.pi / 2)
-    assert json.loads(scene_json)["name"] == "tiny"
+def test_fields_grid_read_back_with_vtk(tiny_run, analysed, tmp_path):
+    with xr.open_dataset(analysed.fields) as ds:
+        r, z = ds["r"].values, ds["z"].values
+        nu = ds["nu"].transpose("r", "z").values
+        v_phi = ds["v_phi"].transpose("r", "z").values
+    nr, nz = r.size, z.size
+    assert nr >= 3 and nz >= 3
+    res = ringshear("export-vtk", analysed.fields, tmp_path / "f", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    grid = read_vtu(tmp_path / "f" / "fields_fields.vtu")
+    # the (r, z) grid: nr x nz bin centres (point k = i_r nz + i_z) joined by (nr - 1)(nz - 1) quads
+    assert grid.GetNumberOfPoints() == nr * nz
+    assert grid.GetNumberOfCells() == (nr - 1) * (nz - 1)
+    assert {grid.GetCellType(c) for c in range(grid.GetNumberOfCells())} == {VTK_QUAD}
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(nr, nz, 3)
+    np.testing.assert_allclose(np.hypot(pts[..., 0], pts[..., 1]), np.broadcast_to(r[:, None], (nr, nz)))
+    np.testing.assert_allclose(pts[..., 2], np.broadcast_to(z[None, :], (nr, nz)))
+    np.testing.assert_allclose(np.arctan2(pts[..., 1], pts[..., 0]), np.pi / 4)  # mid-plane of the 90 deg wedge
+    i, j = np.unravel_index(np.nanargmax(nu), nu.shape)  # one value: the densest cell
+    assert nu[i, j] > 0.3
+    assert point_array(grid, "nu").reshape(nr, nz)[i, j] == nu[i, j]
+    np.testing.assert_array_equal(point_array(grid, "v_phi").reshape(nr, nz), v_phi)  # NaN where masked, too
+
+    res = ringshear("export-vtk", analysed.fields, tmp_path / "w", "--revolve", 6, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    grid = read_vtu(tmp_path / "w" / "fields_fields.vtu")
+    assert grid.GetNumberOfPoints() == 7 * nr * nz and grid.GetNumberOfCells() == 6 * (nr - 1) * (nz - 1)
+    assert grid.GetCellType(0) == VTK_HEXAHEDRON
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(7, nr, nz, 3)
+    np.testing.assert_allclose(np.arctan2(pts[..., 1], pts[..., 0])[:, 0, 0], np.linspace(0, np.pi / 2, 7),
+                               atol=1e-12)
+    assert point_array(grid, "nu").reshape(7, nr, nz)[3, i, j] == nu[i, j]
+    assert_refused(ringshear("export-vtk", analysed.fields, tmp_path / "x", "--every", 2, cwd=tmp_path),
+                   "a fields file has none")
+    assert not (tmp_path / "x").exists()
+
+
+def test_no_stray_files_beside_the_runs(tiny_run):
+    """Nothing half-written (.part, .tmp, staging folders) is left in the folder of all the runs above."""
+    stray = [p.name for p in tiny_run.dir.iterdir()
+             if p.name.endswith((".part", ".tmp", ".trunc")) or p.name.startswith(".") or "checkpoint" in p.name]
+    assert stray == []
