@@ -20,6 +20,13 @@ Kernels (MercuryCG's "coordinates × kernel × fields", Weinhart et al. 2012):
   Σ m φ(r − r_p, z − z_p)/(Θ r), with ∫φ dr dz = 1, sampled at the cell centres.
 
 Rotations to cylindrical components (r, φ, z) use each particle's azimuth.
+
+Contact quantities can also be spread along their branch vectors (MercuryCG's
+line integral, Weinhart et al. 2012):
+σ_k V_k = Σ_c f_c ⊗ b_c ∫_0^1 W(x_i − s b_c)_k ds, evaluated by ``line_sums``
+with the midpoint rule: n_q points s_q = (q + ½)/n_q along each branch, each
+taking the share 1/n_q of the contact, weighted by the same normalised kernel
+as the particles (so Σ_k V_k σ_k = Σ_c f_c ⊗ b_c for branches inside the grid).
 """
 from __future__ import annotations
 
@@ -28,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 KERNELS = ("bins", "gauss")
 
@@ -122,31 +130,53 @@ def make_gauss_kernel(grid: Grid, width: float, cutoff: float = 3.0):
     nr, nz = grid.shape
     mr, mz = int(math.ceil(cutoff * width / grid.dr)), int(math.ceil(cutoff * width / grid.dz))
     off_r, off_z = np.meshgrid(np.arange(-mr, mr + 1), np.arange(-mz, mz + 1), indexing="ij")
-    off_r, off_z = off_r.ravel(), off_z.ravel()
+    off_r, off_z = off_r.ravel().astype(np.int64), off_z.ravel().astype(np.int64)
     centre = int(np.flatnonzero((off_r == 0) & (off_z == 0))[0])
     n_st = off_r.size
     rc, zc, cut2 = grid.r, grid.z, (cutoff * width) ** 2
 
     def weights_fn(r: np.ndarray, z: np.ndarray) -> sp.csr_matrix:
+        r, z = np.ascontiguousarray(r, dtype=np.float64), np.ascontiguousarray(z, dtype=np.float64)
         ir0, iz0 = _cell_index(grid.r_edges, r), _cell_index(grid.z_edges, z)
-        inside = (ir0 >= 0) & (ir0 < nr) & (iz0 >= 0) & (iz0 < nz)
-        ir = ir0[:, None] + off_r[None, :]
-        iz = iz0[:, None] + off_z[None, :]
-        ok = (ir >= 0) & (ir < nr) & (iz >= 0) & (iz < nz) & inside[:, None]
-        irc, izc = np.clip(ir, 0, nr - 1), np.clip(iz, 0, nz - 1)
-        d2 = (rc[irc] - r[:, None]) ** 2 + (zc[izc] - z[:, None]) ** 2
-        w = np.where(ok & (d2 <= cut2), np.exp(-0.5 * d2 / width ** 2), 0.0)
-        total = w.sum(axis=1)
-        lonely = inside & (total <= 0)  # kernel narrower than the cell: fall back to the own cell
-        w[lonely, centre] = 1.0
-        total[lonely] = 1.0
-        w /= np.where(total > 0, total, 1.0)[:, None]
-        cell = np.where(ok, irc * nz + izc, 0)
+        w, cell = _gauss_stencil(r, z, ir0.astype(np.int64), iz0.astype(np.int64), rc, zc, nr, nz, off_r, off_z,
+                                 centre, 0.5 / width ** 2, cut2)
         n = len(r)
         return sp.csr_matrix((w.ravel(), cell.ravel(), np.arange(0, n * n_st + 1, n_st)),
                              shape=(n, grid.n_cells))
 
     return weights_fn
+
+
+@njit(cache=True)
+def _gauss_stencil(r, z, ir0, iz0, rc, zc, nr, nz, off_r, off_z, centre, half_inv_w2, cut2):
+    """Per particle p and stencil entry k: the normalised weight w[p, k] of cell cell[p, k].
+
+    exp(−d²/2w²) to the cell centres within the cut (0 outside the grid or beyond the cut), divided by
+    the particle's sum; a particle whose kernel reaches no cell centre (width << cell) gets its own
+    cell; a particle outside the grid gets nothing.
+    """
+    n, n_st = r.shape[0], off_r.shape[0]
+    w = np.zeros((n, n_st))
+    cell = np.zeros((n, n_st), np.int64)
+    for p in range(n):
+        if ir0[p] < 0 or ir0[p] >= nr or iz0[p] < 0 or iz0[p] >= nz:
+            continue
+        total = 0.0
+        for k in range(n_st):
+            ir, iz = ir0[p] + off_r[k], iz0[p] + off_z[k]
+            if ir < 0 or ir >= nr or iz < 0 or iz >= nz:
+                continue
+            cell[p, k] = ir * nz + iz
+            d2 = (rc[ir] - r[p]) ** 2 + (zc[iz] - z[p]) ** 2
+            if d2 <= cut2:
+                w[p, k] = math.exp(-half_inv_w2 * d2)
+                total += w[p, k]
+        if total <= 0.0:  # kernel narrower than the cell: fall back to the own cell
+            w[p, centre] = 1.0
+            total = 1.0
+        for k in range(n_st):
+            w[p, k] /= total
+    return w, cell
 
 
 def make_kernel(grid: Grid, method: str, width: float | None = None):
@@ -158,6 +188,30 @@ def make_kernel(grid: Grid, method: str, width: float | None = None):
             raise ValueError("gauss kernel: width (m) is required")
         return make_gauss_kernel(grid, width)
     raise ValueError(f"kernel method = {method!r}, allowed: {KERNELS}")
+
+
+def line_sums(weights_fn, n_cells: int, origin: np.ndarray, branch: np.ndarray, moment_sym6: np.ndarray,
+              n_points: int) -> np.ndarray:
+    """Σ_c M_c ∫_0^1 W(x_c − s b_c) ds per cell, (n_cells, 6), midpoint rule with ``n_points`` points.
+
+    ``origin`` x_c (n_c, 3) and ``branch`` b_c (n_c, 3) in m: the segment runs from x_c (s = 0) to
+    x_c − b_c (s = 1). ``moment_sym6`` (n_c, 6) Cartesian (xx yy zz xy xz yz) tensors M_c = f_c ⊗ b_c;
+    each quadrature point's share M_c/n_q is rotated to cylindrical components with the azimuth of
+    that point (the local e_r, e_φ) before it is summed into the cells of ``weights_fn``.
+    """
+    if n_points < 1:
+        raise ValueError(f"line_sums: n_points = {n_points!r}, must be >= 1")
+    out = np.zeros((n_cells, 6))
+    if origin.shape[0] == 0:
+        return out
+    share = moment_sym6 / n_points
+    for q in range(n_points):
+        s = (q + 0.5) / n_points
+        pt = origin - s * branch
+        phi = np.arctan2(pt[:, 1], pt[:, 0])
+        weights = weights_fn(np.hypot(pt[:, 0], pt[:, 1]), pt[:, 2])
+        out += weights.T @ cylindrical_sym6(share, phi)
+    return out
 
 
 # --- rotations to cylindrical components ---------------------------------------------------

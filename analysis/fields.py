@@ -15,12 +15,25 @@ How each field is made (all sums are kernel-weighted, W_pk rows sum to 1):
   particle's azimuth *before* summing. The time average is the mean of S over
   the snapshots; intensive fields are ratios of averaged sums (e.g. v = Σ m v /
   Σ m), so they are mass-weighted over particles and time.
-  Stress (eq. 4, Lätzel–Luding binning): σ = (1/V) Σ_p W_pk M_p with M_p the
-  particle's Σ_c f ⊗ l; contacts with glued particles are already in the
-  mobile particles' M_p. ``sigma_*`` uses normal forces only (paper),
-  ``sigma_full_*`` (if ``stress_moment`` exists) normal + tangential.
+  Stress (eq. 4), two integrations (``FieldSettings.stress_integration``):
+  'point' (Lätzel–Luding): σ = (1/V) Σ_p W_pk M_p with M_p the engine's
+  per-particle Σ_c f ⊗ l, l = a n, each contact's share put at the particle
+  centre; contacts with glued particles are in the mobile particles' M_p.
+  'line' (MercuryCG): the normal contacts are rebuilt from positions and radii
+  (f_n = k_n δ, :mod:`analysis.contacts`; glued partners, the periodic seam and
+  the smooth walls included) and σ_k V_k = Σ_c f_n |b| n ⊗ n ∫_0^1 W(x_i − s b) ds
+  with b the branch vector (centre to centre, or centre to wall contact point),
+  midpoint rule with ``line_points`` points (:func:`analysis.cg.line_sums`).
+  ``sigma_*`` uses normal forces only (paper), with the chosen integration;
+  ``sigma_full_*`` (if ``stress_moment`` exists) normal + tangential, always by
+  'point': tangential springs are history, not in the positions.
   Kinetic stress Σ m v'v'/V = Σ m v v/V − ρ v̄ v̄ (fluctuations about the
   time-averaged field of the cell).
+  With 'line' the file also says how well the rebuilt contacts match the
+  engine's: ``line_contacts_per_snapshot`` and ``line_contact_count_mismatch``
+  (largest fraction, over the snapshots, of mobile particles whose rebuilt
+  particle or wall contact count differs from contacts_particle / contacts_wall;
+  0 for a snapshot of the engine).
 Standard errors ``<name>_se``: block jackknife over ``n_blocks`` contiguous
 time blocks (leave one block out, recompute every field from the sums), so
 derived fields (γ̇, I, surface) get errors through the same pipeline.
@@ -39,7 +52,8 @@ from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
 
 from . import continuum as law
 from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, Grid, cylindrical_sym6, cylindrical_tens9,
-                 cylindrical_vectors, make_grid, make_kernel)
+                 cylindrical_vectors, line_sums, make_grid, make_kernel)
+from .contacts import ContactGeometry, rebuild_contacts
 from .schema import (FIELD_VARS, MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
                      MASK_ZERO_STRAIN_RATE, STRAIN_RATE_DEFINITION, annotate)
 
@@ -50,6 +64,15 @@ DERIVATIVE_METHOD = ("Sobel-type: domega/dr = central difference in r of omega s
                      "mass-weighted NaN-aware 1-2-1 pass(es) in z), domega/dz likewise with smoothing in r "
                      "(one-sided at the grid edges and next to empty cells); dv_phi/dr - v_phi/r = r domega/dr, "
                      "dv_phi/dz = r domega/dz")
+STRESS_INTEGRATIONS = ("point", "line")
+STRESS_CONVENTION = {
+    "point": "sigma = (1/V) sum_p W_pk sum_c f (x) l, l = a n from the centre to the contact point, each contact's "
+             "share at the particle centre (point approximation), compressive positive",
+    "line": "sigma_* (normal forces): contacts rebuilt from positions and radii, f_n = k_n delta, sigma_k V_k = "
+            "sum_c f_n |b| n (x) n int_0^1 W(x_i - s b)_k ds, b the branch vector (centre to centre incl. glued "
+            "partners and seam images; centre to wall contact point), midpoint rule with {n_q} points per branch, "
+            "compressive positive",
+}
 UNMASKED = ("n_particles", "rho", "nu")  # extensive densities stay defined (0) in empty cells: mass is conserved
 
 
@@ -68,6 +91,8 @@ class FieldSettings:
     n_blocks: int = 10            # jackknife blocks for standard errors
     smoothing_passes: int = 1     # binomial passes on omega before differentiating
     stage: str = "shear"          # schema stage of the snapshot file ('ringshear.<stage>')
+    stress_integration: str = "point"  # normal stress: 'point' (engine moments at centres) or 'line' (branches)
+    line_points: int = 4          # midpoint-rule points per branch vector (stress_integration 'line')
 
     def __post_init__(self):
         if self.method not in KERNELS:
@@ -82,6 +107,11 @@ class FieldSettings:
             raise ValueError(f"FieldSettings.n_blocks = {self.n_blocks!r}, must be >= 2")
         if self.smoothing_passes < 0:
             raise ValueError(f"FieldSettings.smoothing_passes = {self.smoothing_passes!r}, must be >= 0")
+        if self.stress_integration not in STRESS_INTEGRATIONS:
+            raise ValueError(f"FieldSettings.stress_integration = {self.stress_integration!r}, allowed: "
+                             f"{STRESS_INTEGRATIONS}")
+        if not (isinstance(self.line_points, int) and self.line_points >= 1):
+            raise ValueError(f"FieldSettings.line_points = {self.line_points!r}, must be an integer >= 1")
 
 
 def _layout(has_spin: bool, has_full: bool) -> dict[str, slice]:
@@ -175,7 +205,15 @@ class ContinuumFields:
         layout = _layout(has_spin, has_full)
         nq = max(s.stop for s in layout.values())
 
-        positions = np.asarray(ds["position"].isel(time=sel).values, dtype=float)[:, mobile]
+        positions_all = np.asarray(ds["position"].isel(time=sel).values, dtype=float)
+        positions = positions_all[:, mobile]
+        line = st.stress_integration == "line"
+        if line:
+            radius_all = np.asarray(ds["radius"].values, dtype=float)
+            glued_all = np.asarray(ds["glued"].values)
+            contact_geom = ContactGeometry.from_scene(scene)
+            k_n = float(mat["k_n"])
+            line_stats = {"contacts": 0.0, "count_mismatch": 0.0}
         z_top = st.z_max if st.z_max is not None else float(positions[..., 2].max() + radius.max())
         z_bottom = min(0.0, float(positions[..., 2].min()))  # the bottom wall is z = 0
         grid = make_grid(float(geom["R_i"]), float(geom["R_o"]), st.dr, z_bottom, z_top, st.dz, wedge)
@@ -210,6 +248,14 @@ class ContinuumFields:
                 q[:, layout["spin"]] = cylindrical_vectors(np.asarray(snap["spin"].values, dtype=float)[mobile], phi)
             weights = weights_fn(r, pos[:, 2])
             sums[j] = weights.T @ q
+            if line:
+                cs = rebuild_contacts(positions_all[j], radius_all, glued_all, contact_geom, k_n)
+                sums[j][:, layout["sn"]] = line_sums(weights_fn, grid.n_cells, cs.origin, cs.branch,
+                                                     cs.moment_sym6(), st.line_points)
+                cp_re, cw_re = cs.counts(radius_all.size)
+                differ = (cp_re[mobile] != q[:, layout["cp"]][:, 0]) | (cw_re[mobile] != q[:, layout["cw"]][:, 0])
+                line_stats["contacts"] += cs.n / sel.size
+                line_stats["count_mismatch"] = max(line_stats["count_mismatch"], float(differ.mean()))
 
         consts = {"d0": 2.0 * float(radius.mean()), "density": float(mat["density"])}
         values, mask = _derive(sums.mean(axis=0), grid, layout, consts, st)
@@ -218,6 +264,7 @@ class ContinuumFields:
             "grid": grid, "values": values, "se": se, "mask": mask, "times": times_all[sel],
             "mass_total": float(mass.sum()), "consts": consts, "scene_json": ds.attrs["scene"],
             "geom": geom, "omega_o": 2.0 * math.pi * float(scene["shear"]["f_o"]),
+            "line_stats": line_stats if line else None,
         }
         return self
 
@@ -248,14 +295,22 @@ class ContinuumFields:
             "mass_total_mobile": res["mass_total"], "mass_on_grid": self.mass_on_grid,
             "strain_rate_definition": STRAIN_RATE_DEFINITION,
             "derivative_method": DERIVATIVE_METHOD.format(passes=st.smoothing_passes),
-            "stress_convention": "sigma = (1/V) sum_p W_pk sum_c f (x) l, compressive positive; sigma_* normal "
-                                 "forces only (paper eq. 4), sigma_full_* normal + tangential; tau_full, p_full "
-                                 "from the symmetric part",
+            "stress_integration": st.stress_integration,
+            "stress_integration_full": "point",
+            "stress_line_points": st.line_points if st.stress_integration == "line" else 0,
+            "stress_convention": STRESS_CONVENTION[st.stress_integration].format(n_q=st.line_points)
+                                 + "; sigma_* normal forces only (paper eq. 4), sigma_full_* normal + tangential "
+                                 "by the point approximation from the engine's stress_moment (tangential springs "
+                                 "are not in the positions, so they cannot be rebuilt); tau_full, p_full from the "
+                                 "symmetric part",
             "coordination": "C counts contacts with particles (mobile and glued); C_walls adds smooth-wall contacts",
             "surface_definition": SURFACE_DEFINITION,
             "standard_error_method": "block jackknife over contiguous time blocks of snapshots",
             "scene": res["scene_json"],
         })
+        if res["line_stats"] is not None:
+            ds.attrs["line_contacts_per_snapshot"] = res["line_stats"]["contacts"]
+            ds.attrs["line_contact_count_mismatch"] = res["line_stats"]["count_mismatch"]
         return ds
 
 

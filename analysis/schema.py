@@ -50,11 +50,13 @@ FIELD_VARS: dict[str, tuple[str, str]] = {
 for _c in SYM6_NAMES:
     FIELD_VARS[f"F_{_c}"] = ("1", f"fabric tensor, cylindrical component {_c}")
     FIELD_VARS[f"sigma_{_c}"] = ("Pa", f"contact stress from normal forces (eq. 4, paper), component {_c}, "
-                                       "compressive positive")
+                                       "compressive positive; point or line (branch-vector) integration, see "
+                                       "global attribute stress_integration")
     FIELD_VARS[f"sigma_kin_{_c}"] = ("Pa", f"kinetic stress sum m v'v' / V, component {_c}")
 for _c in TENS9_NAMES:
     FIELD_VARS[f"sigma_full_{_c}"] = ("Pa", f"contact stress from normal + tangential forces, f_a l_b "
-                                            f"component {_c}, compressive positive")
+                                            f"component {_c}, compressive positive; always the point "
+                                            "approximation (tangential springs are not in the positions)")
 
 MASK_FEW_PARTICLES, MASK_P_NONPOSITIVE, MASK_ZERO_STRAIN_RATE, MASK_P_FULL_NONPOSITIVE = 1, 2, 4, 8
 MASK_ATTRS = {

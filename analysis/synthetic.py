@@ -7,8 +7,11 @@ schema attributes and a ``scene`` JSON. Mobile particles are placed uniformly
 (per unit volume) in the wedge annulus R_i + a < r < R_o − a, a < z < H, with a
 prescribed azimuthal velocity field v_phi(r, z) and a prescribed cylindrical
 stress; glued particles are added on the bottom with absurd velocities and
-moments, so that any leak into the fields shows. Used by the tests and the
-benchmark; not by the pipeline.
+moments, so that any leak into the fields shows. ``fcc_positions`` gives the
+sites of an FCC crystal in a torus section of the wedge (seam-compatible), and
+``snapshots_from_records`` wraps records measured by the engine
+(``Simulator.snapshot_record()``) into the same schema. Used by the tests and
+the benchmark; not by the pipeline.
 """
 from __future__ import annotations
 
@@ -144,6 +147,60 @@ def make_synthetic_snapshots(n_mobile: int = 5000, n_snapshots: int = 4, *, scen
         data["stress_moment"] = (("time", "particle", "tens9"), moment9)
     if rotation:
         data["spin"] = (("time", "particle", "vec3"), rng.standard_normal(shape + (3,)) * 0.01)
+    ds = xr.Dataset(data)
+    for name in ds.data_vars:
+        ds[name].attrs.update(units=VARIABLES[name].units, long_name=VARIABLES[name].long_name)
+    ds.attrs.update(schema_name="ringshear.shear", schema_version=SCHEMA_VERSION, complete=1,
+                    scene=json.dumps(scene, sort_keys=True))
+    return ds
+
+
+def fcc_positions(a: float, r_min: float, r_max: float, z_min: float, z_max: float, wedge: float,
+                  z0: float = 0.0, c: float | None = None) -> np.ndarray:
+    """Centres of an FCC lattice (cubic constant ``a`` in x, y; ``c`` in z, default a) in a torus section.
+
+    Sites (i a/2, j a/2, z0 + k c/2) with i + j + k even, kept where r_min <= r < r_max,
+    z_min <= z <= z_max and 0 <= φ < wedge. The axis is a lattice line and the cube axes are x, y, z,
+    so for a wedge of 90° (or 180°) the lattice is mapped onto itself by the seam rotation: the
+    periodic wedge holds a perfect crystal. Touching spheres have radius a/(2√2) (nearest-neighbour
+    distance a/√2, 12 neighbours, ν = π/(3√2) ≈ 0.7405 for c = a).
+    """
+    c = a if c is None else c
+    n_xy = int(math.ceil(2.0 * r_max / a)) + 1
+    k_lo, k_hi = int(math.floor(2.0 * (z_min - z0) / c)) - 1, int(math.ceil(2.0 * (z_max - z0) / c)) + 1
+    i, j, k = np.meshgrid(np.arange(-n_xy, n_xy + 1), np.arange(-n_xy, n_xy + 1), np.arange(k_lo, k_hi + 1),
+                          indexing="ij")
+    i, j, k = i.ravel(), j.ravel(), k.ravel()
+    even = (i + j + k) % 2 == 0
+    x, y, z = 0.5 * a * i[even], 0.5 * a * j[even], z0 + 0.5 * c * k[even]
+    r, phi = np.hypot(x, y), np.arctan2(y, x)
+    keep = (r >= r_min) & (r < r_max) & (z >= z_min) & (z <= z_max) & (phi >= 0.0) & (phi < wedge)
+    return np.stack([x[keep], y[keep], z[keep]], axis=1)
+
+
+def snapshots_from_records(scene: dict, radius, glued, records, density: float | None = None) -> xr.Dataset:
+    """A snapshot Dataset (schema ``ringshear.shear``) from per-snapshot records of the engine.
+
+    ``records``: dicts as ``simcore.step.Simulator.snapshot_record()`` returns them (time, position,
+    velocity, contacts_particle, contacts_wall, fabric, stress_moment_normal, overlap_max, and
+    optionally spin, stress_moment). Masses from ``density`` (default: the scene's material density).
+    """
+    radius = np.asarray(radius, dtype=float)
+    density = float(scene["material"]["density"]) if density is None else float(density)
+    n = radius.size
+    data = {
+        "id": (("particle",), np.arange(n, dtype=np.int32)),
+        "radius": (("particle",), radius),
+        "mass": (("particle",), density * 4.0 / 3.0 * math.pi * radius ** 3),
+        "glued": (("particle",), np.asarray(glued, dtype=np.int8)),
+        "time": (("time",), np.array([float(rec["time"]) for rec in records])),
+        "overlap_max": (("time",), np.array([float(rec["overlap_max"]) for rec in records])),
+    }
+    for name in ("position", "velocity", "spin", "contacts_particle", "contacts_wall", "fabric",
+                 "stress_moment_normal", "stress_moment"):
+        if name in records[0]:
+            arr = np.stack([np.asarray(rec[name]) for rec in records])
+            data[name] = (VARIABLES[name].dims, arr.astype(VARIABLES[name].dtype))
     ds = xr.Dataset(data)
     for name in ds.data_vars:
         ds[name].attrs.update(units=VARIABLES[name].units, long_name=VARIABLES[name].long_name)

@@ -1,8 +1,11 @@
-"""Benchmark of analysis.fields: average 60 snapshots of 37 000 particles, both kernels.
+"""Benchmark of analysis.fields: average 60 snapshots of 37 000 particles, both kernels, both stress integrations.
 
 Usage: .venv/bin/python benchmarks/bench_fields.py [--particles N] [--snapshots T] [--repeat K]
 Prints the median wall time of ContinuumFields(...).compute(ds) on an in-memory synthetic
-dataset in the snapshot schema (target: under a minute on 2 cores).
+dataset in the snapshot schema (target: under a minute on 2 cores for the default, stress_integration
+'point'). The 'line' rows rebuild every snapshot's contacts from positions and radii and integrate
+along the branch vectors (line_points quadrature points each); the synthetic centres are random, so
+their contact count per particle (printed) is of the order of a real packing's, not equal to it.
 """
 from __future__ import annotations
 
@@ -25,14 +28,22 @@ def main() -> None:
     ds = make_synthetic_snapshots(args.particles, args.snapshots, seed=1, velocity_noise=1e-3,
                                   v_phi_fn=erf_velocity(2 * math.pi * 0.01, 0.07, 0.015))
     print(f"{args.particles} mobile particles x {args.snapshots} snapshots, {os.cpu_count()} CPUs")
-    for settings in (FieldSettings(method="bins"), FieldSettings(method="gauss", width=1.0e-3)):
+    cases = [FieldSettings(method="bins"), FieldSettings(method="gauss", width=1.0e-3),
+             FieldSettings(method="bins", stress_integration="line"),
+             FieldSettings(method="gauss", width=1.0e-3, stress_integration="line")]
+    for settings in cases:
         times = []
         for _ in range(args.repeat):
             t0 = time.perf_counter()
-            ContinuumFields(settings).compute(ds)
+            fields = ContinuumFields(settings).compute(ds)
             times.append(time.perf_counter() - t0)
-        print(f"method={settings.method:5s} median {statistics.median(times):.2f} s "
-              f"(min {min(times):.2f}, max {max(times):.2f}, n={len(times)})")
+        extra = ""
+        if settings.stress_integration == "line":
+            contacts = fields.to_dataset().attrs["line_contacts_per_snapshot"]
+            extra = (f", {contacts:.0f} contacts per snapshot ({2 * contacts / args.particles:.1f} per particle), "
+                     f"{settings.line_points} points per branch")
+        print(f"method={settings.method:5s} stress={settings.stress_integration:5s} median "
+              f"{statistics.median(times):.2f} s (min {min(times):.2f}, max {max(times):.2f}, n={len(times)}){extra}")
 
 
 if __name__ == "__main__":

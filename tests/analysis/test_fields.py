@@ -156,6 +156,48 @@ def test_simple_cubic_lattice_nu_and_C(method):
     assert np.allclose(out.g2_walls.values[np.isfinite(out.g2_walls.values)], 1.0)
 
 
+@pytest.mark.parametrize("method", ["bins", "gauss"])
+def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method):
+    """Issue 4's crystal: touching equal spheres (overlap 1e-4 d, so that the engine sees the contacts) on
+    an FCC lattice filling 0.03 < r < 0.09 m, 0 < z < 0.02 m of the periodic wedge (the lattice maps onto
+    itself across the seam). C comes from the engine's own contact counts (measure() on the static lattice)."""
+    from analysis.synthetic import fcc_positions
+
+    from .engine_lattice import WEDGE as wedge
+    from .engine_lattice import engine_snapshot
+
+    radius, height = 1.0e-3, 0.02
+    a = 2 * math.sqrt(2) * radius * (1 - 1e-4)
+    pos = fcc_positions(a, 0.03, 0.09, 0.0, height, wedge, z0=a / 4)
+    ds, rec = engine_snapshot(pos, radius)
+    st = FieldSettings(method=method, dr=5e-3, dz=a, width=1.5e-3, z_max=height + radius,
+                       stress_integration="line")
+    out = ContinuumFields(st).compute(ds).to_dataset()
+    rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
+    # cells whose kernel reaches no particle of the crystal's surface (bins: the cell; gauss: 3 w about the centre)
+    m_r, m_z = ((3 * st.width + 2 * radius,) * 2 if method == "gauss"
+                else (out.attrs["dr"] / 2 + 2 * radius, a / 2 + 2 * radius))
+    bulk = (rr > 0.03 + m_r) & (rr < 0.09 - m_r) & (zz > m_z) & (zz < height - m_z)
+    assert bulk.sum() >= 20
+    nu_fcc = math.pi / (3 * math.sqrt(2)) * (1 - 1e-4) ** -3
+    assert nu_fcc == pytest.approx(0.7405, abs=3e-4)  # pi/(3 sqrt 2) = 0.74048, + 0.03 % from the overlap
+    nu = out.nu.values[bulk]
+    # bins of a lattice hold a fluctuating number of sites; the Gaussian kernel smooths that out
+    assert np.max(np.abs(nu / nu_fcc - 1)) < (0.04 if method == "bins" else 0.005)
+    assert np.sum(nu * out.volume.values[bulk]) / np.sum(out.volume.values[bulk]) == pytest.approx(nu_fcc, rel=2e-3)
+    assert np.allclose(out.C.values[bulk], 12.0, rtol=1e-12)
+    assert np.allclose(out.C_walls.values[bulk], 12.0, rtol=1e-12)
+    assert np.nanmin(out.C.values) < 9.0  # the crystal's surfaces have fewer contacts: C is not 12 by construction
+    # the engine's counts equal the contacts rebuilt from positions (the line stress uses those)
+    assert out.attrs["line_contact_count_mismatch"] == 0.0
+    # fabric: sum n (x) n over the 12 neighbours is 4 I, so trF = nu C and g2 = 1
+    assert np.allclose(out.g2.values[bulk], 1.0, rtol=1e-6)
+    # and the isotropic stress of the crystal: p = 2 n_p k_n delta d, n_p = 4/a^3
+    d = a / math.sqrt(2)
+    p = 2 * 4 / a ** 3 * 100.0 * (2 * radius - d) * d
+    assert np.max(np.abs(out.p.values[bulk] / p - 1)) < (0.02 if method == "bins" else 0.005)
+
+
 def test_empty_cells_are_masked_nan(make_snapshots):
     ds = make_snapshots(5000, 2, v_phi_fn=lambda r, z: 0.3 * OMEGA_O * r)
     out = ContinuumFields(FieldSettings(z_max=0.06)).compute(ds).to_dataset()
