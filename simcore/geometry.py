@@ -11,7 +11,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotate_z(x, y, c, s):
     """Rotate the vector (x, y) about z by the angle whose cosine is c and sine is s."""
     return c * x - s * y, s * x + c * y

@@ -40,19 +40,24 @@ ENERGY = True
 # indices into the parameter vector P (float64), filled by simcore.step.make_params
 K_N, GAMMA_N, K_T, GAMMA_T, MU, G, R_I, R_S, R_O, OMEGA, THETA, DT, REBUILD_DISP, T_NOW, DAMP_SCALE = range(15)
 N_PARAMS = 15
-# per-thread accumulators (acc[t, :])
-A_ELASTIC, A_DISSIPATION, A_WALL_POWER, A_OVERLAP_MAX, A_CONTACTS = range(5)
-N_ACC = 5
+# per-thread accumulators of one step (acc[t, :]): energy dissipated in the step (J) and the power of
+# the moving walls (W). State functions (elastic energy, overlaps, contact count) are not summed per
+# step: contact_state() computes them when they are asked for.
+A_DISSIPATION, A_WALL_POWER = range(2)
+N_ACC = 2
 # status codes (mirrored by simcore.step.Status)
 OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, P, dt, k_n, k_t, damp):
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu):
     """One contact between i and a partner at distance vector d = x_i - x_j (partner may be a wall).
 
     vr: v_i - v_j (centre velocities). ws: a_i w_i + a_j w_j (spin lever sum, rad s-1 m).
-    Returns the force on i, the new spring, and energy terms (elastic, dissipated in this step).
+    g_n, g_t: the damping coefficients (kg s-1) already scaled. Inlined into the pair loop: a call
+    with this many arguments costs as much as the contact itself.
+    Returns the force on i, the normal, overlap, normal force, the new spring and the energy
+    dissipated in this step (J).
     """
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
     nx, ny, nz = dx / d, dy / d, dz / d
@@ -68,31 +73,29 @@ def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, P, dt
     vn = vrx * nx + vry * ny + vrz * nz
     delta_dot = -vn
     if NORMAL_DAMPING:
-        fn = normal_force(delta, delta_dot, k_n, P[GAMMA_N] * damp)
+        fn = normal_force(delta, delta_dot, k_n, g_n)
     else:
         fn = normal_force(delta, 0.0, k_n, 0.0)
     fx, fy, fz = fn * nx, fn * ny, fn * nz
-    elastic = 0.5 * k_n * delta * delta
     dissipated = 0.0
     if ENERGY:
         dissipated = (fn - k_n * delta) * delta_dot * dt
     if FRICTION:
         vtx, vty, vtz = vrx - vn * nx, vry - vn * ny, vrz - vn * nz
         sx, sy, sz = project_spring(sx, sy, sz, nx, ny, nz)
-        old_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
-        gt = P[GAMMA_T] * damp if TANGENTIAL_DAMPING else 0.0
-        ftx, fty, ftz, sx, sy, sz, sliding = tangential_force(sx, sy, sz, vtx, vty, vtz, fn, k_t, gt, P[MU], dt)
+        old_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz) if ENERGY else 0.0
+        gt = g_t if TANGENTIAL_DAMPING else 0.0
+        ftx, fty, ftz, sx, sy, sz, sliding = tangential_force(sx, sy, sz, vtx, vty, vtz, fn, k_t, gt, mu, dt)
         fx += ftx
         fy += fty
         fz += ftz
-        new_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
-        elastic += new_e
         if ENERGY:
+            new_e = 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
             dissipated += -(ftx * vtx + fty * vty + ftz * vtz) * dt - (new_e - old_e)
-    return fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, elastic, dissipated
+    return fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dissipated
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, inline="always")
 def _glued_velocity(x, y, omega):
     """Velocity of a point rigidly rotating about z at omega, m s-1."""
     return -omega * y, omega * x
@@ -101,24 +104,37 @@ def _glued_velocity(x, y, omega):
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
                    blocks, fbuf, tbuf, acc, P):
-    """Forces and torques on every particle into fbuf/tbuf (per thread); energy terms into acc."""
+    """Forces and torques on every particle into fbuf/tbuf (per thread); the energy dissipated into acc.
+
+    The power of the glued particles is not summed here, pair by pair: _reduce_and_kick gets it from
+    their total force and torque.
+    """
     n_threads = blocks.shape[0] - 1
     theta = P[THETA]
     ct, st = math.cos(theta), math.sin(theta)
     dt = P[DT]
     k_n, k_t = P[K_N], P[K_T]
     damp = P[DAMP_SCALE]
+    g_n, g_t, mu = P[GAMMA_N] * damp, P[GAMMA_T] * damp, P[MU]
     omega = P[OMEGA] if ROTATING_WALLS else 0.0
+    # a particle farther than this from every wall has no wall contact (see _walls)
+    margin = P[REBUILD_DISP]
+    r_in, r_out = P[R_I] + margin, P[R_O] - margin
     for t in prange(n_threads):
         fb = fbuf[t]
         tb = tbuf[t]
-        fb[:, :] = 0.0
-        if ROTATION:
-            tb[:, :] = 0.0
+        for k in range(fb.shape[0]):  # explicit loops: slice assignment increfs a view per row
+            fb[k, 0] = 0.0
+            fb[k, 1] = 0.0
+            fb[k, 2] = 0.0
+            if ROTATION:
+                tb[k, 0] = 0.0
+                tb[k, 1] = 0.0
+                tb[k, 2] = 0.0
         for q in range(N_ACC):
             acc[t, q] = 0.0
-        # energy terms and i's force/torque are summed in registers, written once
-        e_el = e_dis = e_pow = n_c = ov_max = 0.0
+        # the dissipated energy and i's force/torque are summed in registers, written once
+        e_dis = 0.0
         for i in range(blocks[t], blocks[t + 1]):
             ai = radius[i]
             xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
@@ -166,9 +182,9 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 sx = sy = sz = 0.0
                 if FRICTION:
                     sx, sy, sz = spring[e, 0], spring[e, 1], spring[e, 2]
-                fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
+                fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dis = _contact(
                     dx, dy, dz, ai, aj, vix - vjx, viy - vjy, viz - vel[j, 2],
-                    wsx, wsy, wsz, sx, sy, sz, P, dt, k_n, k_t, damp)
+                    wsx, wsy, wsz, sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu)
                 if FRICTION:
                     spring[e, 0], spring[e, 1], spring[e, 2] = sx, sy, sz
                 fix += fx
@@ -196,17 +212,7 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                     tb[j, 1] += uy
                     tb[j, 2] += aj * tz
                 if ENERGY:
-                    e_el += el
                     e_dis += dis
-                    n_c += 1.0
-                    if delta > ov_max:
-                        ov_max = delta
-                    if GLUED and j >= n_mobile and glued_rot[j - n_mobile]:
-                        # power of the glued (moving) particle on i: F_i . v_glued(contact point)
-                        cxp = xi - (ai - 0.5 * delta) * nx
-                        cyp = yi - (ai - 0.5 * delta) * ny
-                        gvx, gvy = _glued_velocity(cxp, cyp, omega)
-                        e_pow += fx * gvx + fy * gvy
             fb[i, 0] += fix
             fb[i, 1] += fiy
             fb[i, 2] += fiz
@@ -215,31 +221,26 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 tb[i, 1] += tiy
                 tb[i, 2] += tiz
             if i < n_mobile:
-                _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp)
+                lo, hi = r_in + ai, r_out - ai
+                r2i = xi * xi + yi * yi
+                if zi <= ai + margin or r2i <= lo * lo or r2i >= hi * hi:
+                    _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu)
         if ENERGY:
-            acc[t, A_ELASTIC] += e_el
             acc[t, A_DISSIPATION] += e_dis
-            acc[t, A_WALL_POWER] += e_pow
-            acc[t, A_CONTACTS] += n_c
-            if ov_max > acc[t, A_OVERLAP_MAX]:
-                acc[t, A_OVERLAP_MAX] = ov_max
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, damp):
-    """Contacts of mobile particle i with the inner and outer cylinders and the split bottom."""
+def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu):
+    """Contacts of mobile particle i with the inner and outer cylinders and the split bottom.
+
+    Called only for particles within REBUILD_DISP of a wall (the caller tests that): a particle
+    farther away has nothing to do, not even a spring reset, because a particle moves far less than
+    REBUILD_DISP per step, so it left any wall contact (and had its spring reset here) while it was
+    still within that distance of the wall.
+    """
     ai = radius[i]
     x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
-    # most particles are far from every wall: nothing to do, not even a spring reset, because a
-    # particle moves far less than REBUILD_DISP per step, so it left any wall contact (and had its
-    # spring reset below) while it was still within that distance of the wall
-    margin = P[REBUILD_DISP]
-    r2 = x * x + y * y
-    lo = P[R_I] + ai + margin
-    hi = P[R_O] - ai - margin
-    if z > ai + margin and r2 > lo * lo and r2 < hi * hi:
-        return
-    r = math.sqrt(r2)
+    r = math.sqrt(x * x + y * y)
     dt = P[DT]
     k_n, k_t = P[K_N], P[K_T]
     for w in range(3):
@@ -274,9 +275,9 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
         sx = sy = sz = 0.0
         if FRICTION:
             sx, sy, sz = wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2]
-        fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, el, dis = _contact(
+        fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dis = _contact(
             dx, dy, dz, ai, 0.0, vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2], wsx, wsy, wsz,
-            sx, sy, sz, P, dt, k_n, k_t, damp)
+            sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu)
         if FRICTION:
             wall_spring[i, w, 0], wall_spring[i, w, 1], wall_spring[i, w, 2] = sx, sy, sz
         fb[i, 0] += fx
@@ -287,20 +288,24 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
             tb[i, 1] += -ai * (nz * fx - nx * fz)
             tb[i, 2] += -ai * (nx * fy - ny * fx)
         if ENERGY:
-            acc[t, A_ELASTIC] += el
             acc[t, A_DISSIPATION] += dis
-            acc[t, A_CONTACTS] += 1.0
             acc[t, A_WALL_POWER] += fx * wvx + fy * wvy
-            if delta > acc[t, A_OVERLAP_MAX]:
-                acc[t, A_OVERLAP_MAX] = delta
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half_dt):
-    """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles."""
+    """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles.
+
+    Returns the power the glued particles put into the mobile ones, W: -sum_g (F_g . v_g + T_g . w_g)
+    with F_g, T_g the total force and torque of the mobile particles on glued particle g. For a glued
+    particle turning rigidly with its wall this equals the sum over its contacts of the force on the
+    mobile partner times the wall's velocity at the contact point (v_g + w_g x l), the power the
+    contact law's relative velocity sees.
+    """
     n_threads = fbuf.shape[0]
     n = force.shape[0]
     g = P[G] if GRAVITY else 0.0
+    power = 0.0
     for i in prange(n):
         for d in range(3):
             f = 0.0
@@ -319,6 +324,12 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
                 vel[i, d] += force[i, d] * inv_mass[i] * half_dt
                 if ROTATION:
                     spin[i, d] += torque[i, d] * inv_inertia[i] * half_dt
+        elif ENERGY and ROTATING_WALLS:
+            p_g = force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1] + force[i, 2] * vel[i, 2]
+            if ROTATION:
+                p_g += torque[i, 0] * spin[i, 0] + torque[i, 1] * spin[i, 1] + torque[i, 2] * spin[i, 2]
+            power -= p_g
+    return power
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -398,8 +409,10 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
             n_far += place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_new, pos_built)
         compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
                        blocks, fbuf, tbuf, acc, P)
-        _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half)
+        glued_power = _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P,
+                                       half)
         if ENERGY:
+            energy[1] += glued_power * dt
             for t in range(acc.shape[0]):
                 energy[0] += acc[t, A_DISSIPATION]
                 energy[1] += acc[t, A_WALL_POWER] * dt
@@ -496,6 +509,51 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
             contacts_wall[i] += 1
             _add_moments(i, ux, uy, uz, fn, fx, fy, fz, ai, contacts_particle, fabric, moment_normal, moment_full)
             contacts_particle[i] -= 1  # _add_moments counted it as a particle contact
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def contact_state(pos, radius, n_mobile, start, nbr, shift, spring, wall_spring, P):
+    """(elastic energy J, largest overlap m, number of contacts) of the current configuration.
+
+    State functions of positions and springs, so they are computed when asked for, not summed every
+    step: E_el = sum_c k_n delta^2/2 + k_t |s|^2/2 over particle pairs and wall contacts.
+    """
+    theta = P[THETA]
+    ct, st = math.cos(theta), math.sin(theta)
+    k_n, k_t = P[K_N], P[K_T]
+    e_el = 0.0
+    ov_max = 0.0
+    n_c = 0
+    for i in range(pos.shape[0]):
+        for e in range(start[i], start[i + 1]):
+            j = nbr[e]
+            xj, yj = pos[j, 0], pos[j, 1]
+            if PERIODIC and shift[e] != 0:
+                xj, yj = rotate_z(xj, yj, ct, st * shift[e])
+            dx, dy, dz = pos[i, 0] - xj, pos[i, 1] - yj, pos[i, 2] - pos[j, 2]
+            delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy + dz * dz)
+            if delta <= 0.0:
+                continue
+            n_c += 1
+            ov_max = max(ov_max, delta)
+            e_el += 0.5 * k_n * delta * delta
+            if FRICTION:
+                e_el += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2 + spring[e, 2] ** 2)
+    for i in range(n_mobile):
+        ai = radius[i]
+        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+        r = math.sqrt(x * x + y * y)
+        for w in range(3):
+            gap = r - P[R_I] if w == 0 else (P[R_O] - r if w == 1 else z)
+            if gap >= ai:
+                continue
+            delta = ai - max(gap, 1e-12 * ai)
+            n_c += 1
+            ov_max = max(ov_max, delta)
+            e_el += 0.5 * k_n * delta * delta
+            if FRICTION:
+                e_el += 0.5 * k_t * (wall_spring[i, w, 0] ** 2 + wall_spring[i, w, 1] ** 2 + wall_spring[i, w, 2] ** 2)
+    return e_el, ov_max, n_c
 
 
 @njit(cache=True, fastmath=FASTMATH)

@@ -109,6 +109,14 @@ def make_kernels(spec: KernelSpec):
     return module
 
 
+def aligned_zeros(shape: tuple[int, ...], align: int = 64) -> np.ndarray:
+    """Zero float64 array of ``shape`` whose data start on an ``align``-byte boundary (a cache line)."""
+    n = int(np.prod(shape))
+    raw = np.zeros(n + align // 8, np.float64)
+    skip = (-raw.ctypes.data % align) // 8
+    return raw[skip: skip + n].reshape(shape)
+
+
 @dataclasses.dataclass
 class State:
     """Arrays of one packing (SI). Mobile particles come first, glued ones after them."""
@@ -199,8 +207,11 @@ class Simulator:
         self.glued_rot = np.isin(state.glued[state.n_mobile:], rot_groups)
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n if eff.rotation else 0, 3))
-        self.fbuf = np.zeros((self.threads, n, 3))
-        self.tbuf = np.zeros((self.threads, n if eff.rotation else 0, 3))
+        # per-thread force and torque buffers interleaved, one 64-byte row per particle: a contact's
+        # updates of its partner's force and torque touch one cache line, not two
+        rows = aligned_zeros((self.threads, n, 8 if eff.rotation else 4))
+        self.fbuf = rows[:, :, 0:3]
+        self.tbuf = rows[:, :, 3:6] if eff.rotation else np.zeros((self.threads, 0, 3))
         self.acc = np.zeros((self.threads, kernel_template.N_ACC))
         self.energy = np.zeros(2)  # dissipated, wall work (J) since the start of this simulator
         self.start = np.zeros(n + 1, np.int64)
@@ -337,17 +348,24 @@ class Simulator:
                               step=self.step_count, particle=particle)
 
     # --- measurements -----------------------------------------------------------------
+    def contact_state(self) -> tuple[float, float, int]:
+        """(elastic energy J, largest overlap m, number of contacts) now: one pass over the contacts."""
+        st = self.state
+        e_el, ov_max, n_c = self.k.contact_state(st.pos, st.radius, st.n_mobile, self.start, self.nbr, self.shift,
+                                                 self.spring, self.wall_spring, self.P)
+        return float(e_el), float(ov_max), int(n_c)
+
     @property
     def elastic_energy(self) -> float:
-        return float(self.acc[:, kernel_template.A_ELASTIC].sum())
+        return self.contact_state()[0]
 
     @property
     def overlap_max(self) -> float:
-        return float(self.acc[:, kernel_template.A_OVERLAP_MAX].max()) if self.acc.size else 0.0
+        return self.contact_state()[1]
 
     @property
     def n_contacts(self) -> int:
-        return int(round(self.acc[:, kernel_template.A_CONTACTS].sum()))
+        return self.contact_state()[2]
 
     def kinetic_potential(self) -> tuple[float, float]:
         st = self.state
@@ -355,9 +373,10 @@ class Simulator:
 
     def energy_record(self) -> dict:
         ke, pe = self.kinetic_potential()
+        e_el, _, n_c = self.contact_state()
         return {"energy_time": self.state.time, "kinetic_energy": ke, "potential_energy": pe,
-                "elastic_energy": self.elastic_energy, "wall_work": float(self.energy[1]),
-                "dissipated_energy": float(self.energy[0]), "n_contacts": self.n_contacts}
+                "elastic_energy": e_el, "wall_work": float(self.energy[1]),
+                "dissipated_energy": float(self.energy[0]), "n_contacts": n_c}
 
     def snapshot_record(self) -> dict:
         """Per-particle state and contact reductions for one snapshot (see simcore.ncio)."""
