@@ -20,7 +20,7 @@ from numba import njit
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def normal_force(delta, delta_dot, k_n, gamma_n):
     """Linear spring-dashpot normal force magnitude, N (Luding 2008; paper section 2).
 
@@ -36,7 +36,7 @@ def normal_force(delta, delta_dot, k_n, gamma_n):
     return f if f > 0.0 else 0.0
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def project_spring(sx, sy, sz, nx, ny, nz):
     """Rotate the tangential spring into the current tangent plane, keeping its length.
 
@@ -53,7 +53,7 @@ def project_spring(sx, sy, sz, nx, ny, nz):
     return tx, ty, tz
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def tangential_force(sx, sy, sz, vtx, vty, vtz, f_n, k_t, gamma_t, mu, dt):
     """Tangential spring-dashpot with Coulomb limit |f_t| <= mu f_n (paper section 2).
 

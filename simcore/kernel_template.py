@@ -49,7 +49,7 @@ N_ACC = 2
 OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu):
     """One contact between i and a partner at distance vector d = x_i - x_j (partner may be a wall).
 
@@ -95,13 +95,13 @@ def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, dt, k
     return fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dissipated
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _glued_velocity(x, y, omega):
     """Velocity of a point rigidly rotating about z at omega, m s-1."""
     return -omega * y, omega * x
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
                    blocks, fbuf, tbuf, acc, P):
     """Forces and torques on every particle into fbuf/tbuf (per thread); the energy dissipated into acc.
@@ -135,7 +135,8 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
             acc[t, q] = 0.0
         # the dissipated energy and i's force/torque are summed in registers, written once
         e_dis = 0.0
-        for i in range(blocks[t], blocks[t + 1]):
+        for i_ in range(blocks[t], blocks[t + 1]):
+            i = np.uint64(i_)
             ai = radius[i]
             xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
             vix, viy, viz = vel[i, 0], vel[i, 1], vel[i, 2]
@@ -143,8 +144,9 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 wix, wiy, wiz = ai * spin[i, 0], ai * spin[i, 1], ai * spin[i, 2]
             fix = fiy = fiz = 0.0
             tix = tiy = tiz = 0.0
-            for e in range(start[i], start[i + 1]):
-                j = nbr[e]
+            for e_ in range(start[i_], start[i_ + 1]):
+                e = np.uint64(e_)
+                j = np.uint64(nbr[e])
                 aj = radius[j]
                 xj, yj = pos[j, 0], pos[j, 1]
                 sh = 0
@@ -229,7 +231,7 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
             acc[t, A_DISSIPATION] += e_dis
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu):
     """Contacts of mobile particle i with the inner and outer cylinders and the split bottom.
 
@@ -292,7 +294,7 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
             acc[t, A_WALL_POWER] += fx * wvx + fy * wvy
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half_dt):
     """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles.
 
@@ -332,7 +334,7 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
     return power
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt):
     """First half kick and drift of mobile particles; counts particles past the rebuild distance."""
     half = 0.5 * dt
@@ -356,7 +358,7 @@ def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, 
     return n_far, n_bad
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_now, pos_built):
     """Prescribed rigid rotation of glued particles on the rotating parts; returns how many moved far."""
     theta = P[THETA]
@@ -379,7 +381,7 @@ def place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, 
     return n_far
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _escaped(pos, radius, n_mobile, P):
     """Index of the first mobile particle outside the cell (or with a non-finite position), else -1."""
     for i in range(n_mobile):
@@ -390,7 +392,7 @@ def _escaped(pos, radius, n_mobile, P):
     return -1
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, n_mobile,
             glued_ref, glued_rot, glued_turns, start, nbr, shift, spring, wall_spring, blocks,
             fbuf, tbuf, acc, energy, pos_built, P, t0, n_steps, check_every):
@@ -429,7 +431,7 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
     return OK, n_steps, -1
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, P,
             contacts_particle, contacts_wall, fabric, moment_normal, moment_full):
     """Per-particle contact reductions for a snapshot (no state is changed).
@@ -511,7 +513,7 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
             contacts_particle[i] -= 1  # _add_moments counted it as a particle contact
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def contact_state(pos, radius, n_mobile, start, nbr, shift, spring, wall_spring, P):
     """(elastic energy J, largest overlap m, number of contacts) of the current configuration.
 
@@ -556,7 +558,7 @@ def contact_state(pos, radius, n_mobile, start, nbr, shift, spring, wall_spring,
     return e_el, ov_max, n_c
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _spring_force(sx, sy, sz, nx, ny, nz, fn, P):
     """Elastic tangential force of a stored spring at a snapshot: -k_t s in the tangent plane, capped at mu f_n."""
     sx, sy, sz = project_spring(sx, sy, sz, nx, ny, nz)
@@ -569,7 +571,7 @@ def _spring_force(sx, sy, sz, nx, ny, nz, fn, P):
     return fx, fy, fz
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _add_moments(k, ux, uy, uz, fn, ftx, fty, ftz, a, contacts, fabric, moment_normal, moment_full):
     """Add one contact (normal u pointing towards particle k) to k's fabric and stress moments."""
     contacts[k] += 1
@@ -601,7 +603,7 @@ def _add_moments(k, ux, uy, uz, fn, ftx, fty, ftz, a, contacts, fabric, moment_n
         moment_full[k, 8] += a * f2 * u2
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def kinetic_potential(vel, spin, pos, mass, radius, n_mobile, P):
     """(translational + rotational kinetic energy, potential energy m g z) of mobile particles, J."""
     ke = 0.0
