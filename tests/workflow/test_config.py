@@ -44,6 +44,22 @@ def test_method_enum():
     assert "analysis.method = 'lucy'" in invalid(lambda c: c["analysis"].update(method="lucy"))
 
 
+def test_stress_integration_reaches_the_field_settings_and_is_checked():
+    cfg = rw.validate_config(copy.deepcopy(SMOKE), SCHEMA, check_scenes=False)
+    assert rw.field_settings(cfg)["stress_integration"] == "point"  # the paper's eq. (4)
+    cfg = copy.deepcopy(SMOKE)
+    cfg["analysis"].update(stress_integration="line", line_points=6)
+    cfg = rw.validate_config(cfg, SCHEMA, check_scenes=False)
+    from analysis.fields import FieldSettings
+
+    fs = FieldSettings(**rw.field_settings(cfg))
+    assert (fs.stress_integration, fs.line_points) == ("line", 6)
+    msg = invalid(lambda c: c["analysis"].update(stress_integration="branch"))
+    assert "analysis.stress_integration" in msg and "point" in msg and "line" in msg
+    msg = invalid(lambda c: c["analysis"].update(line_points=0))
+    assert "analysis.line_points = 0" in msg
+
+
 def test_scene_defaults_checked_by_simcore_schema():
     msg = invalid(lambda c: c["scene_defaults"]["shear"].update(f_0=0.1))
     assert "scene_defaults" in msg and "f_0" in msg

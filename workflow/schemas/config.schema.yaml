@@ -50,6 +50,8 @@ properties:
       dz: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.0028, description: "vertical bin width / grid spacing, m"}
       method: {type: string, enum: [bins, gauss], default: bins, description: "coarse-graining: toroidal Heaviside bins or a Gaussian kernel"}
       kernel_width: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.001, description: "width w of the Gaussian kernel, cut at 3 w (method gauss only), m"}
+      stress_integration: {type: string, enum: [point, line], default: point, description: "normal-force stress: each contact's f (x) l at the particle centre (the paper's eq. 4) or spread along its branch vector (MercuryCG line integral, contacts rebuilt from positions)"}
+      line_points: {type: integer, minimum: 1, maximum: 64, default: 4, description: "quadrature points per branch vector (stress_integration line only), 1"}
       bands:
         type: object
         additionalProperties: false
@@ -106,6 +108,24 @@ properties:
           t_start: {type: array, uniqueItems: true, items: {type: number, minimum: 0, maximum: 1.0e+5}, description: "window starts, window length kept (analysis only), s"}
           window_snapshots: {type: array, uniqueItems: true, items: {type: integer, minimum: 2, maximum: 1000000}, description: "snapshots in the window (analysis only), 1"}
           bin_size: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 1.0}, description: "coarse-graining cell size dr = dz (analysis only), m"}
+      combinations:
+        type: object
+        default: {}
+        description: "combined points acc_combo<name>: several knobs of the reference changed at once, applied in a fixed order (workflow/lib/accuracy_study.py ORDER)"
+        propertyNames: {pattern: "^[a-z0-9]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          minProperties: 1
+          description: "knob -> one value, ranges as under knobs"
+          properties:
+            dt_fraction: {type: number, minimum: 1, maximum: 10000, description: "dt = t_c,min / n, 1"}
+            f_o: {type: number, exclusiveMinimum: 0, maximum: 100, description: "rotation rate, strain kept, s-1"}
+            wedge_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 360, description: "wedge opening angle (360/n), degrees"}
+            k_n: {type: number, exclusiveMinimum: 0, maximum: 1.0e+9, description: "normal stiffness, dt/t_c kept, N m-1"}
+            t_start: {type: number, minimum: 0, maximum: 1.0e+5, description: "window start in the reference's time (scaled by f_o with the run), s"}
+            window_snapshots: {type: integer, minimum: 2, maximum: 1000000, description: "snapshots in the window; a simulated combination runs only to the window's end, 1"}
+            bin_size: {type: number, exclusiveMinimum: 0, maximum: 1.0, description: "coarse-graining cell size dr = dz, m"}
       compare:
         type: object
         additionalProperties: false
@@ -121,3 +141,6 @@ properties:
           tol_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of band |tau|/p (mu_eff), 1"}
           tol_nu: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01, description: "tolerance of bulk nu, 1"}
           tol_C: {type: number, exclusiveMinimum: 0, maximum: 20.0, default: 0.2, description: "tolerance of bulk C, 1"}
+          goal_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "goal of the default profile: |R_c deviation| at most this, m"}
+          goal_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "goal of the default profile: |tau/p deviation| at most this fraction of the reference's, 1"}
+          goal_cost_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.1, description: "goal of the default profile: wall time at most this fraction of the reference's, 1"}
