@@ -74,6 +74,8 @@ def test_all_nan_inputs_give_nan_not_errors():
     assert math.isnan(R.band_shape(b).A)
     rows = R.report_rows(0.4, f, b, make_scaling(all_nan=True))
     assert any("not measured" in row[3] for row in rows)
+    assert all(row[5] == "not measured" for row in rows)      # no verdict without a number
+    assert math.isnan(R.plateau_onset(f).gamma_dot_c)
 
 
 def test_reduced_scale_notes_and_daggers():
@@ -84,14 +86,16 @@ def test_reduced_scale_notes_and_daggers():
     assert R.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
     assert R.not_comparable("H", {"geometry"}) and not R.not_comparable("g2", {"geometry"})
     rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {"geometry": {"R_o": 0.04}})
-    assert all(row[3].endswith("†") for row in rows if row[0].startswith("H measured"))
-    assert not any(row[3].endswith("†") for row in rows if row[0].startswith("g2"))
+    assert all(row[5].endswith("†") for row in rows if row[0].startswith("H measured"))
+    assert not any(row[5].endswith("†") for row in rows if row[0].startswith("g2"))
+    rows = R.report_rows(0.4, make_fields(), None, None, {"f_o": 0.1})
+    assert all(row[5].endswith("†") == row[0].startswith(("γ̇_c", "exponent of")) for row in rows)
 
 
 def test_scaling_rows_beta_and_agreement():
     rows = {row[0].split(" (")[0]: row for row in R.report_rows(0.4, None, None, make_scaling(beta=2.5))}
     beta_row = next(v for k, v in rows.items() if k.startswith("β"))
-    assert beta_row[2].startswith("2.5") and "inside" in beta_row[3]
+    assert beta_row[2].startswith("2.5") and "inside" in beta_row[3] and beta_row[5] == "agrees"
     assert rows["agreement with"][2] == "100 %" if "agreement with" in rows else True
 
 
@@ -109,10 +113,92 @@ def test_write_report_markdown_and_html(tmp_path):
     assert "17.5" in text and "8.05" in text          # psi of 0.3 and of 0.14
     assert "every row is comparable" in text and "†" not in text
     assert "caption of fig 2" in text and "![fig2](fig2.png)" in text
-    assert "agrees" in text                           # frictional band narrower and further inward
+    assert "| band with friction narrower (surface W) | yes |" in text
+    assert text.splitlines()[0] == "# ringshear: reproduction of Luding, “The effect of friction on wide shear bands”"
+    g2_row = next(line for line in text.splitlines() if line.startswith("| g2 = trF/(νC)"))
+    assert g2_row.startswith("| g2 = trF/(νC), fit through 0 | ≈ 1.1 | 1.1 ± ") and g2_row.endswith(
+        "| ± 10 % | agrees |")
     assert "<table>" in html.read_text()
 
 
 def test_write_report_missing_mu(tmp_path):
     md, _ = R.write_report(tmp_path / "r.md", {"H0.039_mu0.4": make_fields(0.4)}, {}, {}, [], None)
     assert "No ringshear output for μ = 0" in md.read_text()
+
+
+def test_plateau_onset_follows_a_kink_in_tau_over_p():
+    """|τ|/p = 0.3 min(1, γ̇/g*): the plateau is 0.3 and γ̇_c (median of a class within 20 % of it) lies between
+    g*/2 and g*; constant |τ|/p: every class passes and γ̇_c is an upper bound."""
+    ds = make_fields(nr=60, nz=20)
+    gd = ds["gamma_dot"].values
+    for g_star in (0.01, 0.03):
+        ds["tau"] = (("r", "z"), 0.3 * ds["p"].values * np.minimum(1.0, gd / g_star))
+        po = R.plateau_onset(ds)
+        assert po.plateau == pytest.approx(0.3)
+        assert 0.5 * g_star <= po.gamma_dot_c <= g_star and not po.bound
+        assert po.gamma_dot_c_paper == po.gamma_dot_c           # the paper's f_o: no rescaling
+    ds["tau"] = (("r", "z"), 0.3 * ds["p"].values)
+    po = R.plateau_onset(ds)
+    assert po.bound and po.gamma_dot_c <= np.sort(gd.ravel())[R.MIN_CLASS_CELLS - 1] * 2
+    ds["gamma_dot"] = ds["gamma_dot"] * 0 + 0.05              # no cell at the plateau's 0.08 s-1
+    assert math.isnan(R.plateau_onset(ds).gamma_dot_c)
+
+
+def test_plateau_onset_scales_with_the_driving():
+    ds = make_fields(nr=60, nz=20)
+    ds["tau"] = (("r", "z"), 0.3 * ds["p"].values * np.minimum(1.0, ds["gamma_dot"].values / 0.03))
+    base = R.plateau_onset(ds)
+    fast = ds.copy()
+    fast["gamma_dot"] = ds["gamma_dot"] * 10
+    fast.attrs["Omega_o"] = ds.attrs["Omega_o"] * 10
+    po = R.plateau_onset(fast)
+    assert po.gamma_dot_c == pytest.approx(10 * base.gamma_dot_c) and po.gamma_dot_c_paper == pytest.approx(
+        base.gamma_dot_c)
+
+
+def test_viscosity_pressure_exponent_of_a_power_law():
+    ds = make_fields()
+    ds["tau"] = (("r", "z"), 2.0 * ds["gamma_dot"].values * ds["p"].values ** 1.3)
+    slope, se, n = R.viscosity_pressure_exponent(ds, 0.02)
+    assert slope == pytest.approx(1.3, abs=1e-9) and se < 1e-9 and n > 3
+
+
+@pytest.mark.parametrize("tol, value, se, paper, expected", [
+    (R.Tolerance("rel", 0.1, ""), 1.25, 0.0, 1.1, "disagrees"),
+    (R.Tolerance("rel", 0.1, ""), 1.15, 0.01, 1.1, "agrees"),
+    (R.Tolerance("rel", 0.1, ""), 1.2, 0.01, 1.1, "inconclusive"),     # 0.1 off, tolerance 0.11: within 2 SE
+    (R.Tolerance("abs", 0.25, ""), -1.5, 0.1, -1.0, "disagrees"),
+    (R.Tolerance("factor", 2.0, ""), 0.039, 0.0, 0.02, "agrees"),
+    (R.Tolerance("factor", 2.0, ""), 0.0099, 0.0, 0.02, "disagrees"),
+    (R.Tolerance("range", 0.25, ""), (0.63, 0.69), 0.0, (0.64, 0.68), "agrees"),
+    (R.Tolerance("range", 0.25, ""), (0.50, 0.69), 0.0, (0.64, 0.68), "disagrees"),
+    (R.Tolerance("sign", 0.0, ""), -0.002, 0.0005, None, "agrees"),
+    (R.Tolerance("sign", 0.0, ""), 0.0002, 0.0005, None, "inconclusive"),
+])
+def test_verdict_rule(tol, value, se, paper, expected):
+    assert R.verdict(*tol.excess(value, se, paper)) == expected
+
+
+def test_every_row_key_has_a_tolerance():
+    rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {})
+    assert len(rows) == 16 and all(row[4] for row in rows)
+    assert R.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and R.TOLERANCES["agreement"].text() == "± 10 points"
+
+
+def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
+    head = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    one = tmp_path / "shear" / "a.tsv"
+    one.parent.mkdir()
+    one.write_text(head + "10.00\t0:00:10\t100.0\t1\t1\t1\t0\t0\t90\t9.0\n"
+                   + "20.00\t0:00:20\t300.0\t1\t1\t1\t0\t0\t90\t19.0\n")
+    fast = tmp_path / "shear" / "b.tsv"
+    fast.write_text(head + "0.50\t0:00:00\tNA\tNA\tNA\tNA\tNA\tNA\tNA\tNA\n")
+    assert R.read_benchmark(one) == {"s": 15.0, "cpu_time": 14.0, "max_rss": 200.0}
+    rec = R.read_benchmark(fast)
+    assert rec["s"] == 0.5 and math.isnan(rec["cpu_time"]) and math.isnan(rec["max_rss"])
+    assert R.read_benchmark(tmp_path / "missing.tsv") is None
+    (t,) = R.stage_timings([one, fast, tmp_path / "shear" / "c.tsv"])
+    assert (t.stage, t.n_jobs, t.n_missing, t.wall_s, t.max_wall_s, t.max_rss_mb) == ("shear", 3, 1, 15.5, 15.0,
+                                                                                        200.0)
+    assert math.isnan(t.cpu_s)                                # one job without a CPU record: no sum
+    assert R._duration(1598.3) == "26 min 38 s" and R._duration(7300) == "2 h 01 min"

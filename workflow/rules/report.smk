@@ -46,6 +46,19 @@ rule report:
         scenes=rw.scene_names(config),
         groups=list(rw.groups(config)),
         code=rw.rule_code_hash(ROOT, "analysis.report", "report.py"),
+        # the stage wall times of the report's header, read by path and not declared as input: a benchmark
+        # file is a product of its job, so as an input a missing one (results made by --touch, copied without
+        # results/benchmarks/, or older than the benchmark: directives) would rerun that job and everything
+        # after it. Nothing is lost: a job that rewrites its benchmark rewrites its outputs too, and those
+        # reach this rule's inputs (prepare -> shear -> fields -> ...; figures -> figures PNGs).
+        benchmarks=[
+            *expand(rules.prepare.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.shear.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.fields.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.bands.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.scaling.benchmark, group=list(rw.groups(config))),
+            rules.figures.benchmark,
+        ],
     threads: 1
     conda:
         "../envs/ringshear.yaml"

@@ -1,4 +1,5 @@
-"""Snakemake script of rule report: the reproduction report (Markdown + HTML) from fields, fits and figures."""
+"""Snakemake script of rule report: the reproduction report (Markdown + HTML) from fields, fits, figures and the
+stages' benchmark files."""
 import ringshear_workflow as rw
 
 
@@ -14,7 +15,7 @@ def main(smk) -> None:
         summary = config_summary_from(first)
         log(f"report (analysis {smk.params.code}); configuration {summary}")
         write_report(smk.output.report, fields, dict(zip(smk.params.scenes, smk.input.bands, strict=True)),
-                     scaling, list(smk.input.figures), summary)
+                     scaling, list(smk.input.figures), summary, benchmarks=list(smk.params.benchmarks))
 
 
 main(snakemake)  # noqa: F821 - injected by Snakemake
