@@ -47,7 +47,10 @@ QUANTITIES: dict[str, tuple[str, str, str, bool]] = {
     "C": ("1", "bulk coordination number: mean over interior cells", "tol_C", False),
 }
 DEFAULTS = {"gamma_dot_fraction": 0.5, "interior_margin": 0.006, "noise_sigmas": 2.0, "cheap_cost_ratio": 0.8,
-            "tol_R_c": 0.002, "tol_W": 0.002, "tol_tau_over_p": 0.1, "tol_nu": 0.01, "tol_C": 0.2}
+            "tol_R_c": 0.002, "tol_W": 0.002, "tol_tau_over_p": 0.1, "tol_nu": 0.01, "tol_C": 0.2,
+            "goal_R_c": 0.002, "goal_tau_over_p": 0.1, "goal_cost_ratio": 0.1}
+#: knob value of combination rows and of the reference
+COMBINATION, REFERENCE_KNOB = "combination", "reference"
 
 
 def settings_with_defaults(settings: dict | None) -> dict:
@@ -57,14 +60,15 @@ def settings_with_defaults(settings: dict | None) -> dict:
 # ----------------------------------------------------------------------------- per point
 
 
-def read_benchmark_seconds(path) -> float:
-    """Wall seconds (column ``s``) of a Snakemake benchmark file (mean over its repeats); nan if missing."""
+def read_benchmark_seconds(path, column: str = "s") -> float:
+    """Seconds in ``column`` of a Snakemake benchmark file (``s``: wall, ``cpu_time``: CPU), mean over
+    its repeats; nan if missing."""
     path = Path(path)
     if not path.is_file():
         return math.nan
     with open(path) as fh:
         rows = list(csv.DictReader(fh, delimiter="\t"))
-    values = [float(r["s"]) for r in rows if r.get("s") not in (None, "", "NA")]
+    values = [float(r[column]) for r in rows if r.get(column) not in (None, "", "NA")]
     return float(np.mean(values)) if values else math.nan
 
 
@@ -192,6 +196,8 @@ def compare(records: list[dict], reference: str, settings: dict | None = None) -
     wall = col("wall_time")
     data["wall_time"] = wall
     data["cost_ratio"] = wall / float(ref.get("wall_time", math.nan))
+    data["cpu_time"] = col("cpu_time")
+    data["cpu_cost_ratio"] = data["cpu_time"] / float(ref.get("cpu_time", math.nan))
     data["particle_steps"] = col("particle_steps")
     for key in ("dt", "dt_over_tc", "R_i", "t_max", "overlap_max", "overlap_rel", "energy_error"):
         data[key] = col(key)
@@ -219,12 +225,20 @@ def compare(records: list[dict], reference: str, settings: dict | None = None) -
     data["within_noise"] = noise_all.astype(np.int8)
     data["within_tolerance"] = (score <= 1.0).astype(np.int8)
     data["pareto"] = pareto_front(wall, np.where(np.isfinite(score), score, np.nan)).astype(np.int8)
+    data.update(goal_checks(data, float(ref.get("tau_over_p", math.nan)), st))
     ds = xr.Dataset({k: (("point",), np.asarray(v)) for k, v in data.items()},
                     coords={"point": names, "knob": ("point", [r["knob"] for r in records]),
                             "value": ("point", col("value")),
-                            "value_units": ("point", [r.get("unit", "") for r in records])})
+                            "value_units": ("point", [r.get("unit", "") for r in records]),
+                            "settings": ("point", [r.get("settings", "") for r in records])})
     _annotate(ds, st)
+    combos = {r["name"]: [[k, float(v)] for k, v in r.get("combination", [])] for r in records
+              if r["knob"] == COMBINATION}
     ds.attrs.update(reference=reference, settings=json.dumps(st, sort_keys=True),
+                    combinations=json.dumps(combos, sort_keys=True),
+                    goal_definition=f"|R_c deviation| <= {st['goal_R_c']:g} m, |tau_over_p deviation| <= "
+                                    f"{st['goal_tau_over_p']:g} x the reference's, cost_ratio <= "
+                                    f"{st['goal_cost_ratio']:g} (deviations by their value, not their noise)",
                     deviation_definition="Q_point - Q_reference; _dev_se = sqrt(se_point^2 + se_reference^2)",
                     score_definition="max over quantities of |deviation| / tolerance (tolerance relative to the "
                                      "reference value for tau_over_p); <= 1: within every tolerance",
@@ -233,10 +247,26 @@ def compare(records: list[dict], reference: str, settings: dict | None = None) -
     return ds
 
 
+def goal_checks(data: dict, tau_ref: float, st: dict) -> dict:
+    """Per point, the default profile's goal (issue 7) as numbers: the ratios of |dR_c| to goal_R_c,
+    |d(tau/p)| to goal_tau_over_p x tau/p of the reference, and cost_ratio to goal_cost_ratio, each met
+    where <= 1; ``goal_met`` where all three are (a NaN, e.g. a failed fit, is not met)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = {"goal_R_c_ratio": np.abs(data["R_c_dev"]) / st["goal_R_c"],
+                  "goal_tau_over_p_ratio": np.abs(data["tau_over_p_dev"]) / (st["goal_tau_over_p"] * abs(tau_ref)),
+                  "goal_cost_ratio": np.asarray(data["cost_ratio"], float) / st["goal_cost_ratio"]}
+        met = np.ones(len(data["cost_ratio"]), bool)
+        for r in ratios.values():
+            met &= np.isfinite(r) & (r <= 1.0)
+    return {**ratios, "goal_met": met.astype(np.int8)}
+
+
 def _annotate(ds: xr.Dataset, st: dict) -> None:
     table = {
         "wall_time": ("s", "wall time to produce the point alone: packing + (share of) shear run + fields + bands"),
         "cost_ratio": ("1", "wall_time / wall_time of the reference"),
+        "cpu_time": ("s", "CPU time to produce the point alone (benchmark cpu_time, same parts as wall_time)"),
+        "cpu_cost_ratio": ("1", "cpu_time / cpu_time of the reference (less sensitive to other load)"),
         "particle_steps": ("1", "particle-steps of the shear run the point needs (share of the reference's for "
                                 "analysis-only points)"),
         "dt": ("s", "time step"), "dt_over_tc": ("1", "dt / t_c,min"), "R_i": ("m", "inner cylinder radius"),
@@ -249,6 +279,11 @@ def _annotate(ds: xr.Dataset, st: dict) -> None:
         "within_noise": ("1", f"1 if every deviation is within {st['noise_sigmas']} standard errors"),
         "within_tolerance": ("1", "1 if score <= 1"),
         "pareto": ("1", "1 if on the Pareto front of (wall_time, score)"),
+        "goal_R_c_ratio": ("1", f"|R_c deviation| / {st['goal_R_c']:g} m (goal of the default profile)"),
+        "goal_tau_over_p_ratio": ("1", f"|tau_over_p deviation| / ({st['goal_tau_over_p']:g} x the reference's)"),
+        "goal_cost_ratio": ("1", f"cost_ratio / {st['goal_cost_ratio']:g}"),
+        "goal_met": ("1", "1 if every goal ratio is <= 1"),
+        "settings": ("1", "knobs of a combination, in the point-name tags ('' for one-knob points)"),
         "value": ("1", "value of the knob (units in value_units)"),
         "knob": ("1", "the knob changed at this point ('reference' for the reference)"),
         "point": ("1", "name of the study point"),
@@ -269,6 +304,22 @@ def _annotate(ds: xr.Dataset, st: dict) -> None:
 # ----------------------------------------------------------------------------- verdicts
 
 
+def one_knob_names(ds: xr.Dataset) -> list[str]:
+    """The knobs of the one-knob points, in study order (not the reference, not combinations)."""
+    return [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k not in (REFERENCE_KNOB, COMBINATION)]
+
+
+def combination_points(ds: xr.Dataset) -> list[str]:
+    return [str(p) for p in ds["point"].values[ds["knob"].values == COMBINATION]]
+
+
+def component_points(ds: xr.Dataset) -> list[str]:
+    """One-knob points at a (knob, value) that some combination uses: the parts of the combinations."""
+    used = {(k, float(v)) for pairs in json.loads(ds.attrs.get("combinations", "{}")).values() for k, v in pairs}
+    return [str(p) for p, k, v in zip(ds["point"].values, ds["knob"].values, ds["value"].values, strict=True)
+            if (str(k), float(v)) in used]
+
+
 def classify_knobs(ds: xr.Dataset) -> dict[str, dict]:
     """Per knob, judged on its settings below cheap_cost_ratio of the reference's wall time:
     'cheap' (one has every deviation within noise and within tolerance), 'cheap_within_tolerance'
@@ -276,8 +327,7 @@ def classify_knobs(ds: xr.Dataset) -> dict[str, dict]:
     tolerance), 'not_cheap' (every one leaves noise and tolerance) or 'no_saving' (none is cheaper)."""
     st = json.loads(ds.attrs["settings"])
     out: dict[str, dict] = {}
-    knobs = [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k != "reference"]
-    for knob in knobs:
+    for knob in one_knob_names(ds):
         sel = ds.where(ds["knob"] == knob, drop=True)
         ratio = sel["cost_ratio"].values
         cheaper = np.isfinite(ratio) & (ratio < st["cheap_cost_ratio"])
@@ -325,31 +375,31 @@ def summary_paragraph(ds: xr.Dataset) -> str:
     st = json.loads(ds.attrs["settings"])
     verdicts = classify_knobs(ds)
     ref = ds.sel(point=ds.attrs["reference"])
-    unit = lambda p: str(ds["value_units"].sel(point=p).values)  # noqa: E731
+    unit = lambda p: {"1": "", "": ""}.get(u := str(ds["value_units"].sel(point=p).values), " " + u)  # noqa: E731
     parts = [f"Against the reference ({ds.attrs['reference']}, {_fmt(float(ref['wall_time']))} s of wall time), "
              f"a setting counts as cheaper below {st['cheap_cost_ratio']:g} of that wall time, and a deviation "
              f"within {st['noise_sigmas']:g} combined standard errors reads as noise."]
     cheap = [k for k, v in verdicts.items() if v["verdict"] == "cheap"]
     if cheap:
         parts.append("Cheap (deviation within noise at lower cost): " + "; ".join(
-            f"{k} down to {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+            f"{k} down to {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
             f"({_pct(verdicts[k]['best_cost_ratio'])} of the reference's wall time, largest deviation "
             f"{_fmt(verdicts[k]['best_sigmas'], 2)} sigma)" for k in cheap) + ".")
     tol = [k for k, v in verdicts.items() if v["verdict"] == "cheap_within_tolerance"]
     if tol:
         parts.append("Cheap within the tolerances but outside the noise: " + "; ".join(
-            f"{k} at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+            f"{k} at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
             f"({_pct(verdicts[k]['best_cost_ratio'])}, {verdicts[k]['worst_quantity']} at "
             f"{_fmt(verdicts[k]['best_score'], 2)} of its tolerance)" for k in tol) + ".")
     unsure = [k for k, v in verdicts.items() if v["verdict"] == "inconclusive"]
     if unsure:
         parts.append("Inconclusive (within the noise, but the noise is wider than a tolerance; average longer): "
-                     + "; ".join(f"{k} at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])} "
+                     + "; ".join(f"{k} at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
                                  f"({_pct(verdicts[k]['best_cost_ratio'])})" for k in unsure) + ".")
     bad = [k for k, v in verdicts.items() if v["verdict"] == "not_cheap"]
     if bad:
         parts.append("Not cheap (every cheaper setting leaves a tolerance): " + "; ".join(
-            f"{k} (at {verdicts[k]['best_value']:g} {unit(verdicts[k]['best_point'])}, "
+            f"{k} (at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])}, "
             f"{_pct(verdicts[k]['best_cost_ratio'])} of the cost, {verdicts[k]['worst_quantity']} is off "
             f"by {_fmt(verdicts[k]['best_score'], 2)} tolerances)" for k in bad) + ".")
     none = [k for k, v in verdicts.items() if v["verdict"] == "no_saving"]
@@ -361,7 +411,87 @@ def summary_paragraph(ds: xr.Dataset) -> str:
     failed = [str(p) for p in ds["point"].values[~np.isfinite(ds["score"].values)]]
     if failed:
         parts.append("Not scored (a fit or a cell selection failed): " + ", ".join(failed) + ".")
+    parts += combination_sentences(ds)
     return " ".join(parts)
+
+
+def _signed(x: float, digits: int = 2) -> str:
+    return "nan" if not np.isfinite(x) else f"{x:+.{digits}g}"
+
+
+def _dev(row: xr.Dataset, q: str, scale: float) -> str:
+    """'+0.31 ± 0.12': a point's deviation of q and its standard error, times scale."""
+    return f"{_signed(scale * float(row[q + '_dev']))} ± {_fmt(scale * float(row[q + '_dev_se']), 2)}"
+
+
+def combination_sentences(ds: xr.Dataset) -> list[str]:
+    """One sentence per combination against the default profile's goal, then the verdict: the cheapest
+    combination that meets it, or the closest (smallest largest goal ratio) when none does."""
+    combos = combination_points(ds)
+    if not combos:
+        return []
+    st = json.loads(ds.attrs["settings"])
+    ref = ds.sel(point=ds.attrs["reference"])
+    tau_ref = float(ref["tau_over_p"])
+    goal = (f"R_c within {1e3 * st['goal_R_c']:g} mm, |τ|/p within {100 * st['goal_tau_over_p']:g} %, "
+            f"cost <= {st['goal_cost_ratio']:g}")
+    out = [f"Goal of the default profile: {goal} of the reference."]
+    for c in combos:
+        d = ds.sel(point=c)
+        rel = 100.0 / abs(tau_ref) if tau_ref else math.nan
+        missed = []
+        if not float(d["goal_cost_ratio"]) <= 1.0:
+            missed.append(f"cost {_fmt(float(d['cost_ratio']), 3)} > {st['goal_cost_ratio']:g}")
+        if not float(d["goal_R_c_ratio"]) <= 1.0:
+            missed.append(f"R_c off by {_fmt(1e3 * abs(float(d['R_c_dev'])), 3)} mm > {1e3 * st['goal_R_c']:g} mm")
+        if not float(d["goal_tau_over_p_ratio"]) <= 1.0:
+            missed.append(f"|τ|/p off by {_fmt(rel * abs(float(d['tau_over_p_dev'])), 3)} % > "
+                          f"{100 * st['goal_tau_over_p']:g} %")
+        verdict = "meets the goal" if int(d["goal_met"]) else "does not meet the goal (" + "; ".join(missed) + ")"
+        cpu = (f" (CPU time {_fmt(float(d['cpu_time']))} s, {_fmt(float(d['cpu_cost_ratio']), 2)} of the "
+               f"reference's)" if np.isfinite(float(d["cpu_cost_ratio"])) else "")
+        out.append(f"Combination {c} ({d['settings'].item()}): {_fmt(float(d['wall_time']))} s, "
+                   f"{_fmt(float(d['cost_ratio']), 2)} of the reference's wall time{cpu}; "
+                   f"R_c {_dev(d, 'R_c', 1e3)} mm, W {_dev(d, 'W', 1e3)} mm, "
+                   f"|τ|/p {_dev(d, 'tau_over_p', rel)} %: {verdict}.")
+    best = chosen_combination(ds)
+    if best["meets_goal"]:
+        out.append(f"Cheapest combination that meets the goal: {best['point']} "
+                   f"({_pct(best['cost_ratio'])} of the reference's cost).")
+    elif best["point"] is not None:
+        out.append(f"No combination meets the goal; the closest is {best['point']} (largest goal ratio "
+                   f"{_fmt(best['worst_ratio'], 3)}, from {best['worst_goal']}).")
+    return out
+
+
+GOAL_RATIOS = {"goal_R_c_ratio": "R_c", "goal_tau_over_p_ratio": "|τ|/p", "goal_cost_ratio": "cost"}
+
+
+def chosen_combination(ds: xr.Dataset) -> dict:
+    """The cheapest combination with goal_met, else the one whose largest goal ratio is smallest."""
+    combos = combination_points(ds)
+    if not combos:
+        return {"point": None, "meets_goal": False}
+    sel = ds.sel(point=combos)
+    met = sel["goal_met"].values == 1
+    ratios = np.stack([np.nan_to_num(sel[k].values, nan=np.inf) for k in GOAL_RATIOS])
+    worst = ratios.max(axis=0)
+    if met.any():
+        i = int(np.flatnonzero(met)[np.argmin(sel["cost_ratio"].values[met])])
+    else:
+        i = int(np.argmin(worst))
+    return {"point": combos[i], "meets_goal": bool(met[i]), "cost_ratio": float(sel["cost_ratio"].values[i]),
+            "wall_time": float(sel["wall_time"].values[i]), "worst_ratio": float(worst[i]),
+            "worst_goal": list(GOAL_RATIOS.values())[int(np.argmax(ratios[:, i]))]}
+
+
+def combinations_report(ds: xr.Dataset) -> str:
+    """Markdown of the combinations: a table of the reference, the combinations and their one-knob parts
+    present in the study, and the goal sentences."""
+    keep = [ds.attrs["reference"]] + component_points(ds) + combination_points(ds)
+    sub = ds.sel(point=list(dict.fromkeys(keep)))
+    return ("# Combined settings against the reference\n\n" + markdown_table(sub) + "\n\n"
+            + " ".join(combination_sentences(ds)) + "\n")
 
 
 def markdown_table(ds: xr.Dataset) -> str:
@@ -369,7 +499,9 @@ def markdown_table(ds: xr.Dataset) -> str:
         "score", "max σ", "noise", "overlap/a", "energy err", "Pareto"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for i, p in enumerate(ds["point"].values):
-        row = [str(p), str(ds["knob"].values[i]), _fmt(float(ds["value"].values[i]), 4),
+        value = (str(ds["settings"].values[i]) if str(ds["knob"].values[i]) == COMBINATION
+                 else _fmt(float(ds["value"].values[i]), 4))
+        row = [str(p), str(ds["knob"].values[i]), value,
                _fmt(float(ds["wall_time"].values[i])), _fmt(float(ds["cost_ratio"].values[i]), 2),
                _fmt(float(ds["particle_steps"].values[i]), 3)]
         for q in QUANTITIES:
@@ -383,7 +515,10 @@ def markdown_table(ds: xr.Dataset) -> str:
     lines.append("")
     lines.append("Deviations from the reference ± their standard error (R_c, W in mm; |τ|/p, ν, C in 1); "
                  "cost = wall time / the reference's; score = largest |deviation| / tolerance; "
-                 "noise: every deviation within the noise.")
+                 "noise: every deviation within the noise."
+                 + (" A combination's value lists its knobs by point-name tag (dt = t_c,min / n, fo = f_o, "
+                    "wedge = opening angle, kn = k_n, tstart = t_start, win = window snapshots, bin = cell size)."
+                    if combination_points(ds) else ""))
     return "\n".join(lines)
 
 
@@ -398,7 +533,8 @@ def plot_study(ds: xr.Dataset, path) -> Path:
     st = json.loads(ds.attrs["settings"])
     ref = ds.attrs["reference"]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    knobs = [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k != "reference"]
+    knobs = one_knob_names(ds)
+    combos = combination_points(ds)
     rsel = ds.sel(point=ref)
     finite = lambda a: np.where(np.isfinite(a), a, np.nan)  # noqa: E731 - inf (failed fit) is not drawn
     for name, ax, ylabel, line in (("score", axes[0], "error score (max |deviation| / tolerance)", 1.0),
@@ -410,6 +546,15 @@ def plot_study(ds: xr.Dataset, path) -> Path:
             y = finite(np.append(sel[name].values, float(rsel[name])))
             order = np.argsort(x)
             ax.plot(x[order], y[order], "o-", label=k, ms=4)
+        for j, c in enumerate(combos):
+            csel = ds.sel(point=c)
+            x, y = float(csel["wall_time"]), finite(float(csel[name]))
+            ax.plot([x], [y], "D", color="crimson", ms=7, mec="k", label="combinations" if j == 0 else None)
+            ax.annotate(c.removeprefix("acc_combo"), (x, y), textcoords="offset points", xytext=(5, 4),
+                        fontsize=7, color="crimson")
+        if combos:
+            ax.axvline(st["goal_cost_ratio"] * float(rsel["wall_time"]), color="crimson", lw=0.8, ls="--",
+                       label=f"goal: {st['goal_cost_ratio']:g} x the reference's cost")
         ax.plot([float(rsel["wall_time"])], [finite(float(rsel[name]))], "k*", ms=12, label="reference")
         if name == "score" and int(ds["pareto"].sum()) > 0:
             front = ds.where(ds["pareto"] == 1, drop=True)
@@ -423,7 +568,8 @@ def plot_study(ds: xr.Dataset, path) -> Path:
         ax.set_xlabel("wall time to produce the point, s")
         ax.set_ylabel(ylabel)
     axes[0].legend(fontsize=7)
-    fig.suptitle("accuracy against cost, one knob changed per curve")
+    fig.suptitle("accuracy against cost, one knob changed per curve"
+                 + ("; combined settings as diamonds" if combos else ""))
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -443,13 +589,16 @@ def point_records(spec: dict, measure=measure_point, seconds=read_benchmark_seco
         m = measure(row["fields"], row["bands"], row["shear"], t_max=row["t_max"],
                     gamma_dot_fraction=st["gamma_dot_fraction"], interior_margin=st["interior_margin"])
         wall = sum(seconds(p) * f for p, f in row["cost_parts"])
+        cpu = sum(seconds(p, "cpu_time") * f for p, f in row["cost_parts"])
         records.append({**{k: row[k] for k in ("name", "knob", "value", "unit", "dt", "dt_over_tc", "R_i", "t_max")},
-                        **m, "wall_time": wall,
+                        "settings": row.get("settings", ""), "combination": row.get("combination", []),
+                        **m, "wall_time": wall, "cpu_time": cpu,
                         "particle_steps": m.get("particle_steps_run", math.nan) * row["share"]})
     return records
 
 
-def collect_study(spec: dict, *, dataset, table, figure, paragraph, config_hash: str = "") -> str:
+def collect_study(spec: dict, *, dataset, table, figure, paragraph, combinations=None, combinations_figure=None,
+                  config_hash: str = "") -> str:
     """Measure every point, compare, write the NetCDF, table, figure and paragraph; return the paragraph."""
     from simcore.ncio import provenance_attrs, write_dataset_atomic
 
@@ -464,4 +613,9 @@ def collect_study(spec: dict, *, dataset, table, figure, paragraph, config_hash:
     Path(table).write_text("# Accuracy against cost\n\n" + markdown_table(ds) + "\n\n" + text + "\n")
     Path(paragraph).write_text(text + "\n")
     plot_study(ds, figure)
+    if combinations is not None:
+        Path(combinations).write_text(combinations_report(ds))
+    if combinations_figure is not None:
+        keep = [ds.attrs["reference"]] + component_points(ds) + combination_points(ds)
+        plot_study(ds.sel(point=list(dict.fromkeys(keep))), combinations_figure)
     return text

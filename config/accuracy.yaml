@@ -22,6 +22,16 @@ accuracy_cost:
     t_start: [0.25, 0.5]               # s; window length kept (60 snapshots)
     window_snapshots: [10, 20, 40]     # from t_start = 1 s
     bin_size: [0.0015, 0.004]          # m (reference dr = 2.5 mm, dz = 2.8 mm)
+  # Combined points acc_combo<name> (several knobs at once, applied in the order of
+  # workflow/lib/accuracy_study.py ORDER; a shortened window also cuts the run at its end).
+  # Chosen from the one-knob table (reports/accuracy/accuracy.md) to reach 1/10 of the
+  # reference's cost with R_c within 2 mm and |tau|/p within 10 % (the issue's goal).
+  combinations:
+    wedge:  {dt_fraction: 11, f_o: 0.2, window_snapshots: 20, wedge_angle_deg: 15.0}
+    short:  {dt_fraction: 11, f_o: 0.2, t_start: 0.5, window_snapshots: 20, wedge_angle_deg: 15.0}
+    fast:   {dt_fraction: 11, f_o: 0.4, window_snapshots: 20, wedge_angle_deg: 15.0}
+    slow:   {dt_fraction: 11, t_start: 0.25, window_snapshots: 16, wedge_angle_deg: 15.0}
+    soft:   {dt_fraction: 11, t_start: 0.25, window_snapshots: 20, wedge_angle_deg: 15.0, k_n: 50.0}
   compare:
     gamma_dot_fraction: 0.5
     interior_margin: 0.006

@@ -100,3 +100,76 @@ def test_outputs(study, tmp_path):
     back = open_checked(tmp_path / "a.nc", "accuracy")
     assert back["R_c_dev"].attrs["units"] == "m" and "knob" in back.coords and back.sizes["point"] == 7
     assert json.loads(back.attrs["settings"])["noise_sigmas"] == 2.0
+
+
+# ----------------------------------------------------------------------------- combinations and the goal
+
+
+def combo(name, wall, shift=None, pairs=(("dt_fraction", 10), ("f_o", 0.4))):
+    r = rec(name, "combination", math.nan, wall, shift)
+    r["settings"] = " ".join(f"{k}{v:g}" for k, v in pairs)
+    r["combination"] = [list(p) for p in pairs]
+    return r
+
+
+def combo_study(wall, shift):
+    records = [rec("acc_ref", "reference", math.nan, 100.0),
+               rec("acc_dt10", "dt_fraction", 10, 50.0, {"R_c": 0.0004}),
+               rec("acc_dt5", "dt_fraction", 5, 25.0),
+               combo("acc_combox", wall, shift)]
+    return acc.compare(records, "acc_ref")
+
+
+@pytest.mark.parametrize("wall, shift, met, why", [
+    (9.0, {"R_c": 0.0019, "tau_over_p": 0.039}, True, ""),            # goal: 2 mm, 10 % of 0.40, 0.1 of 100 s
+    (10.5, {"R_c": 0.0019, "tau_over_p": 0.039}, False, "cost 0.105 > 0.1"),
+    (9.0, {"R_c": -0.0021}, False, "R_c off by 2.1 mm > 2 mm"),
+    (9.0, {"tau_over_p": -0.041}, False, "|τ|/p off by 10.2 % > 10 %"),
+    (9.0, {"C": 5.0, "nu": 0.1}, True, ""),                          # nu, C, W are not part of the goal
+])
+def test_goal_verdict_flips_at_the_goal(wall, shift, met, why):
+    ds = combo_study(wall, shift)
+    assert int(ds.sel(point="acc_combox")["goal_met"]) == int(met)
+    text = " ".join(acc.combination_sentences(ds))
+    assert "acc_combox (dt_fraction10 f_o0.4)" in text and (": meets the goal." in text) == met
+    if not met:
+        assert f"does not meet the goal ({why})" in text
+        assert "No combination meets the goal; the closest is acc_combox" in text
+    else:
+        assert "Cheapest combination that meets the goal: acc_combox (9 % of the reference's cost)" in text
+    assert acc.summary_paragraph(ds).endswith(text)
+
+
+def test_combination_rows():
+    ds = combo_study(9.0, {"R_c": 0.001, "tau_over_p": 0.02})
+    # a combination is no knob of its own: the verdicts are per knob only
+    assert set(acc.classify_knobs(ds)) == {"dt_fraction"}
+    assert acc.combination_points(ds) == ["acc_combox"]
+    assert acc.component_points(ds) == ["acc_dt10"]          # dt_fraction 10 is a part; acc_dt5 is not
+    sentence = acc.combination_sentences(ds)[1]
+    assert "R_c +1 ± 0.71 mm" in sentence and "|τ|/p +5 ± 1.8 %" in sentence and "0.09 of the reference" in sentence
+    table = acc.markdown_table(ds)
+    assert "| acc_combox | combination | dt_fraction10 f_o0.4 |" in table
+    report = acc.combinations_report(ds)
+    assert report.count("\n| acc_") == 3 and "acc_dt5" not in report     # reference, the part, the combination
+    # the cheapest that meets the goal is chosen; with none, the closest
+    two = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 8.0, {"R_c": 0.001}),
+                       combo("acc_combob", 6.0, {"R_c": 0.0015}), combo("acc_comboc", 4.0, {"R_c": 0.003})],
+                      "acc_ref")
+    assert acc.chosen_combination(two)["point"] == "acc_combob"
+    none = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 30.0),
+                        combo("acc_combob", 12.0, {"R_c": 0.0021})], "acc_ref")
+    best = acc.chosen_combination(none)
+    assert best["point"] == "acc_combob" and not best["meets_goal"] and best["worst_goal"] == "cost"
+
+
+def test_combination_outputs(tmp_path):
+    ds = combo_study(9.0, {"R_c": 0.001})
+    assert acc.plot_study(ds, tmp_path / "f.png").stat().st_size > 0
+    from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+
+    write_dataset_atomic(ds, tmp_path / "a.nc", provenance_attrs("accuracy"))
+    back = open_checked(tmp_path / "a.nc", "accuracy")
+    assert str(back["settings"].sel(point="acc_combox").values) == "dt_fraction10 f_o0.4"
+    assert json.loads(back.attrs["combinations"]) == {"acc_combox": [["dt_fraction", 10.0], ["f_o", 0.4]]}
+    assert back["goal_met"].attrs["units"] == "1"

@@ -24,12 +24,29 @@ Contract (nothing here imports Snakemake; simcore is imported lazily):
   bin_size       acc_bin<v> analysis only: coarse-graining cell dr = dz = v (m)
   ============== ========== ==============================================================
 
+- ``accuracy_cost.combinations`` ({name: {knob: value, ...}}, names [a-z0-9]+)
+  adds **combined points** ``acc_combo<name>`` that change several knobs at once.
+  Every point is the reference's :class:`Setup` with its (knob, value) pairs
+  applied by the per-knob functions ``apply_<knob>`` in the fixed order
+  :data:`ORDER`, then :func:`finish`:
+
+  1. ``t_start``, ``window_snapshots``: the averaging window, in the reference's
+     time (t_start = 0.5 s is the strain the reference reaches at 0.5 s);
+  2. ``f_o``: duration, intervals and the window scale with f_o,ref / f_o;
+  3. ``wedge_angle_deg`` (R_i raised), 4. ``k_n`` (k_t, damping scaled),
+     5. ``bin_size`` (analysis), 6. ``dt_fraction`` (recorded);
+  7. finish: a simulated point whose window a knob shortened runs only to the
+     window's end (its own ``shear.duration``), and dt is snapped last.
+
+  A combination of analysis-only knobs stays analysis-only (it analyses the
+  reference's run); a one-knob point is the combination of its one knob.
 - ``scene_json(config, point, stage)`` is the canonical JSON of a point's
   validated scene, the same string ``ringshear_workflow.scene_json`` gives a
   grid scene, so the SAME workflow/scripts/prepare.py and shear.py run it.
 - ``packing_point`` / ``shear_point`` say whose packing and shear run a point
-  uses: a point whose prepare sections (the name aside) equal the reference's
-  reuses the reference packing (f_o), analysis-only points reuse the
+  uses: a point whose prepare sections (the name aside) equal those of an
+  earlier point reuses that packing (the reference's for f_o; combinations with
+  the same dt, wedge and k_n share one), analysis-only points reuse the
   reference shear run; so changing a value of one knob adds only that point's
   chain and analysis-only knobs add no simulation job.
 - ``study_spec(config)`` is everything the collecting rule needs (files,
@@ -40,6 +57,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 from dataclasses import dataclass
 
 import ringshear_workflow as rw
@@ -56,7 +74,11 @@ KNOBS: dict[str, tuple[str, str, str, bool]] = {
     "window_snapshots": ("win", "1", "snapshots in the averaging window", True),
     "bin_size": ("bin", "m", "coarse-graining cell size dr = dz", True),
 }
-POINT_RE = PREFIX + r"(?:ref|(?:" + "|".join(t for t, *_ in KNOBS.values()) + r")" + rw.NUMBER_RE + ")"
+COMBO_TAG = "combo"
+#: names of combinations (config accuracy_cost.combinations)
+COMBO_NAME_RE = r"[a-z0-9]+"
+POINT_RE = (PREFIX + r"(?:ref|(?:" + "|".join(t for t, *_ in KNOBS.values()) + r")" + rw.NUMBER_RE
+            + "|" + COMBO_TAG + COMBO_NAME_RE + ")")
 #: R_i is raised to this factor times the smallest R_i that the wedge's periodic images allow
 WEDGE_R_I_MARGIN = 1.05
 #: files of one point under results/accuracy/<point>/
@@ -66,15 +88,18 @@ OUTPUTS = {
     "table": "reports/accuracy/accuracy.md",
     "figure": "reports/accuracy/accuracy_cost.png",
     "paragraph": "reports/accuracy/summary.md",
+    "combinations": "reports/accuracy/combinations.md",
+    "combinations_figure": "reports/accuracy/combinations.png",
 }
 
 
 @dataclass(frozen=True)
 class Point:
     name: str
-    knob: str          # "reference" for acc_ref
-    value: float       # the knob's value (for acc_ref: nan)
+    knob: str          # the knob, "reference" for acc_ref, "combination" for acc_combo<name>
+    value: float       # the knob's value (reference and combinations: nan)
     analysis_only: bool
+    settings: tuple[tuple[str, float], ...] = ()   # (knob, value) pairs applied to the reference, in ORDER
 
 
 def enabled(config: dict) -> bool:
@@ -92,8 +117,36 @@ def point_name(knob: str, value: float) -> str:
     return f"{PREFIX}{KNOBS[knob][0]}{rw.format_number(value)}"
 
 
+def combination_name(name: str) -> str:
+    return f"{PREFIX}{COMBO_TAG}{name}"
+
+
+def combination_settings(config: dict) -> dict[str, tuple[tuple[str, float], ...]]:
+    """Combination name -> its (knob, value) pairs in ORDER, checked (the schema checks types and ranges)."""
+    out = {}
+    for name, knobs in section(config).get("combinations", {}).items():
+        where = f"config accuracy_cost.combinations.{name}"
+        if not re.fullmatch(COMBO_NAME_RE, str(name)):
+            raise rw.ConfigError(f"{where}: name {name!r}: allowed: lower-case letters and digits ([a-z0-9]+)")
+        if not isinstance(knobs, dict) or not knobs:
+            raise rw.ConfigError(f"{where}: {knobs!r}: allowed: a mapping knob -> value, at least one knob")
+        for knob, v in knobs.items():
+            if knob not in KNOBS:
+                raise rw.ConfigError(f"{where}.{knob}: allowed: {', '.join(KNOBS)}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise rw.ConfigError(f"{where}.{knob} = {v!r}: allowed: a number")
+        out[str(name)] = tuple((k, float(knobs[k])) for k in ORDER if k in knobs)
+    return out
+
+
+def describe_settings(settings) -> str:
+    """Compact text of (knob, value) pairs in the point-name tags: 'win20 fo0.2 wedge15 dt11'."""
+    return " ".join(f"{KNOBS[k][0]}{rw.format_number(v)}" for k, v in settings)
+
+
 def points(config: dict) -> dict[str, Point]:
-    """Point name -> Point: the reference first, then the knobs in KNOBS order, values in config order."""
+    """Point name -> Point: the reference first, the knobs in KNOBS order (values in config order),
+    then the combinations in config order."""
     sec = section(config)
     out = {REFERENCE: Point(REFERENCE, "reference", math.nan, False)}
     for knob in sec.get("knobs", {}):
@@ -105,7 +158,10 @@ def points(config: dict) -> dict[str, Point]:
             if name in out:
                 raise rw.ConfigError(f"config accuracy_cost.knobs.{knob}: value {v!r} gives point {name} twice; "
                                      "allowed: distinct values")
-            out[name] = Point(name, knob, float(v), KNOBS[knob][3])
+            out[name] = Point(name, knob, float(v), KNOBS[knob][3], ((knob, float(v)),))
+    for combo, settings in combination_settings(config).items():
+        name = combination_name(combo)
+        out[name] = Point(name, "combination", math.nan, all(KNOBS[k][3] for k, _ in settings), settings)
     return out
 
 
@@ -170,44 +226,143 @@ def reference_window(config: dict) -> tuple[float, float]:
     return float(a["t_start"]), float(a["t_end"])
 
 
-def scene_partial(config: dict, name: str) -> dict:
-    """The partial scene of one point (reference with its one knob changed), dt included."""
-    p = _point(config, name)
-    sec = section(config)
+@dataclass(frozen=True)
+class Setup:
+    """A point's settings while its knobs are applied: the partial scene (without dt) and the analysis.
+
+    ``window`` is the averaging window (t_start, t_end) in s of the point's own run,
+    ``snapshot_interval`` its snapshot interval, s; ``time_scale`` = f_o,ref / f_o (1 at the
+    reference rate); ``window_changed`` says a window knob shortened or moved the window;
+    ``bin_size`` is the coarse-graining cell (None: the analysis config's); ``dt_fraction`` is
+    the n of dt = t_c,min / n applied by :func:`finish` after all knobs.
+    """
+    partial: dict
+    window: tuple[float, float]
+    snapshot_interval: float
+    time_scale: float
+    window_changed: bool
+    bin_size: float | None
+    dt_fraction: float
+
+
+def _replace(setup: Setup, **changes) -> Setup:
+    return Setup(**{**setup.__dict__, **changes})
+
+
+def reference_setup(config: dict) -> Setup:
+    """The reference's Setup: its partial scene, the analysis window, dt_fraction of the reference."""
     base = reference_partial(config)
-    n_ref = float(sec["reference"]["dt_fraction"])
-    ref_scene = _load(_with_dt(base, n_ref))
-    knob, v = p.knob, p.value
-    if knob == "dt_fraction":
-        return rw.deep_merge(_with_dt(base, v), {"name": name})
-    if knob == "f_o":
-        s = ref_scene.shear.f_o / v
-        sh = ref_scene.shear
-        part = rw.deep_merge(base, {"name": name, "shear": {
-            "f_o": v, "duration": sh.duration * s, "snapshot_interval": sh.snapshot_interval * s,
-            "energy_interval": sh.energy_interval * s, "checkpoint_interval": sh.checkpoint_interval * s}})
-        # the reference's dt where it divides the scaled intervals (then the packing is shared), else snapped
-        steps = part["shear"]["energy_interval"] / ref_scene.numerics.dt
+    sh = _load(_with_dt(base, float(section(config)["reference"]["dt_fraction"]))).shear
+    return Setup(partial=base, window=reference_window(config), snapshot_interval=sh.snapshot_interval,
+                 time_scale=1.0, window_changed=False, bin_size=None,
+                 dt_fraction=float(section(config)["reference"]["dt_fraction"]))
+
+
+# One function per knob: (Setup, value) -> Setup. A combination applies them in ORDER; the window
+# knobs come first and speak in the reference's time (t_start = 0.5 s means the strain the
+# reference reaches at 0.5 s), f_o then rescales every time of the run and the window alike.
+
+
+def apply_t_start(setup: Setup, v: float) -> Setup:
+    """The window starts at v (s, reference time) and keeps its number of snapshots."""
+    t0, t1 = setup.window
+    return _replace(setup, window=(v, v + (t1 - t0)), window_changed=True)
+
+
+def apply_window_snapshots(setup: Setup, v: float) -> Setup:
+    """The window is v snapshot intervals long from its start."""
+    t0, _ = setup.window
+    return _replace(setup, window=(t0, t0 + v * setup.snapshot_interval), window_changed=True)
+
+
+def apply_f_o(setup: Setup, v: float) -> Setup:
+    """Rotation rate v; duration, snapshot/energy/checkpoint intervals and the window scale with f_o / v."""
+    sh = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}})).shear
+    s = sh.f_o / v
+    part = rw.deep_merge(setup.partial, {"shear": {
+        "f_o": v, "duration": sh.duration * s, "snapshot_interval": sh.snapshot_interval * s,
+        "energy_interval": sh.energy_interval * s, "checkpoint_interval": sh.checkpoint_interval * s}})
+    t0, t1 = setup.window
+    return _replace(setup, partial=part, window=(t0 * s, t1 * s), snapshot_interval=setup.snapshot_interval * s,
+                    time_scale=setup.time_scale * s)
+
+
+def apply_wedge_angle_deg(setup: Setup, v: float) -> Setup:
+    """Opening angle v; R_i raised to WEDGE_R_I_MARGIN x the smallest R_i the periodic images allow."""
+    scene = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}}))
+    g, m, nu = scene.geometry, scene.material, scene.numerics
+    cutoff = 2.0 * m.radius_max * (1.0 + nu.skin)
+    r_i = g.R_i
+    if round(360.0 / v) > 1:
+        r_i = max(g.R_i, WEDGE_R_I_MARGIN * cutoff / math.sin(math.radians(v) / 2.0))
+    return _replace(setup, partial=rw.deep_merge(setup.partial, {"geometry": {"wedge_angle_deg": v,
+                                                                                "R_i": round(r_i, 6)}}))
+
+
+def apply_k_n(setup: Setup, v: float) -> Setup:
+    """Normal stiffness v; k_t scales with k_n, gamma_n and gamma_t with sqrt(k_n) (restitution kept)."""
+    m = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}})).material
+    f = v / m.k_n
+    return _replace(setup, partial=rw.deep_merge(setup.partial, {"material": {
+        "k_n": v, "k_t": m.k_t * f, "gamma_n": m.gamma_n * math.sqrt(f), "gamma_t": m.gamma_t * math.sqrt(f)}}))
+
+
+def apply_bin_size(setup: Setup, v: float) -> Setup:
+    """Coarse-graining cell dr = dz = v (m)."""
+    return _replace(setup, bin_size=v)
+
+
+def apply_dt_fraction(setup: Setup, v: float) -> Setup:
+    """dt = t_c,min / v, applied last (by finish)."""
+    return _replace(setup, dt_fraction=v)
+
+
+APPLY = {"t_start": apply_t_start, "window_snapshots": apply_window_snapshots, "f_o": apply_f_o,
+         "wedge_angle_deg": apply_wedge_angle_deg, "k_n": apply_k_n, "bin_size": apply_bin_size,
+         "dt_fraction": apply_dt_fraction}
+#: the fixed order in which a point's knobs are applied (then finish: duration cut, dt)
+ORDER = tuple(APPLY)
+
+
+def finish(setup: Setup, name: str, analysis_only: bool) -> dict:
+    """The point's partial scene with dt: the shear run cut at the window's end, dt snapped.
+
+    A simulation point whose window a knob shortened runs only to the window's end
+    (``shear.duration = t_end``), so a shorter window saves simulation (a window past
+    the run's end is left for :func:`validate` to refuse). dt =
+    t_c,min / dt_fraction snapped so the energy interval is a whole number of steps;
+    where the dt snapped at the reference rate also divides this point's (f_o-scaled)
+    energy interval it is kept, so an f_o change alone shares its packing.
+    """
+    part = rw.deep_merge(setup.partial, {"name": REFERENCE if analysis_only else name})
+    if setup.window_changed and not analysis_only:
+        duration = _load(rw.deep_merge(part, {"numerics": {"allow_unstable_dt": True}})).shear.duration
+        if setup.window[1] < duration - 1e-9:   # only ever shortened: a window past the run is an error
+            part = rw.deep_merge(part, {"shear": {"duration": round(setup.window[1], 9)}})
+    if setup.time_scale != 1.0:
+        sh = _load(rw.deep_merge(part, {"numerics": {"allow_unstable_dt": True}})).shear
+        unscaled = rw.deep_merge(part, {"shear": {"energy_interval": sh.energy_interval / setup.time_scale}})
+        numerics = _with_dt(unscaled, setup.dt_fraction)["numerics"]
+        steps = sh.energy_interval / numerics["dt"]
         if abs(steps - round(steps)) < 1e-6 and round(steps) >= 1:
-            return rw.deep_merge(part, {"numerics": {"dt": ref_scene.numerics.dt,
-                                                     "allow_unstable_dt": ref_scene.numerics.allow_unstable_dt}})
-        return _with_dt(part, n_ref)
-    if knob == "wedge_angle_deg":
-        g, m, nu = ref_scene.geometry, ref_scene.material, ref_scene.numerics
-        cutoff = 2.0 * m.radius_max * (1.0 + nu.skin)
-        r_i = g.R_i
-        if round(360.0 / v) > 1:
-            r_i = max(g.R_i, WEDGE_R_I_MARGIN * cutoff / math.sin(math.radians(v) / 2.0))
-        return _with_dt(rw.deep_merge(base, {"name": name, "geometry": {"wedge_angle_deg": v,
-                                                                        "R_i": round(r_i, 6)}}), n_ref)
-    if knob == "k_n":
-        m = ref_scene.material
-        f = v / m.k_n
-        part = rw.deep_merge(base, {"name": name, "material": {
-            "k_n": v, "k_t": m.k_t * f, "gamma_n": m.gamma_n * math.sqrt(f), "gamma_t": m.gamma_t * math.sqrt(f)}})
-        return _with_dt(part, n_ref)
-    # reference and analysis-only points: the reference's scene
-    return rw.deep_merge(_with_dt(base, n_ref), {"name": REFERENCE if p.analysis_only else name})
+            return rw.deep_merge(part, {"numerics": numerics})
+    return _with_dt(part, setup.dt_fraction)
+
+
+def setup_of(config: dict, settings) -> Setup:
+    """The reference's Setup with ``settings`` ((knob, value) pairs) applied in ORDER."""
+    setup = reference_setup(config)
+    given = dict(settings)
+    for knob in ORDER:
+        if knob in given:
+            setup = APPLY[knob](setup, float(given[knob]))
+    return setup
+
+
+def scene_partial(config: dict, name: str) -> dict:
+    """The partial scene of one point (the reference with its knobs applied in ORDER), dt included."""
+    p = _point(config, name)
+    return finish(setup_of(config, p.settings), name, p.analysis_only)
 
 
 def full_scene(config: dict, name: str):
@@ -236,10 +391,15 @@ def shear_point(config: dict, name: str) -> str:
 
 
 def packing_point(config: dict, name: str) -> str:
-    """The point whose packing the shear run of ``name`` starts from (the reference's if identical)."""
+    """The point whose packing the shear run of ``name`` starts from: the first point (reference
+    first, in study order) whose prepare sections equal those of ``name``'s shear point."""
     name = shear_point(config, name)
-    if name == REFERENCE or _prepare_key(config, name) == _prepare_key(config, REFERENCE):
+    if name == REFERENCE:
         return REFERENCE
+    key = _prepare_key(config, name)
+    for other in points(config):
+        if other == name or (shear_point(config, other) == other and _prepare_key(config, other) == key):
+            return other
     return name
 
 
@@ -256,22 +416,11 @@ def benchmark(point: str, stage: str) -> str:
 
 def field_settings(config: dict, name: str) -> dict:
     """Keyword arguments of analysis.fields.FieldSettings of one point."""
-    p = _point(config, name)
+    setup = setup_of(config, _point(config, name).settings)
     out = rw.field_settings(config)
-    t0, t1 = reference_window(config)
-    ref = full_scene(config, REFERENCE)
-    dt_snap = ref.shear.snapshot_interval
-    n_ref = round((t1 - t0) / dt_snap)
-    if p.knob == "f_o":
-        s = ref.shear.f_o / p.value
-        out.update(t_start=t0 * s, t_end=t1 * s)
-    elif p.knob == "t_start":
-        out.update(t_start=p.value, t_end=p.value + n_ref * dt_snap)
-    elif p.knob == "window_snapshots":
-        out.update(t_end=t0 + p.value * dt_snap)
-    elif p.knob == "bin_size":
-        out.update(dr=p.value, dz=p.value)
-    out["t_start"], out["t_end"] = round(out["t_start"], 9), round(out["t_end"], 9)
+    out["t_start"], out["t_end"] = (round(t, 9) for t in setup.window)
+    if setup.bin_size is not None:
+        out.update(dr=setup.bin_size, dz=setup.bin_size)
     return dict(sorted(out.items()))
 
 
@@ -312,6 +461,8 @@ def study_spec(config: dict) -> dict:
             "cost_parts": cost_parts(config, name), "dt": scene.numerics.dt,
             "dt_over_tc": scene.numerics.dt / shortest_contact_time(scene),
             "R_i": scene.geometry.R_i,
+            "settings": describe_settings(p.settings) if p.knob == "combination" else "",
+            "combination": [[k, v] for k, v in p.settings] if p.knob == "combination" else [],
         })
     return {"reference": REFERENCE, "points": rows, "compare": dict(sorted(sec.get("compare", {}).items())),
             "knob_long_names": {k: v[2] for k, v in KNOBS.items()}}
@@ -345,9 +496,10 @@ def validate(config: dict) -> None:
         if abs(ratio - round(ratio)) > 1e-6:
             errors.append(f"config accuracy_cost point {name}: shear.snapshot_interval = {sh.snapshot_interval} s "
                           f"must be a whole multiple of energy_interval = {sh.energy_interval} s")
-        if fs["t_end"] > simulated_time(config, shear_point(config, name)) + 1e-9:
+        run = shear_point(config, name)
+        if fs["t_end"] > simulated_time(config, run) + 1e-9:
             errors.append(f"config accuracy_cost point {name}: averaging window ends at {fs['t_end']} s; allowed: "
-                          f"<= the reference's shear.duration = {sh.duration} s")
+                          f"<= shear.duration = {simulated_time(config, run)} s of the run it analyses ({run})")
     if errors:
         raise rw.ConfigError("\n".join(errors))
 

@@ -112,6 +112,8 @@ rule accuracy_cost:
         table=acc.OUTPUTS["table"],
         figure=acc.OUTPUTS["figure"],
         paragraph=acc.OUTPUTS["paragraph"],
+        combinations=acc.OUTPUTS["combinations"],
+        combinations_figure=acc.OUTPUTS["combinations_figure"],
     log:
         "logs/accuracy/accuracy_cost.log",
     params:

@@ -12,6 +12,8 @@ def main(smk) -> None:
         log(f"accuracy-cost study of {len(spec['points'])} points (analysis {smk.params.code})")
         text = collect_study(spec, dataset=smk.output.dataset, table=smk.output.table,
                              figure=smk.output.figure, paragraph=smk.output.paragraph,
+                             combinations=smk.output.combinations,
+                             combinations_figure=smk.output.combinations_figure,
                              config_hash=rw.digest(smk.params.spec, smk.params.code))
         log(text)
         print(text)
