@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-from .report import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
+from .paper_measures import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
                      band_friction, fit_through_origin, mu_of, open_output, paper_scale, rate_scale,
                      reference_scenes, scene_of, window_mask)
 

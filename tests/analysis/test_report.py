@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from analysis import report as R
+from analysis import paper_measures as M, timings as T, verdicts as V
 
 from .figure_data import make_bands, make_fields, make_scaling
 
@@ -32,7 +33,7 @@ def test_window_stats_recover_g2_and_ranges():
     ws = R.paper_window_stats(ds)
     assert ws.g2 == pytest.approx(1.1, rel=1e-12)
     assert ws.scale == pytest.approx(1.0)
-    sel = R.window_mask(ds)
+    sel = M.window_mask(ds)
     assert ws.n_cells == int(sel.sum()) > 0
     assert ws.nu_min == pytest.approx(float(ds["nu"].values[sel].min()))
     assert ws.C_max == pytest.approx(float(ds["C"].values[sel].max()))
@@ -41,15 +42,15 @@ def test_window_stats_recover_g2_and_ranges():
 def test_window_is_scaled_with_R_o():
     ds = make_fields()
     ds.attrs["R_o"] = 0.055
-    m = R.window_mask(ds)
+    m = M.window_mask(ds)
     r = ds["r"].values[m.any(axis=1)]
     assert r.min() >= 0.015 and r.max() <= 0.05
 
 
 def test_fit_through_origin_se_and_nan():
-    k, se, n = R.fit_through_origin([1, 2, 3, np.nan], [2, 4, 6, 1])
+    k, se, n = M.fit_through_origin([1, 2, 3, np.nan], [2, 4, 6, 1])
     assert (k, se, n) == (2.0, 0.0, 3)
-    assert math.isnan(R.fit_through_origin([np.nan], [np.nan])[0])
+    assert math.isnan(M.fit_through_origin([np.nan], [np.nan])[0])
 
 
 def test_viscosity_exponent_of_a_power_law():
@@ -139,7 +140,7 @@ def test_plateau_onset_follows_a_kink_in_tau_over_p():
         assert po.gamma_dot_c_paper == po.gamma_dot_c           # the paper's f_o: no rescaling
     ds["tau"] = (("r", "z"), 0.3 * ds["p"].values)
     po = R.plateau_onset(ds)
-    assert po.bound and po.gamma_dot_c <= np.sort(gd.ravel())[R.MIN_CLASS_CELLS - 1] * 2
+    assert po.bound and po.gamma_dot_c <= np.sort(gd.ravel())[M.MIN_CLASS_CELLS - 1] * 2
     ds["gamma_dot"] = ds["gamma_dot"] * 0 + 0.05              # no cell at the plateau's 0.08 s-1
     assert math.isnan(R.plateau_onset(ds).gamma_dot_c)
 
@@ -164,25 +165,25 @@ def test_viscosity_pressure_exponent_of_a_power_law():
 
 
 @pytest.mark.parametrize("tol, value, se, paper, expected", [
-    (R.Tolerance("rel", 0.1, ""), 1.25, 0.0, 1.1, "disagrees"),
-    (R.Tolerance("rel", 0.1, ""), 1.15, 0.01, 1.1, "agrees"),
-    (R.Tolerance("rel", 0.1, ""), 1.2, 0.01, 1.1, "inconclusive"),     # 0.1 off, tolerance 0.11: within 2 SE
-    (R.Tolerance("abs", 0.25, ""), -1.5, 0.1, -1.0, "disagrees"),
-    (R.Tolerance("factor", 2.0, ""), 0.039, 0.0, 0.02, "agrees"),
-    (R.Tolerance("factor", 2.0, ""), 0.0099, 0.0, 0.02, "disagrees"),
-    (R.Tolerance("range", 0.25, ""), (0.63, 0.69), 0.0, (0.64, 0.68), "agrees"),
-    (R.Tolerance("range", 0.25, ""), (0.50, 0.69), 0.0, (0.64, 0.68), "disagrees"),
-    (R.Tolerance("sign", 0.0, ""), -0.002, 0.0005, None, "agrees"),
-    (R.Tolerance("sign", 0.0, ""), 0.0002, 0.0005, None, "inconclusive"),
+    (V.Tolerance("rel", 0.1, ""), 1.25, 0.0, 1.1, "disagrees"),
+    (V.Tolerance("rel", 0.1, ""), 1.15, 0.01, 1.1, "agrees"),
+    (V.Tolerance("rel", 0.1, ""), 1.2, 0.01, 1.1, "inconclusive"),     # 0.1 off, tolerance 0.11: within 2 SE
+    (V.Tolerance("abs", 0.25, ""), -1.5, 0.1, -1.0, "disagrees"),
+    (V.Tolerance("factor", 2.0, ""), 0.039, 0.0, 0.02, "agrees"),
+    (V.Tolerance("factor", 2.0, ""), 0.0099, 0.0, 0.02, "disagrees"),
+    (V.Tolerance("range", 0.25, ""), (0.63, 0.69), 0.0, (0.64, 0.68), "agrees"),
+    (V.Tolerance("range", 0.25, ""), (0.50, 0.69), 0.0, (0.64, 0.68), "disagrees"),
+    (V.Tolerance("sign", 0.0, ""), -0.002, 0.0005, None, "agrees"),
+    (V.Tolerance("sign", 0.0, ""), 0.0002, 0.0005, None, "inconclusive"),
 ])
 def test_verdict_rule(tol, value, se, paper, expected):
-    assert R.verdict(*tol.excess(value, se, paper)) == expected
+    assert V.verdict(*tol.excess(value, se, paper)) == expected
 
 
 def test_every_row_key_has_a_tolerance():
     rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {})
     assert len(rows) == 16 and all(row[4] for row in rows)
-    assert R.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and R.TOLERANCES["agreement"].text() == "± 10 points"
+    assert V.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and V.TOLERANCES["agreement"].text() == "± 10 points"
 
 
 def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
@@ -193,12 +194,12 @@ def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
                    + "20.00\t0:00:20\t300.0\t1\t1\t1\t0\t0\t90\t19.0\n")
     fast = tmp_path / "shear" / "b.tsv"
     fast.write_text(head + "0.50\t0:00:00\tNA\tNA\tNA\tNA\tNA\tNA\tNA\tNA\n")
-    assert R.read_benchmark(one) == {"s": 15.0, "cpu_time": 14.0, "max_rss": 200.0}
-    rec = R.read_benchmark(fast)
+    assert T.read_benchmark(one) == {"s": 15.0, "cpu_time": 14.0, "max_rss": 200.0}
+    rec = T.read_benchmark(fast)
     assert rec["s"] == 0.5 and math.isnan(rec["cpu_time"]) and math.isnan(rec["max_rss"])
-    assert R.read_benchmark(tmp_path / "missing.tsv") is None
-    (t,) = R.stage_timings([one, fast, tmp_path / "shear" / "c.tsv"])
+    assert T.read_benchmark(tmp_path / "missing.tsv") is None
+    (t,) = T.stage_timings([one, fast, tmp_path / "shear" / "c.tsv"])
     assert (t.stage, t.n_jobs, t.n_missing, t.wall_s, t.max_wall_s, t.max_rss_mb) == ("shear", 3, 1, 15.5, 15.0,
                                                                                         200.0)
     assert math.isnan(t.cpu_s)                                # one job without a CPU record: no sum
-    assert R._duration(1598.3) == "26 min 38 s" and R._duration(7300) == "2 h 01 min"
+    assert T._duration(1598.3) == "26 min 38 s" and T._duration(7300) == "2 h 01 min"

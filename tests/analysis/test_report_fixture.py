@@ -10,6 +10,7 @@ import pytest
 
 from analysis import figures as F
 from analysis import report as R
+from analysis import timings as T
 
 from .fixture_data import (FIXTURE, MANIFEST, REFERENCE, SCENES, bands_paths, benchmark_paths, fields_paths, load,
                            scaling_by_mu, scaling_paths, snapshot_paths)
@@ -166,13 +167,13 @@ def test_report_header_has_the_wall_time_of_every_stage(report_text):
     lines = {line.split("|")[1].strip(): line for line in md.splitlines() if line.startswith("| ")}
     for stage, (n, total, longest) in expected.items():
         cells = [c.strip() for c in lines[stage].split("|")[1:-1]]
-        assert cells[1] == str(n) and cells[2] == R._duration(total) and cells[3] == R._duration(longest), cells
-    assert R._duration(sum(t for _, t, _ in expected.values())) in lines["all stages"]
+        assert cells[1] == str(n) and cells[2] == T._duration(total) and cells[3] == T._duration(longest), cells
+    assert T._duration(sum(t for _, t, _ in expected.values())) in lines["all stages"]
 
 
 def test_missing_benchmark_files_are_named_not_hidden(tmp_path):
     paths = benchmark_paths() + [tmp_path / "benchmarks" / "shear" / "H9_mu9.tsv"]
-    timing = {t.stage: t for t in R.stage_timings(paths)}
+    timing = {t.stage: t for t in T.stage_timings(paths)}
     assert timing["shear"].n_jobs == 7 and timing["shear"].n_missing == 1
     assert "| shear | 7 (1 not recorded) |" in "\n".join(R.timing_lines(paths))
 

@@ -1,0 +1,369 @@
+"""The paper's quantities, measured from ringshear's fields, bands and scaling files.
+
+Contract: small pure functions turn ringshear outputs (``ringshear.fields``,
+``ringshear.bands``, ``ringshear.scaling`` datasets) into the quantities the
+paper quotes (``paper_window_stats``, ``plateau_onset``, ``band_friction``,
+``band_shape``, ``viscosity_exponent``, ``viscosity_pressure_exponent``,
+``measured_height``), each with a standard error. The paper's values are the
+constants of ``PAPER`` (S. Luding, "The effect of friction on wide shear
+bands", text and Figs. 1–6).
+
+Scale conventions for runs that are smaller or faster than the paper's
+(R_o = 0.110 m, f_o = 0.01 s-1): the paper's analysis window is scaled by
+R_o/0.110 (``paper_scale``), the strain-rate thresholds (0.02 s-1 for the band,
+0.08 s-1 for Fig. 2) by Omega_o/(2 pi 0.01 s-1) (``rate_scale``), so that they
+keep their meaning relative to the driving.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from simcore.ncio import open_checked
+
+from .scaling import BETA_EXPERIMENT
+
+PAPER_R_O = 0.110          # m, outer radius of the paper's cell
+PAPER_F_O = 0.01           # s-1, rotation rate of the paper's outer cylinder
+PAPER_WINDOW_R = (0.03, 0.10)    # m, Fig. 2 window in r
+PAPER_WINDOW_Z = (0.005, 0.030)  # m, Fig. 2 window in z
+GAMMA_DOT_BAND = 0.02      # s-1, threshold of the constant |tau|/p (text before Fig. 4)
+GAMMA_DOT_FIG2 = 0.08      # s-1, filled symbols of Fig. 2 (right)
+PAPER_MU = (0.0, 0.4)
+PAPER_N_MOBILE = 34518
+PAPER_DURATION = 50.0      # s, "more than 50 s"
+
+#: the paper's numbers, per mu (text, captions of Figs. 1, 2, 4 and section 3)
+PAPER = {
+    0.0: {"nu": (0.64, 0.68), "C": (6.3, 7.1), "g2": 1.1, "tau_over_p": 0.14, "psi_deg": 8.0, "A": (0.51, 0.01),
+          "B": (0.51, 0.01), "beta": BETA_EXPERIMENT, "alpha": 1.0, "agreement": 0.80, "H": 0.037,
+          "viscosity_exponent": -1.0, "viscosity_p_exponent": 1.0},
+    0.4: {"nu": (0.58, 0.66), "C": (5.2, 6.0), "g2": 1.1, "tau_over_p": 0.33, "psi_deg": 19.0, "A": (0.51, 0.01),
+          "B": (0.51, 0.01), "beta": BETA_EXPERIMENT, "alpha": 1.0, "agreement": 0.90, "H": 0.039,
+          "viscosity_exponent": -1.0, "viscosity_p_exponent": 1.0},
+}
+
+
+# ----------------------------------------------------------------------------- inputs
+
+#: stages whose files are read whole into memory and closed at once (small); others stay lazy (snapshots)
+EAGER_STAGES = ("fields", "bands", "scaling")
+
+
+def open_output(data, stage: str) -> xr.Dataset | None:
+    """A ringshear output as a Dataset: passes Datasets and None through, opens paths (schema checked).
+
+    Files of EAGER_STAGES are loaded and closed at once: xarray shares one netCDF4 handle between the
+    Datasets of a path, and a lazy one garbage-collected while another still read the handle made the next
+    open of that path crash netCDF4 (HDF error or segfault; seen when the figures and the report are made in
+    one process, as in the tests)."""
+    if data is None or isinstance(data, xr.Dataset):
+        return data
+    ds = open_checked(Path(data), stage)
+    if stage not in EAGER_STAGES:
+        return ds
+    with ds:
+        return ds.load()
+
+
+def scene_of(ds: xr.Dataset) -> dict:
+    """The scene dictionary stored in a dataset's ``scene`` attribute ({} if absent)."""
+    text = ds.attrs.get("scene", "")
+    return json.loads(text) if text else {}
+
+
+def mu_of(ds: xr.Dataset) -> float:
+    """Friction coefficient of a dataset: attribute ``mu`` or the scene's material.mu (NaN if unknown)."""
+    if "mu" in ds.attrs:
+        return float(ds.attrs["mu"])
+    return float(scene_of(ds).get("material", {}).get("mu", math.nan))
+
+
+def fill_height_of(ds: xr.Dataset) -> float:
+    """Configured fill height (m): attribute ``fill_height`` or the scene's filling.fill_height."""
+    if "fill_height" in ds.attrs:
+        return float(ds.attrs["fill_height"])
+    return float(scene_of(ds).get("filling", {}).get("fill_height", math.nan))
+
+
+def paper_scale(ds: xr.Dataset) -> float:
+    """Geometric scale of the run, R_o / 0.110 m (1 for the paper's cell)."""
+    return float(ds.attrs.get("R_o", PAPER_R_O)) / PAPER_R_O
+
+
+def rate_scale(ds: xr.Dataset) -> float:
+    """Driving scale of the run, Omega_o / (2 pi 0.01 s-1) (1 for the paper's f_o)."""
+    omega_o = float(ds.attrs.get("Omega_o", 2 * math.pi * PAPER_F_O))
+    return omega_o / (2 * math.pi * PAPER_F_O) if omega_o > 0 else 1.0
+
+
+def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
+    """(r, z) mask of the paper's window 0.03 <= r <= 0.10 m, 0.005 <= z <= 0.030 m, times ``scale``."""
+    s = paper_scale(fields) if scale is None else float(scale)
+    r, z = fields["r"].values[:, None], fields["z"].values[None, :]
+    return ((r >= PAPER_WINDOW_R[0] * s) & (r <= PAPER_WINDOW_R[1] * s)
+            & (z >= PAPER_WINDOW_Z[0] * s) & (z <= PAPER_WINDOW_Z[1] * s))
+
+
+def _values(ds: xr.Dataset, name: str) -> np.ndarray:
+    """Variable ``name`` as a float array of shape (r, z) (NaN everywhere if absent)."""
+    if name not in ds:
+        return np.full((ds.sizes["r"], ds.sizes["z"]), np.nan)
+    return ds[name].transpose("r", "z").values.astype(float)
+
+
+# ----------------------------------------------------------------------------- statistics
+
+def fit_through_origin(x, y) -> tuple[float, float, int]:
+    """Least squares y = k x through the origin over finite pairs: (k, SE of k, n).
+
+    k = sum x y / sum x^2, SE = sqrt(s^2 / sum x^2) with s^2 = sum (y - k x)^2 / (n - 1); NaN if n < 1
+    (SE NaN if n < 2).
+    """
+    x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y, n = x[ok], y[ok], int(ok.sum())
+    sxx = float(np.sum(x * x))
+    if n < 1 or sxx <= 0:
+        return math.nan, math.nan, n
+    k = float(np.sum(x * y) / sxx)
+    se = math.sqrt(float(np.sum((y - k * x) ** 2)) / (n - 1) / sxx) if n >= 2 else math.nan
+    return k, se, n
+
+
+def _mean_se(values) -> tuple[float, float, int]:
+    v = np.asarray(values, float).ravel()
+    v = v[np.isfinite(v)]
+    n = int(v.size)
+    if n == 0:
+        return math.nan, math.nan, 0
+    return float(v.mean()), (float(v.std(ddof=1) / math.sqrt(n)) if n >= 2 else math.nan), n
+
+
+def _range(values) -> tuple[float, float]:
+    v = np.asarray(values, float).ravel()
+    v = v[np.isfinite(v)]
+    return (float(v.min()), float(v.max())) if v.size else (math.nan, math.nan)
+
+
+@dataclass(frozen=True)
+class WindowStats:
+    """nu, C ranges and g2 = trF/(nu C) in the paper's window (Fig. 2)."""
+
+    nu_min: float
+    nu_max: float
+    nu_se: float       # median standard error of nu over the window cells
+    C_min: float
+    C_max: float
+    C_se: float
+    g2: float          # least squares trF = g2 nu C through the origin
+    g2_se: float
+    n_cells: int       # window cells with finite nu, C and trF
+    scale: float       # window scale R_o/0.110
+
+
+def paper_window_stats(fields: xr.Dataset, scale: float | None = None) -> WindowStats:
+    """nu and C ranges (min–max over cells) and fitted g2 in the paper's window, scaled by ``scale``
+    (default R_o/0.110). Cells with a NaN in nu, C or trF are left out."""
+    s = paper_scale(fields) if scale is None else float(scale)
+    nu, C, trF = _values(fields, "nu"), _values(fields, "C"), _values(fields, "trF")
+    sel = window_mask(fields, s) & np.isfinite(nu) & np.isfinite(C) & np.isfinite(trF)
+    g2, g2_se, n = fit_through_origin(nu[sel] * C[sel], trF[sel])
+    med_se = lambda name: (float(np.nanmedian(_values(fields, name + "_se")[sel]))  # noqa: E731
+                           if sel.any() and np.isfinite(_values(fields, name + "_se")[sel]).any() else math.nan)
+    return WindowStats(*_range(nu[sel]), med_se("nu"), *_range(C[sel]), med_se("C"), g2, g2_se, n, s)
+
+
+@dataclass(frozen=True)
+class BandFriction:
+    """Shear-stress intensity in the band (cells with gamma_dot > threshold), Figs. 4–5."""
+
+    tau_over_p: float      # mean of |tau|/p over band cells
+    tau_over_p_se: float   # SE of that mean (cells taken as independent)
+    psi_deg: float         # Mohr–Coulomb angle arcsin(|tau|/p), degrees
+    psi_deg_se: float
+    mu_eff: float          # least squares |tau| = mu_eff p through the origin (line of Fig. 4)
+    mu_eff_se: float
+    n_cells: int
+    gamma_dot_min: float   # s-1, threshold used
+
+
+def band_friction(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> BandFriction:
+    """|tau|/p, psi = arcsin(|tau|/p) and the fitted mu_eff over the cells with gamma_dot > ``gamma_dot_min``
+    and p > 0 (paper: |tau|/p ~ 0.14 and 0.33, psi ~ 8 and 19 degrees, for mu = 0 and 0.4)."""
+    gd, p, tau = _values(fields, "gamma_dot"), _values(fields, "p"), _values(fields, "tau")
+    sel = np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(p) & (p > 0) & np.isfinite(tau)
+    ratio = tau[sel] / p[sel]
+    m, se, n = _mean_se(ratio)
+    psi = math.degrees(math.asin(m)) if np.isfinite(m) and abs(m) <= 1 else math.nan
+    psi_se = math.degrees(se / math.sqrt(1 - m * m)) if np.isfinite(psi) and np.isfinite(se) and abs(m) < 1 \
+        else math.nan
+    k, k_se, _ = fit_through_origin(p[sel], tau[sel])
+    return BandFriction(m, se, psi, psi_se, k, k_se, n, float(gamma_dot_min))
+
+
+def _band_loglog_slope(fields: xr.Dataset, gamma_dot_min: float, x_name: str) -> tuple[float, float, int]:
+    """Least-squares slope of log(|tau|/gamma_dot) against log(``x_name``) over the band cells
+    (gamma_dot > ``gamma_dot_min``, |tau| > 0, x > 0): (slope, SE from the residuals, n); NaN if n < 3."""
+    gd, tau, x = _values(fields, "gamma_dot"), _values(fields, "tau"), _values(fields, x_name)
+    sel = np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(x) & (x > 0)
+    n = int(sel.sum())
+    if n < 3:
+        return math.nan, math.nan, n
+    lx, ly = np.log(x[sel]), np.log(tau[sel] / gd[sel])
+    if np.ptp(lx) <= 0:
+        return math.nan, math.nan, n
+    (slope, icpt), cov = np.polyfit(lx, ly, 1, cov="unscaled")
+    resid = ly - (slope * lx + icpt)
+    return float(slope), float(math.sqrt(cov[0, 0] * np.sum(resid ** 2) / (n - 2))), n
+
+
+def viscosity_exponent(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> tuple[float, float, int]:
+    """Slope of log(|tau|/gamma_dot) vs log I over band cells (paper: ~ -1, Fig. 6): (slope, SE, n)."""
+    return _band_loglog_slope(fields, gamma_dot_min, "I")
+
+
+def viscosity_pressure_exponent(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> tuple[float, float, int]:
+    """Slope of log(|tau|/gamma_dot) vs log p over band cells (paper: "|tau|/gamma_dot ∝ p", i.e. 1; text after
+    Fig. 6): (slope, SE, n). One variable, like the I^-1 row: the band's cells vary in p and gamma_dot together."""
+    return _band_loglog_slope(fields, gamma_dot_min, "p")
+
+
+@dataclass(frozen=True)
+class PlateauOnset:
+    """Where |tau|/p reaches its plateau: the threshold gamma_dot_c of the text before Fig. 4."""
+
+    gamma_dot_c: float        # s-1, in the run's units (NaN: no plateau found)
+    gamma_dot_c_paper: float  # s-1, divided by rate_scale: comparable with the paper's 0.02 s-1
+    se_log: float             # standard error of ln(gamma_dot_c), bootstrap over cells
+    plateau: float            # median |tau|/p of the cells with gamma_dot >= 0.08 s-1 (x rate_scale)
+    n_plateau: int            # cells that define the plateau
+    n_cells: int              # cells with finite gamma_dot > 0, p > 0 and |tau|/p
+    bound: bool               # every class down to the slowest passed: gamma_dot_c is an upper bound
+
+
+#: a strain-rate class is on the plateau when its median |tau|/p is within this fraction of the plateau's
+PLATEAU_DEVIATION = 0.2
+#: lower edges of the classes [g, 2 g): 0.02 s-1 x rate_scale x 2^(k/4), k integer (quarter-octave steps)
+CLASS_STEPS_PER_OCTAVE = 4
+#: classes with fewer cells are not judged
+MIN_CLASS_CELLS = 3
+PLATEAU_BOOTSTRAP = 200
+PLATEAU_ONSET_DEFINITION = (
+    "γ̇_c: cells grouped in strain-rate classes [g, 2g) (a factor 2 wide, like those of Fig. 3), lower edges g "
+    "= 0.02 s-1 × 2^(k/4) (× f_o/0.01 s-1); plateau P = median |τ|/p of the cells with γ̇ ≥ 0.08 s-1 (× f_o/0.01 "
+    "s-1, Fig. 2's high rates); γ̇_c = the lowest g from which every class upward with ≥ 3 cells has its median "
+    f"|τ|/p within {PLATEAU_DEVIATION:.0%} of P; SE of ln γ̇_c by bootstrap over cells")
+
+
+def _onset(gd: np.ndarray, ratio: np.ndarray, g0: float, g_plateau: float, deviation: float):
+    """(gamma_dot_c, plateau, n_plateau, bound) of cells (gd, ratio); see PLATEAU_ONSET_DEFINITION."""
+    top = gd >= g_plateau
+    n_top = int(top.sum())
+    if n_top < MIN_CLASS_CELLS:
+        return math.nan, math.nan, n_top, False
+    plateau = float(np.median(ratio[top]))
+    if not plateau > 0:
+        return math.nan, plateau, n_top, False
+    steps = CLASS_STEPS_PER_OCTAVE
+    k_lo = math.floor(math.log2(gd.min() / g0) * steps)
+    k_hi = math.floor(math.log2(gd.max() / g0) * steps)
+    best, bound = math.nan, True
+    for k in range(k_hi, k_lo - 1, -1):
+        g = g0 * 2.0 ** (k / steps)
+        sel = (gd >= g) & (gd < 2.0 * g)
+        if sel.sum() < MIN_CLASS_CELLS:
+            continue
+        if abs(float(np.median(ratio[sel])) / plateau - 1.0) > deviation:
+            bound = False
+            break
+        best = g
+    return best, plateau, n_top, bound and np.isfinite(best)
+
+
+def plateau_onset(fields: xr.Dataset, *, deviation: float = PLATEAU_DEVIATION, n_boot: int = PLATEAU_BOOTSTRAP,
+                  seed: int = 0) -> PlateauOnset:
+    """gamma_dot_c, the strain rate above which |tau|/p is on its plateau (paper: ≈ 0.02 s-1), over every cell
+    of the fields (the paper's Figs. 4-5 show all cells); see PLATEAU_ONSET_DEFINITION. Deterministic (``seed``)."""
+    s = rate_scale(fields)
+    gd, p, tau = _values(fields, "gamma_dot"), _values(fields, "p"), _values(fields, "tau")
+    ok = np.isfinite(gd) & (gd > 0) & np.isfinite(p) & (p > 0) & np.isfinite(tau)
+    gd, ratio = gd[ok], tau[ok] / p[ok]
+    n = int(gd.size)
+    if n < MIN_CLASS_CELLS:
+        return PlateauOnset(math.nan, math.nan, math.nan, math.nan, 0, n, False)
+    g0, g_top = GAMMA_DOT_BAND * s, GAMMA_DOT_FIG2 * s
+    g_c, plateau, n_top, bound = _onset(gd, ratio, g0, g_top, deviation)
+    se_log = math.nan
+    if np.isfinite(g_c) and n_boot >= 2:
+        rng = np.random.default_rng(seed)
+        logs = []
+        for _ in range(n_boot):
+            idx = rng.integers(0, n, n)
+            g = _onset(gd[idx], ratio[idx], g0, g_top, deviation)[0]
+            if np.isfinite(g):
+                logs.append(math.log(g))
+        se_log = float(np.std(logs, ddof=1)) if len(logs) >= 2 else math.nan
+    return PlateauOnset(g_c, g_c / s, se_log, plateau, n_top, n, bound)
+
+
+@dataclass(frozen=True)
+class BandShape:
+    """A and B of eq. (2): surface fit and median over the usable heights."""
+
+    A: float
+    A_se: float
+    B: float
+    B_se: float
+    A_median_z: float
+    B_median_z: float
+    n_usable_z: int
+    surface_usable: bool
+
+
+def band_shape(bands: xr.Dataset) -> BandShape:
+    """A, B of the surface erf fit (± SE) and their medians over the usable heights (paper 0.51 ± 0.01)."""
+    get = lambda name: float(bands[name]) if name in bands else math.nan  # noqa: E731
+    usable = bands["usable"].values.astype(bool) if "usable" in bands else np.zeros(0, bool)
+    med = lambda name: float(np.nanmedian(bands[name].values[usable])) if usable.any() else math.nan  # noqa: E731
+    return BandShape(get("surface_A"), get("surface_A_se"), get("surface_B"), get("surface_B_se"),
+                     med("A"), med("B"), int(usable.sum()), bool(int(bands.get("surface_usable", 0))))
+
+
+def measured_height(fields: xr.Dataset | None = None, bands: xr.Dataset | None = None) -> tuple[float, float]:
+    """Measured fill height (m): median over r of the free-surface height, with its SE over r
+    (from the fields' surface_height; else the bands' surface_height_median with SE NaN)."""
+    if fields is not None and "surface_height" in fields:
+        return _median_se(fields["surface_height"].values)
+    if bands is not None and "surface_height_median" in bands:
+        return float(bands["surface_height_median"]), math.nan
+    return math.nan, math.nan
+
+
+def _median_se(values) -> tuple[float, float]:
+    v = np.asarray(values, float).ravel()
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan
+    se = 1.2533 * v.std(ddof=1) / math.sqrt(v.size) if v.size >= 2 else math.nan
+    return float(np.median(v)), float(se)
+
+def reference_scenes(fields_by_scene: dict, bands_by_scene: dict) -> dict[float, str]:
+    """Per mu, the scene whose fill height is closest to the paper's H = 0.037 m times R_o/0.110."""
+    best: dict[float, tuple[float, str]] = {}
+    for name in sorted(set(fields_by_scene) | set(bands_by_scene)):
+        ds = fields_by_scene.get(name)
+        ds = ds if ds is not None else bands_by_scene.get(name)
+        if ds is None:
+            continue
+        mu, H = mu_of(ds), fill_height_of(ds)
+        target = 0.037 * paper_scale(ds)
+        d = abs(H - target) if np.isfinite(H) else math.inf
+        if np.isfinite(mu) and (mu not in best or d < best[mu][0]):
+            best[mu] = (d, name)
+    return {mu: name for mu, (_, name) in sorted(best.items())}
