@@ -147,6 +147,11 @@ def make_synthetic_snapshots(n_mobile: int = 5000, n_snapshots: int = 4, *, scen
         data["stress_moment"] = (("time", "particle", "tens9"), moment9)
     if rotation:
         data["spin"] = (("time", "particle", "vec3"), rng.standard_normal(shape + (3,)) * 0.01)
+    return _snapshot_dataset(data, scene)
+
+
+def _snapshot_dataset(data: dict, scene: dict) -> xr.Dataset:
+    """A complete ``ringshear.shear`` Dataset of ``data`` with the schema's units and long names."""
     ds = xr.Dataset(data)
     for name in ds.data_vars:
         ds[name].attrs.update(units=VARIABLES[name].units, long_name=VARIABLES[name].long_name)
@@ -201,9 +206,4 @@ def snapshots_from_records(scene: dict, radius, glued, records, density: float |
         if name in records[0]:
             arr = np.stack([np.asarray(rec[name]) for rec in records])
             data[name] = (VARIABLES[name].dims, arr.astype(VARIABLES[name].dtype))
-    ds = xr.Dataset(data)
-    for name in ds.data_vars:
-        ds[name].attrs.update(units=VARIABLES[name].units, long_name=VARIABLES[name].long_name)
-    ds.attrs.update(schema_name="ringshear.shear", schema_version=SCHEMA_VERSION, complete=1,
-                    scene=json.dumps(scene, sort_keys=True))
-    return ds
+    return _snapshot_dataset(data, scene)
