@@ -7,8 +7,8 @@ paper's size - 34 519 mobile particles in the quarter ring (the original
 run's count) plus the glued wall particles - and times the shearing step on
 it for mu = 0.4 (friction + rotation compiled in) and mu = 0 (frictionless
 kernel), with 1 and 2 threads. ``--sizes`` adds the cost per particle-step
-for N from about 5 000 up to the paper's largest 64 000 (packings cut at
-different heights from one tall settled packing). Also prints the compile
+for N from about 4 000 up to the paper's largest 64 000 (sectors phi < 5.6 ...
+90 degrees of one tall settled packing: same height and composition at every N). Also prints the compile
 time cold and from numba's cache, and the peak memory. Medians over repeats;
 the machine's load average is printed with the table.
 """
@@ -50,13 +50,13 @@ def packing(scene_dict: dict) -> Path:
     return path
 
 
-def cut_state(state, z_cut: float):
-    """Keep the particles below z_cut: a settled packing of fewer particles (the free surface is cut flat)."""
+def sector_state(state, angle_deg: float):
+    """The particles at azimuth phi < angle_deg of a packing (glued ones included): a smaller packing of the same
+    height and composition (the cut face at phi = angle is open)."""
     from simcore.step import State
 
-    # glued particles on the cylinders above the cut go too, so the glued share stays that of a real packing
-    glued_keep = state.n_mobile + np.nonzero(state.pos[state.n_mobile:, 2] < z_cut + 2 * state.radius.max())[0]
-    keep = np.concatenate([np.nonzero(state.pos[: state.n_mobile, 2] < z_cut)[0], glued_keep])
+    phi = np.degrees(np.arctan2(state.pos[:, 1], state.pos[:, 0]))
+    keep = np.nonzero(phi < angle_deg + 1e-9)[0]
     g = state.glued[keep]
     return State(pos=state.pos[keep].copy(), vel=state.vel[keep].copy(), spin=state.spin[keep].copy(),
                  radius=state.radius[keep].copy(), mass=state.mass[keep].copy(), glued=g,
@@ -162,15 +162,17 @@ def main(argv=None) -> None:
             print(f"  {key:<16} {1e3 * v:8.3f} ms  {share}")
     sizes = []
     if args.sizes:
+        # sectors phi < angle of the tall (64 000) settled packing: the same height, glued share and free
+        # surface at every N, so the cost per particle-step compares like with like (height cuts change them)
         tall, _ = load_packing(packing(TALL_SCENE))
         scene = load_scene({**TALL_SCENE, "material": {"mu": 0.4}})
-        zs = np.sort(tall.pos[: tall.n_mobile, 2])
-        for target in (5000, 10000, 20000, 34519, 64000):
-            z_cut = zs[min(target, len(zs)) - 1] + 1e-9
-            st = cut_state(tall, z_cut)
+        for angle in (5.625, 11.25, 22.5, 45.0, 90.0):
+            st = sector_state(tall, angle)
             rate, info = throughput(scene, st, 1, args.steps, args.repeats)
-            sizes.append({"N": st.n, "rate": rate, "ns_per_particle_step": 1e9 / rate})
-            print(f"  N={st.n}: {rate:.3g} particle-steps/s", flush=True)
+            sizes.append({"N": st.n, "wedge_deg": angle, "rate": rate, "ns_per_particle_step": 1e9 / rate,
+                          "glued_share": (st.n - st.n_mobile) / st.n,
+                          "list_entries_per_particle": info["list_entries_per_particle"]})
+            print(f"  N={st.n} (phi < {angle} deg): {rate:.3g} particle-steps/s", flush=True)
     comp = compile_times()
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -184,9 +186,13 @@ def main(argv=None) -> None:
     fr = {r["mu"]: r["rate"] for r in rows if r["threads"] == 1}
     print(f"frictionless / frictional step speed (1 thread): {fr[0.0] / fr[0.4]:.2f}x")
     if sizes:
-        print(f"\n{'N':>7} {'particle-steps/s':>17} {'ns per particle-step':>21}   (mu = 0.4, 1 thread)")
+        print(f"\n{'N':>7} {'sector':>7} {'glued':>6} {'list/p':>6} {'particle-steps/s':>17} "
+              f"{'ns per particle-step':>21} {'vs median':>9}   (mu = 0.4, 1 thread)")
+        mid = float(np.median([s["ns_per_particle_step"] for s in sizes]))
         for s in sizes:
-            print(f"{s['N']:>7} {s['rate']:>17.3e} {s['ns_per_particle_step']:>21.1f}")
+            print(f"{s['N']:>7} {s['wedge_deg']:>6g}° {100 * s['glued_share']:>5.1f}% "
+                  f"{s['list_entries_per_particle']:>6.2f} {s['rate']:>17.3e} {s['ns_per_particle_step']:>21.1f} "
+                  f"{s['ns_per_particle_step'] / mid:>9.2f}")
     print(f"\ncompile time (new process, make kernels + first steps): cold {comp['cold']:.1f} s, "
           f"from cache {comp['cached']:.2f} s")
     print(f"peak memory of this process: {peak_mb:.0f} MB")
