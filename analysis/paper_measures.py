@@ -102,12 +102,26 @@ def rate_scale(ds: xr.Dataset) -> float:
     return omega_o / (2 * math.pi * PAPER_F_O) if omega_o > 0 else 1.0
 
 
+#: depth below the free surface of the top of the paper's window: 0.037 m (its H at mu = 0) - 0.030 m
+PAPER_WINDOW_DEPTH = 0.007
+
+
 def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
-    """(r, z) mask of the paper's window 0.03 <= r <= 0.10 m, 0.005 <= z <= 0.030 m, times ``scale``."""
+    """(r, z) mask of the paper's window 0.03 <= r <= 0.10 m, 0.005 <= z <= 0.030 m, times ``scale``.
+
+    The paper's window ends 7 mm below its free surface ("data at the walls and the free surface are
+    not included"). A run with a lower fill height would reach into its dilute surface layer at
+    z = 0.030 m, so the top is also kept 7 mm (times ``scale``) below the local free surface
+    (``surface_height`` of the fields, where present).
+    """
     s = paper_scale(fields) if scale is None else float(scale)
     r, z = fields["r"].values[:, None], fields["z"].values[None, :]
+    top = np.full(r.shape, PAPER_WINDOW_Z[1] * s)
+    if "surface_height" in fields:
+        surface = np.asarray(fields["surface_height"].values, dtype=float)[:, None]
+        top = np.where(np.isfinite(surface), np.minimum(top, surface - PAPER_WINDOW_DEPTH * s), top)
     return ((r >= PAPER_WINDOW_R[0] * s) & (r <= PAPER_WINDOW_R[1] * s)
-            & (z >= PAPER_WINDOW_Z[0] * s) & (z <= PAPER_WINDOW_Z[1] * s))
+            & (z >= PAPER_WINDOW_Z[0] * s) & (z <= top))
 
 
 def _values(ds: xr.Dataset, name: str) -> np.ndarray:

@@ -47,6 +47,23 @@ def test_window_is_scaled_with_R_o():
     assert r.min() >= 0.015 and r.max() <= 0.05
 
 
+def test_window_stays_7_mm_below_the_local_free_surface():
+    ds = make_fields()
+    r, z = ds["r"].values, ds["z"].values
+    assert z.max() > 0.03  # the synthetic grid reaches above the paper's window top
+    full = M.window_mask(ds)
+    surface = np.full(r.size, 0.025)
+    surface[r > 0.06] = 0.020  # lower surface further out, as where the band dilates
+    ds["surface_height"] = ("r", surface)
+    m = M.window_mask(ds)
+    assert (m <= full).all() and m.sum() < full.sum()
+    top = np.array([z[row].max() if row.any() else np.nan for row in m])
+    inner, outer = (r >= 0.03) & (r <= 0.06), (r > 0.06) & (r <= 0.10)
+    assert np.nanmax(top[inner]) <= 0.018 + 1e-12 and np.nanmax(top[outer]) <= 0.013 + 1e-12
+    dz = z[1] - z[0]
+    assert np.nanmax(top[inner]) > 0.018 - dz - 1e-12  # nothing more than the 7 mm is cut
+
+
 def test_fit_through_origin_se_and_nan():
     k, se, n = M.fit_through_origin([1, 2, 3, np.nan], [2, 4, 6, 1])
     assert (k, se, n) == (2.0, 0.0, 3)
