@@ -8,7 +8,10 @@ surface variables dim (r,)), which refuse before ``compute``.
 ``compute_fields(snapshot_path, out_path, settings)`` writes the dataset as a
 ``ringshear.fields`` NetCDF file.
 
-How each field is made (all sums are kernel-weighted, W_pk rows sum to 1):
+How each field is made (all sums are kernel-weighted, W_pk rows sum to 1;
+bins weight each particle by the fraction of its volume in each cell by default,
+``FieldSettings.weighting`` 'volume', or put it whole in its centre's cell, 'centre';
+the gauss kernel ignores the weighting):
   per snapshot t and cell k the extensive sums S_tk = Σ_p W_pk q_p of
   q = 1, m, V_p, contacts, m v, m v/r, m v⊗v, V_p fabric, stress moments are
   formed, with vectors and tensors rotated to cylindrical components with each
@@ -51,7 +54,7 @@ import xarray as xr
 from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
 
 from . import continuum as law
-from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, Grid, cylindrical_sym6, cylindrical_tens9,
+from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, WEIGHTINGS, Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
 from .schema import (FIELD_VARS, MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
@@ -73,6 +76,14 @@ STRESS_CONVENTION = {
             "partners and seam images; centre to wall contact point), midpoint rule with {n_q} points per branch, "
             "compressive positive",
 }
+WEIGHTING_DEFINITION = {
+    "volume": "bins: each particle's weight in a cell is the fraction of its sphere's volume inside the toroidal "
+              "cell (Latzel-Luding volume weight, paper eq. 1), by a fixed 48-point equal-volume quadrature of the "
+              "ball (4 shells x 12 spiral points, marginals at the ball's quantiles), renormalised over the grid "
+              "(rows sum to 1); contact branch points (stress_integration line) are binned by position",
+    "centre": "bins: each particle's whole volume, mass and contacts in the cell holding its centre (Heaviside)",
+    "none": "gauss: Gaussian kernel of the particle centres; the weighting setting does not apply",
+}
 UNMASKED = ("n_particles", "rho", "nu")  # extensive densities stay defined (0) in empty cells: mass is conserved
 
 
@@ -93,6 +104,7 @@ class FieldSettings:
     stage: str = "shear"          # schema stage of the snapshot file ('ringshear.<stage>')
     stress_integration: str = "point"  # normal stress: 'point' (engine moments at centres) or 'line' (branches)
     line_points: int = 4          # midpoint-rule points per branch vector (stress_integration 'line')
+    weighting: str = "volume"     # bins: 'volume' (fraction of each sphere per cell, paper eq. 1) or 'centre'
 
     def __post_init__(self):
         if self.method not in KERNELS:
@@ -110,6 +122,8 @@ class FieldSettings:
         if self.stress_integration not in STRESS_INTEGRATIONS:
             raise ValueError(f"FieldSettings.stress_integration = {self.stress_integration!r}, allowed: "
                              f"{STRESS_INTEGRATIONS}")
+        if self.weighting not in WEIGHTINGS:
+            raise ValueError(f"FieldSettings.weighting = {self.weighting!r}, allowed: {WEIGHTINGS}")
         if not (isinstance(self.line_points, int) and self.line_points >= 1):
             raise ValueError(f"FieldSettings.line_points = {self.line_points!r}, must be an integer >= 1")
 
@@ -217,7 +231,7 @@ class ContinuumFields:
         z_top = st.z_max if st.z_max is not None else float(positions[..., 2].max() + radius.max())
         z_bottom = min(0.0, float(positions[..., 2].min()))  # the bottom wall is z = 0
         grid = make_grid(float(geom["R_i"]), float(geom["R_o"]), st.dr, z_bottom, z_top, st.dz, wedge)
-        weights_fn = make_kernel(grid, st.method, st.width)
+        weights_fn = make_kernel(grid, st.method, st.width, st.weighting)
 
         vol_p = 4.0 / 3.0 * math.pi * radius ** 3
         sums = np.zeros((sel.size, grid.n_cells, nq))
@@ -246,7 +260,7 @@ class ContinuumFields:
                     np.asarray(snap["stress_moment"].values, dtype=float)[mobile], phi)
             if has_spin:
                 q[:, layout["spin"]] = cylindrical_vectors(np.asarray(snap["spin"].values, dtype=float)[mobile], phi)
-            weights = weights_fn(r, pos[:, 2])
+            weights = weights_fn(r, pos[:, 2], radius)
             sums[j] = weights.T @ q
             if line:
                 cs = rebuild_contacts(positions_all[j], radius_all, glued_all, contact_geom, k_n)
@@ -286,6 +300,8 @@ class ContinuumFields:
         geom = res["geom"]
         ds.attrs.update({
             "method": st.method, "kernel_width": st.width if st.method == "gauss" else 0.0,
+            "weighting": st.weighting if st.method == "bins" else "none",
+            "weighting_definition": WEIGHTING_DEFINITION[st.weighting if st.method == "bins" else "none"],
             "dr": grid.dr, "dz": grid.dz, "settings": json.dumps(asdict(st), default=str),
             "window_start": float(res["times"][0]), "window_end": float(res["times"][-1]),
             "n_snapshots": int(res["times"].size), "d0": res["consts"]["d0"],

@@ -15,7 +15,8 @@ FIELD_VARS: dict[str, tuple[str, str]] = {
     "volume": ("m3", "volume of the toroidal cell inside the wedge, Theta (r_hi^2 - r_lo^2)/2 dz"),
     "n_particles": ("1", "mean number of mobile particles per cell and snapshot (sum of kernel weights)"),
     "rho": ("kg m-3", "mass density of mobile particles"),
-    "nu": ("1", "volume fraction nu = sum V_p / V"),
+    "nu": ("1", "volume fraction nu = sum_p w_p V_p / V, w_p the kernel weight (bins: see global attribute "
+                "weighting)"),
     "C": ("1", "coordination number, contacts with other particles (mobile or glued) per mobile particle"),
     "C_walls": ("1", "coordination number including contacts with the smooth walls"),
     "trF": ("1", "trace of the fabric tensor F = (1/V) sum_p V_p sum_c n (x) n"),

@@ -82,7 +82,8 @@ def test_uniform_cylindrical_stress_is_recovered(make_snapshots):
     sym = 0.5 * (m9 + m9.reshape(m9.shape[:2] + (3, 3)).transpose(0, 1, 3, 2).reshape(m9.shape))
     ds["stress_moment"] = (ds.stress_moment.dims, m9)
     ds["stress_moment_normal"] = (ds.stress_moment_normal.dims, sym[..., [0, 4, 8, 1, 2, 5]])
-    out = ContinuumFields(FieldSettings(z_max=n_z * dz)).compute(ds).to_dataset()
+    # the moments are built for Heaviside bins (share V_k/N_k of the centre's cell): 'centre' weighting
+    out = ContinuumFields(FieldSettings(z_max=n_z * dz, weighting="centre")).compute(ds).to_dataset()
     assert out.sizes == {"r": n_r, "z": n_z}
     ok = out.n_particles >= 2
     names = ["rr", "rphi", "rz", "phir", "phiphi", "phiz", "zr", "zphi", "zz"]
@@ -156,8 +157,8 @@ def test_simple_cubic_lattice_nu_and_C(method):
     assert np.allclose(out.g2_walls.values[np.isfinite(out.g2_walls.values)], 1.0)
 
 
-@pytest.mark.parametrize("method", ["bins", "gauss"])
-def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method):
+@pytest.mark.parametrize("method, weighting", [("bins", "centre"), ("bins", "volume"), ("gauss", "volume")])
+def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method, weighting):
     """Issue 4's crystal: touching equal spheres (overlap 1e-4 d, so that the engine sees the contacts) on
     an FCC lattice filling 0.03 < r < 0.09 m, 0 < z < 0.02 m of the periodic wedge (the lattice maps onto
     itself across the seam). C comes from the engine's own contact counts (measure() on the static lattice)."""
@@ -171,7 +172,7 @@ def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method):
     pos = fcc_positions(a, 0.03, 0.09, 0.0, height, wedge, z0=a / 4)
     ds, rec = engine_snapshot(pos, radius)
     st = FieldSettings(method=method, dr=5e-3, dz=a, width=1.5e-3, z_max=height + radius,
-                       stress_integration="line")
+                       stress_integration="line", weighting=weighting)
     out = ContinuumFields(st).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     # cells whose kernel reaches no particle of the crystal's surface (bins: the cell; gauss: 3 w about the centre)

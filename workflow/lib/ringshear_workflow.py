@@ -209,7 +209,7 @@ def job_scene(scene_json_text: str, threads: int):
 #: config analysis key -> keyword of analysis.fields.FieldSettings
 FIELD_SETTING_NAMES = {"t_start": "t_start", "t_end": "t_end", "dr": "dr", "dz": "dz", "method": "method",
                        "kernel_width": "width", "stress_integration": "stress_integration",
-                       "line_points": "line_points"}
+                       "line_points": "line_points", "weighting": "weighting"}
 
 
 def canonical_json(data: Any) -> str:

@@ -52,6 +52,7 @@ properties:
       kernel_width: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.001, description: "width w of the Gaussian kernel, cut at 3 w (method gauss only), m"}
       stress_integration: {type: string, enum: [point, line], default: point, description: "normal-force stress: each contact's f (x) l at the particle centre (the paper's eq. 4) or spread along its branch vector (MercuryCG line integral, contacts rebuilt from positions)"}
       line_points: {type: integer, minimum: 1, maximum: 64, default: 4, description: "quadrature points per branch vector (stress_integration line only), 1"}
+      weighting: {type: string, enum: [centre, volume], default: volume, description: "bins: each particle weighted by the fraction of its volume in each cell (paper eq. 1, Latzel-Luding) or put whole in the cell of its centre; method gauss ignores it"}
       bands:
         type: object
         additionalProperties: false
