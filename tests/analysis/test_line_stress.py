@@ -91,7 +91,7 @@ def test_line_integral_conserves_sum_of_f_outer_b(disordered_packing, method):
 
 def test_line_and_point_agree_on_bins_much_larger_than_particles(disordered_packing):
     ds = disordered_packing[0]
-    big = dict(method="bins", dr=10e-3, dz=6e-3, z_max=0.012)
+    big = dict(method="bins", dr=10e-3, dz=6e-3, z_max=0.012, weighting="centre")  # the engine's attribution
     point = ContinuumFields(FieldSettings(**big)).compute(ds).to_dataset()
     line = ContinuumFields(FieldSettings(stress_integration="line", **big)).compute(ds).to_dataset()
     assert point.attrs["stress_integration"] == "point"
@@ -133,7 +133,7 @@ def test_a_contact_straddling_a_cell_edge_splits_by_branch_length():
     ds, grid, fd = _two_contacts(0.3, 0.6)
     st = dict(method="bins", dr=5e-3, dz=4e-3, z_max=0.012, min_particles=0.0)
     line = ContinuumFields(FieldSettings(stress_integration="line", line_points=10, **st)).compute(ds).to_dataset()
-    point = ContinuumFields(FieldSettings(**st)).compute(ds).to_dataset()
+    point = ContinuumFields(FieldSettings(weighting="centre", **st)).compute(ds).to_dataset()
     assert (line.sizes["r"], line.sizes["z"]) == grid.shape
     # radial pair: 3 of the 10 quadrature points lie inside r_e; f_n |b| n (x) n = f_n d e_r e_r
     assert _cell_moment(line, "sigma_rr", 7, 2) == pytest.approx(0.3 * fd, rel=1e-9)
