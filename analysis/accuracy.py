@@ -252,13 +252,16 @@ def goal_checks(data: dict, tau_ref: float, st: dict) -> dict:
     |d(tau/p)| to goal_tau_over_p x tau/p of the reference, and cost_ratio to goal_cost_ratio, each met
     where <= 1; ``goal_met`` where all three are (a NaN, e.g. a failed fit, is not met)."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        ratios = {"goal_R_c_ratio": np.abs(data["R_c_dev"]) / st["goal_R_c"],
-                  "goal_tau_over_p_ratio": np.abs(data["tau_over_p_dev"]) / (st["goal_tau_over_p"] * abs(tau_ref)),
-                  "goal_cost_ratio": np.asarray(data["cost_ratio"], float) / st["goal_cost_ratio"]}
+        tol = {"R_c": st["goal_R_c"], "tau_over_p": st["goal_tau_over_p"] * abs(tau_ref)}
+        ratios = {f"goal_{q}_ratio": np.abs(data[q + "_dev"]) / t for q, t in tol.items()}
+        ratios["goal_cost_ratio"] = np.asarray(data["cost_ratio"], float) / st["goal_cost_ratio"]
         met = np.ones(len(data["cost_ratio"]), bool)
         for r in ratios.values():
             met &= np.isfinite(r) & (r <= 1.0)
-    return {**ratios, "goal_met": met.astype(np.int8)}
+        spare = met.copy()   # also with one standard error added to each deviation
+        for q, t in tol.items():
+            spare &= (np.abs(data[q + "_dev"]) + np.nan_to_num(data[q + "_dev_se"], nan=np.inf)) <= t
+    return {**ratios, "goal_met": met.astype(np.int8), "goal_met_1se": spare.astype(np.int8)}
 
 
 def _annotate(ds: xr.Dataset, st: dict) -> None:
@@ -283,6 +286,8 @@ def _annotate(ds: xr.Dataset, st: dict) -> None:
         "goal_tau_over_p_ratio": ("1", f"|tau_over_p deviation| / ({st['goal_tau_over_p']:g} x the reference's)"),
         "goal_cost_ratio": ("1", f"cost_ratio / {st['goal_cost_ratio']:g}"),
         "goal_met": ("1", "1 if every goal ratio is <= 1"),
+        "goal_met_1se": ("1", "1 if the goal is met also with one standard error added to the R_c and tau_over_p "
+                              "deviations"),
         "settings": ("1", "knobs of a combination, in the point-name tags ('' for one-knob points)"),
         "value": ("1", "value of the knob (units in value_units)"),
         "knob": ("1", "the knob changed at this point ('reference' for the reference)"),
@@ -447,7 +452,12 @@ def combination_sentences(ds: xr.Dataset) -> list[str]:
         if not float(d["goal_tau_over_p_ratio"]) <= 1.0:
             missed.append(f"|τ|/p off by {_fmt(rel * abs(float(d['tau_over_p_dev'])), 3)} % > "
                           f"{100 * st['goal_tau_over_p']:g} %")
-        verdict = "meets the goal" if int(d["goal_met"]) else "does not meet the goal (" + "; ".join(missed) + ")"
+        if not int(d["goal_met"]):
+            verdict = "does not meet the goal (" + "; ".join(missed) + ")"
+        elif int(d["goal_met_1se"]):
+            verdict = "meets the goal, also with one standard error added to its deviations"
+        else:
+            verdict = "meets the goal, but not with one standard error added to its deviations (at the edge)"
         cpu = (f" (CPU time {_fmt(float(d['cpu_time']))} s, {_fmt(float(d['cpu_cost_ratio']), 2)} of the "
                f"reference's)" if np.isfinite(float(d["cpu_cost_ratio"])) else "")
         out.append(f"Combination {c} ({d['settings'].item()}): {_fmt(float(d['wall_time']))} s, "
@@ -456,7 +466,8 @@ def combination_sentences(ds: xr.Dataset) -> list[str]:
                    f"|τ|/p {_dev(d, 'tau_over_p', rel)} %: {verdict}.")
     best = chosen_combination(ds)
     if best["meets_goal"]:
-        out.append(f"Cheapest combination that meets the goal: {best['point']} "
+        spare = "with one standard error to spare" if best["with_1se"] else "(none with one standard error to spare)"
+        out.append(f"Cheapest combination that meets the goal {spare}: {best['point']} "
                    f"({_pct(best['cost_ratio'])} of the reference's cost).")
     elif best["point"] is not None:
         out.append(f"No combination meets the goal; the closest is {best['point']} (largest goal ratio "
@@ -468,19 +479,22 @@ GOAL_RATIOS = {"goal_R_c_ratio": "R_c", "goal_tau_over_p_ratio": "|τ|/p", "goal
 
 
 def chosen_combination(ds: xr.Dataset) -> dict:
-    """The cheapest combination with goal_met, else the one whose largest goal ratio is smallest."""
+    """The cheapest combination that meets the goal with one standard error to spare, else the cheapest
+    that meets it, else the one whose largest goal ratio is smallest."""
     combos = combination_points(ds)
     if not combos:
-        return {"point": None, "meets_goal": False}
+        return {"point": None, "meets_goal": False, "with_1se": False}
     sel = ds.sel(point=combos)
-    met = sel["goal_met"].values == 1
+    met, spare = sel["goal_met"].values == 1, sel["goal_met_1se"].values == 1
     ratios = np.stack([np.nan_to_num(sel[k].values, nan=np.inf) for k in GOAL_RATIOS])
     worst = ratios.max(axis=0)
-    if met.any():
-        i = int(np.flatnonzero(met)[np.argmin(sel["cost_ratio"].values[met])])
+    pool = spare if spare.any() else met
+    if pool.any():
+        i = int(np.flatnonzero(pool)[np.argmin(sel["cost_ratio"].values[pool])])
     else:
         i = int(np.argmin(worst))
-    return {"point": combos[i], "meets_goal": bool(met[i]), "cost_ratio": float(sel["cost_ratio"].values[i]),
+    return {"point": combos[i], "meets_goal": bool(met[i]), "with_1se": bool(spare[i]),
+            "cost_ratio": float(sel["cost_ratio"].values[i]),
             "wall_time": float(sel["wall_time"].values[i]), "worst_ratio": float(worst[i]),
             "worst_goal": list(GOAL_RATIOS.values())[int(np.argmax(ratios[:, i]))]}
 

@@ -125,18 +125,19 @@ def combo_study(wall, shift):
     (10.5, {"R_c": 0.0019, "tau_over_p": 0.039}, False, "cost 0.105 > 0.1"),
     (9.0, {"R_c": -0.0021}, False, "R_c off by 2.1 mm > 2 mm"),
     (9.0, {"tau_over_p": -0.041}, False, "|τ|/p off by 10.2 % > 10 %"),
-    (9.0, {"C": 5.0, "nu": 0.1}, True, ""),                          # nu, C, W are not part of the goal
+    (9.0, {"R_c": 0.0019, "C": 5.0, "nu": 0.1}, True, ""),           # nu, C, W are not part of the goal
 ])
 def test_goal_verdict_flips_at_the_goal(wall, shift, met, why):
     ds = combo_study(wall, shift)
     assert int(ds.sel(point="acc_combox")["goal_met"]) == int(met)
     text = " ".join(acc.combination_sentences(ds))
-    assert "acc_combox (dt_fraction10 f_o0.4)" in text and (": meets the goal." in text) == met
+    assert "acc_combox (dt_fraction10 f_o0.4)" in text and (": meets the goal, " in text) == met
     if not met:
         assert f"does not meet the goal ({why})" in text
         assert "No combination meets the goal; the closest is acc_combox" in text
-    else:
-        assert "Cheapest combination that meets the goal: acc_combox (9 % of the reference's cost)" in text
+    else:   # 1.9 mm + its 0.71 mm standard error would leave the goal
+        assert ("Cheapest combination that meets the goal (none with one standard error to spare): acc_combox "
+                "(9 % of the reference's cost)") in text
     assert acc.summary_paragraph(ds).endswith(text)
 
 
@@ -156,7 +157,13 @@ def test_combination_rows():
     two = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 8.0, {"R_c": 0.001}),
                        combo("acc_combob", 6.0, {"R_c": 0.0015}), combo("acc_comboc", 4.0, {"R_c": 0.003})],
                       "acc_ref")
-    assert acc.chosen_combination(two)["point"] == "acc_combob"
+    assert acc.chosen_combination(two)["point"] == "acc_comboa"      # b meets the goal, not with 1 se to spare
+    assert int(two["goal_met"].sel(point="acc_combob")) == 1 and int(two["goal_met_1se"].sel(point="acc_combob")) == 0
+    assert "acc_combob (dt_fraction10 f_o0.4): 6 s" in " ".join(acc.combination_sentences(two))
+    assert "but not with one standard error added to its deviations" in " ".join(acc.combination_sentences(two))
+    three = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_combob", 6.0, {"R_c": 0.0015}),
+                         combo("acc_comboc", 4.0, {"R_c": 0.003})], "acc_ref")
+    assert acc.chosen_combination(three)["point"] == "acc_combob"    # none with 1 se to spare: the cheapest met
     none = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 30.0),
                         combo("acc_combob", 12.0, {"R_c": 0.0021})], "acc_ref")
     best = acc.chosen_combination(none)
