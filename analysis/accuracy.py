@@ -543,6 +543,7 @@ def plot_study(ds: xr.Dataset, path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     st = json.loads(ds.attrs["settings"])
     ref = ds.attrs["reference"]
@@ -579,6 +580,7 @@ def plot_study(ds: xr.Dataset, path) -> Path:
         ax.axhline(line, color="grey", lw=0.8, ls=":")
         if np.any(np.isfinite(ds["wall_time"].values) & (ds["wall_time"].values > 0)):
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())   # minor labels overlap
         ax.set_xlabel("wall time to produce the point, s")
         ax.set_ylabel(ylabel)
     axes[0].legend(fontsize=7)
