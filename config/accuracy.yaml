@@ -9,6 +9,19 @@
 # Estimated cost on 2 cores (2 jobs of 1 thread at ~3e6 particle-steps/s each): reference
 # ~10 min, the whole study ~60-70 min (dt40, fo0.05, wedge60, kn400 ~20 min each; the cheap
 # ends ~5 min; analysis-only points seconds).
+# The reference is pinned here (scene_defaults' geometry, shear and dt, and the analysis window of
+# the default config as it was when the study was made), so the study does not move when
+# config/config.yaml's default profile is changed to settings chosen FROM this study.
+scene_defaults:
+  geometry: {R_i: 0.016, R_s: 0.085, R_o: 0.110, wedge_angle_deg: 30.0}
+  shear: {f_o: 0.1, duration: 4.0, snapshot_interval: 0.05, energy_interval: 0.01, checkpoint_interval: 1.0}
+  preparation: {max_time: 0.6, dt_factor: 1.0}
+  numerics: {dt: 2.0e-5}
+analysis:
+  t_start: 1.0
+  t_end: 4.0
+  dr: 0.0025
+  dz: 0.0028
 accuracy_cost:
   reference:
     fill_height: 0.012
