@@ -47,7 +47,7 @@ def test_threads_are_not_part_of_the_scene_param(cfg):
     assert rw.scene_json(cfg, name, "shear") == text
 
 
-@pytest.mark.parametrize("config_name", ["config.yaml", "smoke.yaml", "paper.yaml"])
+@pytest.mark.parametrize("config_name", ["config.yaml", "standard.yaml", "smoke.yaml", "paper.yaml"])
 def test_shipped_configs_are_valid(config_name):
     cfg = rw.validate_config(load_yaml(ROOT / "config" / config_name), SCHEMA)
     for name in rw.scene_names(cfg):
