@@ -1,17 +1,20 @@
 # ringshear default: a reduced-scale reproduction of every figure on a 2-core machine, in minutes.
 # Every key is documented in config/README.md. Write numbers as 1.0e-3, never 1e-3.
-# Chosen from the accuracy-cost study (reports/accuracy/combinations.md, point acc_comboslow): against
-# its reference (the standard profile's H = 0.012 m, mu = 0.4 scene at dt = t_c,min/20) this setting
-# moves R_c by +0.14 +- 0.24 mm, W by +0.59 +- 0.30 mm and |tau|/p by +3 +- 3.5 %, at 0.094 of the
-# reference's wall time. config/standard.yaml is the former default (30-degree wedge, 4 s, 60
-# snapshots: about 25 min on 2 cores) for better statistics; config/paper.yaml the paper's scale.
+# Chosen from the accuracy-cost study (reports/accuracy/combinations.md): its cheapest setting that meets
+# the goal (acc_comboslow: 15-degree wedge, dt = t_c,min/11, averaged over 0.25-1.05 s) held at the
+# study's scene (H = 0.012 m, mu = 0.4) but not in the grid's deepest layer (H = 0.03 m: the band had not
+# settled, R_c 3.7 mm outward of the standard profile's), so the default shears 2 s and averages 1-2 s.
+# Measured at the study's scene against its reference (dt = t_c,min/20, 30-degree wedge, 4 s): R_c
+# +0.13 +- 0.18 mm, W +0.31 +- 0.26 mm, |tau|/p +5.9 +- 3.6 %, at 0.09 of its CPU time (21.6 s vs
+# 241 s). config/standard.yaml is the former default (30-degree wedge, 4 s, 60 snapshots: about 25
+# min on 2 cores) for better statistics; config/paper.yaml the paper's scale.
 # What is reduced against the paper, and why:
 # - a 15-degree wedge instead of the quarter ring (periodic, so the physics is the same per unit
 #   angle; 6x fewer particles); R_i = 0.0314 m instead of 0.0147 m, because the periodic images
 #   need R_i sin(7.5 deg) > 1.05 x the neighbour cut-off (the paper calls its small R_i artificial);
 # - three fill heights per friction coefficient (enough to fit the 5/2 law) up to 0.03 m;
 # - f_o = 0.1 s-1 instead of 0.01 s-1 (the flow is rate-independent in experiment), sheared for
-#   1.05 s and averaged over 0.25-1.05 s (17 snapshots; the study: window and start within noise);
+#   2 s (0.2 turns) and averaged over 1-2 s (21 snapshots);
 # - dt = 2e-5 s = t_c,min / 11 instead of 5e-6 s (the study: within tolerance at 55 % of the cost).
 grid:
   fill_height: [0.012, 0.02, 0.03]   # m
@@ -24,7 +27,7 @@ scene_defaults:
     wedge_angle_deg: 15.0
   shear:
     f_o: 0.1
-    duration: 1.05
+    duration: 2.0
     snapshot_interval: 0.05
     energy_interval: 0.01
     checkpoint_interval: 0.5
@@ -35,8 +38,8 @@ scene_defaults:
     dt: 2.0e-5
 scene_overrides: {}
 analysis:
-  t_start: 0.25
-  t_end: 1.05
+  t_start: 1.0
+  t_end: 2.0
   dr: 0.0025
   dz: 0.0028
   method: bins
