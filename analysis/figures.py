@@ -258,7 +258,8 @@ def fig2(fields_by_mu, stem) -> list[Path]:
             _empty(b)
         caption = ("Fig. 2 (paper): left, trace of the fabric trF against νC in the paper's window "
                    "0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m (times R_o/0.110) and at least 7 mm (times R_o/0.110) "
-                   "below the local free surface, as the paper's window is below its own; dashed identity, "
+                   "below the local free surface and 10 mm from the inner cylinder, as the paper's window is; "
+                   "dashed identity, "
                    "solid trF = g2 νC fitted by least squares through the origin. Right, pressure p against trF, "
                    "filled symbols γ̇ > 0.08 s-1 (times f_o/0.01 s-1). " + "; ".join(notes) + "."
                    + _missing_text(fields))

@@ -104,6 +104,8 @@ def rate_scale(ds: xr.Dataset) -> float:
 
 #: depth below the free surface of the top of the paper's window: 0.037 m (its H at mu = 0) - 0.030 m
 PAPER_WINDOW_DEPTH = 0.007
+#: distance of the paper's window from its outer wall, 0.110 m - 0.10 m; kept from the inner wall too
+PAPER_WALL_GAP = 0.010
 
 
 def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
@@ -112,15 +114,19 @@ def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
     The paper's window ends 7 mm below its free surface ("data at the walls and the free surface are
     not included"). A run with a lower fill height would reach into its dilute surface layer at
     z = 0.030 m, so the top is also kept 7 mm (times ``scale``) below the local free surface
-    (``surface_height`` of the fields, where present).
+    (``surface_height`` of the fields, where present), and a cell with a larger inner cylinder keeps
+    at least 10 mm (times ``scale``) from it, the window's distance from the outer wall.
     """
     s = paper_scale(fields) if scale is None else float(scale)
     r, z = fields["r"].values[:, None], fields["z"].values[None, :]
+    # a cell with a larger inner cylinder keeps the paper's distance from it (its window starts 10 mm
+    # past its own outer limit's wall gap: r >= 0.03 m is 15 mm from R_i = 0.0147 m, r <= 0.10 m 10 mm from R_o)
+    r_lo = max(PAPER_WINDOW_R[0] * s, float(fields.attrs.get("R_i", 0.0)) + PAPER_WALL_GAP * s)
     top = np.full(r.shape, PAPER_WINDOW_Z[1] * s)
     if "surface_height" in fields:
         surface = np.asarray(fields["surface_height"].values, dtype=float)[:, None]
         top = np.where(np.isfinite(surface), np.minimum(top, surface - PAPER_WINDOW_DEPTH * s), top)
-    return ((r >= PAPER_WINDOW_R[0] * s) & (r <= PAPER_WINDOW_R[1] * s)
+    return ((r >= r_lo) & (r <= PAPER_WINDOW_R[1] * s)
             & (z >= PAPER_WINDOW_Z[0] * s) & (z <= top))
 
 

@@ -306,7 +306,8 @@ def write_report(out_md, fields_by_scene: dict, bands_by_scene: dict, scaling_by
     else:
         lines += ["The run is at the paper's scale; every row is comparable.", ""]
     lines += ["Window of Fig. 2: 0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m times R_o/0.110, and at least 7 mm "
-              "(times R_o/0.110) below the local free surface (the paper's window ends 7 mm below its surface); "
+              "(times R_o/0.110) below the local free surface and 10 mm from the inner cylinder (the paper's "
+              "window ends 7 mm below its surface and 10 mm from its outer wall); "
               "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)). "
               "SE of cell means treats cells as independent.",
               "", f"Definition of the measured {PLATEAU_ONSET_DEFINITION}.",

@@ -64,6 +64,15 @@ def test_window_stays_7_mm_below_the_local_free_surface():
     assert np.nanmax(top[inner]) > 0.018 - dz - 1e-12  # nothing more than the 7 mm is cut
 
 
+def test_window_keeps_10_mm_from_a_larger_inner_cylinder():
+    ds = make_fields()
+    r = ds["r"].values
+    assert M.window_mask(ds)[r < 0.03].sum() == 0
+    ds.attrs["R_i"] = 0.0314
+    m = M.window_mask(ds)
+    assert m[r < 0.0414].sum() == 0 and m[(r >= 0.0414) & (r <= 0.10)].any()
+
+
 def test_fit_through_origin_se_and_nan():
     k, se, n = M.fit_through_origin([1, 2, 3, np.nan], [2, 4, 6, 1])
     assert (k, se, n) == (2.0, 0.0, 3)
