@@ -434,7 +434,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("export-vtk", help="write ParaView (VTK) files", description="Particles of a shear or "
                        "packing file: one .vtu per snapshot + a .pvd time series. Fields file: the (r, z) grid "
-                       "as one .vtu (revolved over the wedge with --revolve N).")
+                       "as one structured-grid .vts (revolved over the wedge with --revolve N).")
     e.add_argument("file", metavar="FILE.nc")
     e.add_argument("out_dir", metavar="DIR")
     sel = e.add_mutually_exclusive_group()

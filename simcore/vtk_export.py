@@ -12,15 +12,14 @@ Contract:
   periodic seam of the wedge), plus ``STEM.pvd``, a ParaView collection of
   the files with their simulated times (open it to get a time series).
 * ``export_fields(path, out_dir, revolve=0)`` writes, for a ``ringshear.fields``
-  file, ``STEM_fields.vtu``: the bin centres of the (r, z) grid as points in
-  the mid-plane of the wedge, joined by quads (a structured grid written as
-  an unstructured one), each (r, z) variable as point data; ``revolve = N``
-  sweeps the grid over the wedge angle in N azimuthal steps (hexahedra), so
-  the fields overlay the particles in 3D. Point k is bin (i_r, i_z) of plane
-  i_phi with k = (i_phi n_r + i_r) n_z + i_z, so a reader restores the grid
-  with ``reshape(n_phi, n_r, n_z)`` (n_phi = 1 unrevolved, N + 1 revolved).
+  file, ``STEM_fields.vts``: a VTK structured grid (``vtkStructuredGrid``) whose
+  points are the bin centres of the (r, z) grid, dimensions (n_r, n_z, n_phi),
+  in the mid-plane of the wedge (n_phi = 1), each (r, z) variable as point
+  data; ``revolve = N`` sweeps the grid over the wedge angle in N azimuthal
+  steps (n_phi = N + 1), so the fields overlay the particles in 3D. VTK's point
+  order is i_r fastest, then i_z, then i_phi.
 
-Files are written with ``meshio`` into a temporary folder next to ``out_dir``
+Particles are written with ``meshio``, fields with ``pyevtk``, into a temporary folder next to ``out_dir``
 and moved into place only when all of them are written, so a failure leaves
 no half-written output. Coordinates are Cartesian (m), the cell axis is z.
 """
@@ -222,9 +221,9 @@ def export_particles(path, out_dir, every: int | None = None, times=None, log=pr
 
 
 def export_fields(path, out_dir, revolve: int = 0, log=print) -> list[Path]:
-    """Write a fields file as an (r, z) grid (optionally revolved over the wedge) .vtu (see module docstring)."""
-    import meshio
+    """Write a fields file as an (r, z) structured grid (optionally revolved over the wedge), .vts (see above)."""
     import xarray as xr
+    from pyevtk.hl import gridToVTK
 
     path = Path(path)
     stage = file_stage(path)
@@ -243,31 +242,20 @@ def export_fields(path, out_dir, revolve: int = 0, log=print) -> list[Path]:
         for name, var in ds.data_vars.items():
             if set(var.dims) == {"r", "z"}:
                 arr = np.asarray(var.transpose("r", "z").values)
-                data[name] = (arr.astype(np.int32) if arr.dtype.kind in "iub" else arr.astype(np.float64)).ravel()
+                data[name] = arr.astype(np.int32) if arr.dtype.kind in "iub" else arr.astype(np.float64)
     if nr < 2 or nz < 2:
         raise ExportError(f"{path}: grid of {nr} x {nz} bins; allowed: at least 2 x 2")
-    ii, jj = np.meshgrid(np.arange(nr - 1), np.arange(nz - 1), indexing="ij")
-    base = (ii * nz + jj).ravel()
-    quads = np.stack([base, base + nz, base + nz + 1, base + 1], axis=1)
-    if revolve == 0:
-        phi = np.array([0.5 * wedge])
-        cells = [("quad", quads)]
-    else:
-        phi = np.linspace(0.0, wedge, revolve + 1)
-        npl = nr * nz
-        hexes = [np.concatenate([quads + k * npl, quads + (k + 1) * npl], axis=1) for k in range(revolve)]
-        cells = [("hexahedron", np.concatenate(hexes))]
-    R, Z = np.meshgrid(r, z, indexing="ij")
-    points = np.concatenate([np.stack([R.ravel() * math.cos(p), R.ravel() * math.sin(p), Z.ravel()], axis=1)
-                             for p in phi])
-    point_data = {name: np.tile(arr, phi.size) for name, arr in data.items()}
-    point_data["r"] = np.tile(R.ravel(), phi.size)
+    phi = np.array([0.5 * wedge]) if revolve == 0 else np.linspace(0.0, wedge, revolve + 1)
+    R, Z, PHI = np.meshgrid(r, z, phi, indexing="ij")  # (n_r, n_z, n_phi)
+    point_data = {name: np.ascontiguousarray(np.repeat(arr[:, :, None], phi.size, axis=2))
+                  for name, arr in data.items()}
+    point_data["r"] = np.ascontiguousarray(R)
     stem = path.name[:-3] if path.name.endswith(".nc") else path.name
-    name = f"{stem}_fields.vtu"
+    name = f"{stem}_fields.vts"
     staged = _StagedDir(out_dir)
     try:
-        meshio.Mesh(points, cells, point_data=point_data).write(staged.tmp / name, file_format="vtu",
-                                                                binary=True, compression="zlib")
+        gridToVTK(str(staged.tmp / name[:-4]), np.ascontiguousarray(R * np.cos(PHI)),
+                  np.ascontiguousarray(R * np.sin(PHI)), np.ascontiguousarray(Z), pointData=point_data)
         written = staged.commit()
     except BaseException:
         staged.abort()

@@ -18,7 +18,7 @@ import xarray as xr
 import yaml
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonDataModel import VTK_HEXAHEDRON, VTK_QUAD, VTK_VERTEX
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+from vtkmodules.vtkIOXML import vtkXMLStructuredGridReader, vtkXMLUnstructuredGridReader
 from vtkmodules.vtkIOXMLParser import vtkXMLDataParser
 
 from simcore import ncio
@@ -295,6 +295,23 @@ def read_vtu(path: Path):
     return grid
 
 
+def read_vts(path: Path):
+    """The vtkStructuredGrid of a .vts file, read by VTK's XML reader."""
+    assert path.is_file(), path
+    reader = vtkXMLStructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    assert grid.GetNumberOfPoints() > 0, f"VTK read no points from {path}"
+    return grid
+
+
+def dimensions(grid) -> tuple[int, int, int]:
+    dims = [0, 0, 0]
+    grid.GetDimensions(dims)
+    return tuple(dims)
+
+
 def point_array(grid, name: str) -> np.ndarray:
     arr = grid.GetPointData().GetArray(name)
     assert arr is not None, f"point data {name!r} missing"
@@ -383,29 +400,30 @@ def test_fields_grid_read_back_with_vtk(tiny_run, analysed, tmp_path):
     assert nr >= 3 and nz >= 3
     res = ringshear("export-vtk", analysed.fields, tmp_path / "f", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    grid = read_vtu(tmp_path / "f" / "fields_fields.vtu")
-    # the (r, z) grid: nr x nz bin centres (point k = i_r nz + i_z) joined by (nr - 1)(nz - 1) quads
+    grid = read_vts(tmp_path / "f" / "fields_fields.vts")
+    # a structured grid of the nr x nz bin centres (VTK point order: i_r fastest, then i_z, then i_phi)
+    assert dimensions(grid) == (nr, nz, 1)
     assert grid.GetNumberOfPoints() == nr * nz
-    assert grid.GetNumberOfCells() == (nr - 1) * (nz - 1)
     assert {grid.GetCellType(c) for c in range(grid.GetNumberOfCells())} == {VTK_QUAD}
-    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(nr, nz, 3)
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(nz, nr, 3).transpose(1, 0, 2)
     np.testing.assert_allclose(np.hypot(pts[..., 0], pts[..., 1]), np.broadcast_to(r[:, None], (nr, nz)))
     np.testing.assert_allclose(pts[..., 2], np.broadcast_to(z[None, :], (nr, nz)))
     np.testing.assert_allclose(np.arctan2(pts[..., 1], pts[..., 0]), np.pi / 4)  # mid-plane of the 90 deg wedge
     i, j = np.unravel_index(np.nanargmax(nu), nu.shape)  # one value: the densest cell
     assert nu[i, j] > 0.3
-    assert point_array(grid, "nu").reshape(nr, nz)[i, j] == nu[i, j]
-    np.testing.assert_array_equal(point_array(grid, "v_phi").reshape(nr, nz), v_phi)  # NaN where masked, too
+    assert point_array(grid, "nu").reshape(nz, nr).T[i, j] == nu[i, j]
+    np.testing.assert_array_equal(point_array(grid, "v_phi").reshape(nz, nr).T, v_phi)  # NaN where masked, too
 
     res = ringshear("export-vtk", analysed.fields, tmp_path / "w", "--revolve", 6, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    grid = read_vtu(tmp_path / "w" / "fields_fields.vtu")
+    grid = read_vts(tmp_path / "w" / "fields_fields.vts")
+    assert dimensions(grid) == (nr, nz, 7)
     assert grid.GetNumberOfPoints() == 7 * nr * nz and grid.GetNumberOfCells() == 6 * (nr - 1) * (nz - 1)
     assert grid.GetCellType(0) == VTK_HEXAHEDRON
-    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(7, nr, nz, 3)
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).reshape(7, nz, nr, 3)
     np.testing.assert_allclose(np.arctan2(pts[..., 1], pts[..., 0])[:, 0, 0], np.linspace(0, np.pi / 2, 7),
                                atol=1e-12)
-    assert point_array(grid, "nu").reshape(7, nr, nz)[3, i, j] == nu[i, j]
+    assert point_array(grid, "nu").reshape(7, nz, nr)[3, j, i] == nu[i, j]
     assert_refused(ringshear("export-vtk", analysed.fields, tmp_path / "x", "--every", 2, cwd=tmp_path),
                    "a fields file has none")
     assert not (tmp_path / "x").exists()
