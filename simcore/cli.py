@@ -261,7 +261,7 @@ def cmd_validate(args) -> int:
         if lib not in sys.path:
             sys.path.insert(0, lib)
         try:
-            from ringshear_workflow import ConfigError, full_scene, scene_names, validate_config
+            from ringshear_workflow import ConfigError, scene_names, validate_config
         except ImportError as exc:
             raise CLIError(f"{path}: looks like a workflow config (has 'grid:') but the workflow library "
                            f"({lib}) cannot be imported: {exc}") from exc
@@ -270,10 +270,7 @@ def cmd_validate(args) -> int:
             cfg = validate_config(data, schema)
         except (ConfigError, SceneError) as exc:
             raise CLIError(f"{path}: invalid workflow config:\n{exc}") from exc
-        names = scene_names(cfg)
-        errors = [f"config scene {n}: {e}" for n in names for e in run_interval_errors(full_scene(cfg, n))]
-        if errors:
-            raise CLIError(f"{path}: invalid workflow config:\n" + "\n".join(errors))
+        names = scene_names(cfg)  # validate_config also applied the shear run's interval rule to every scene
         _say(f"{path}: valid workflow config ({len(names)} scenes)")
         return EXIT_OK
     scene = load_scene(path)

@@ -60,6 +60,14 @@ def test_stress_integration_reaches_the_field_settings_and_is_checked():
     assert "analysis.line_points = 0" in msg
 
 
+def test_an_interval_that_is_not_a_whole_number_of_steps_is_refused_before_any_job():
+    def mutate(c):
+        c.setdefault("scene_defaults", {}).setdefault("shear", {})["snapshot_interval"] = 0.0123457
+    msg = invalid(mutate)
+    assert "shear.snapshot_interval = 0.0123457 s must be a whole multiple of numerics.dt" in msg
+    assert "config scene H" in msg
+
+
 def test_scene_defaults_checked_by_simcore_schema():
     msg = invalid(lambda c: c["scene_defaults"]["shear"].update(f_0=0.1))
     assert "scene_defaults" in msg and "f_0" in msg

@@ -439,6 +439,10 @@ def validate_config(config: dict, schema: dict | str | Path, check_scenes: bool 
         if a["t_end"] > scene.shear.duration + 1e-12:
             errors.append(f"config analysis.t_end = {a['t_end']} s: allowed: <= shear.duration = "
                           f"{scene.shear.duration} s of scene {n}")
+        # the shear run's own rule (intervals a whole number of steps), checked before any packing is made
+        from simcore.cli import run_interval_errors
+
+        errors += [f"config scene {n}: {e}" for e in run_interval_errors(scene)]
     if errors:
         raise ConfigError("\n".join(errors))
     return cfg
