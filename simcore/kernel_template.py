@@ -96,14 +96,36 @@ def _contact(dx, dy, dz, ai, aj, vrx, vry, vrz, wsx, wsy, wsz, sx, sy, sz, dt, k
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _wall_gap(w, x, y, z, r, P):
+    """Gap (m) between a centre at (x, y, z), r = sqrt(x^2 + y^2), and wall w, and the wall's unit normal
+    pointing into the cell: w = 0 the inner cylinder (particles outside it), 1 the outer cylinder, 2 the
+    bottom plane z = 0."""
+    if w == 0:
+        return r - P[R_I], x / r, y / r, 0.0
+    if w == 1:
+        return P[R_O] - r, -x / r, -y / r, 0.0
+    return z, 0.0, 0.0, 1.0
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _pair_distance(pos, i, j, sh, ct, st):
+    """d = x_i - x_j' (x_j' the partner, rotated by sh wedge angles across the seam) and |d|, m."""
+    xj, yj = pos[j, 0], pos[j, 1]
+    if PERIODIC and sh != 0:
+        xj, yj = rotate_z(xj, yj, ct, st * sh)
+    dx, dy, dz = pos[i, 0] - xj, pos[i, 1] - yj, pos[i, 2] - pos[j, 2]
+    return dx, dy, dz, math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _glued_velocity(x, y, omega):
     """Velocity of a point rigidly rotating about z at omega, m s-1."""
     return -omega * y, omega * x
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
-def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
-                   blocks, fbuf, tbuf, acc, P):
+def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,
+                   acc, P):
     """Forces and torques on every particle into fbuf/tbuf (per thread); the energy dissipated into acc.
 
     The power of the glued particles is not summed here, pair by pair: _reduce_and_kick gets it from
@@ -226,13 +248,13 @@ def compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr
                 lo, hi = r_in + ai, r_out - ai
                 r2i = xi * xi + yi * yi
                 if zi <= ai + margin or r2i <= lo * lo or r2i >= hi * hi:
-                    _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu)
+                    _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu)
         if ENERGY:
             acc[t, A_DISSIPATION] += e_dis
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu):
+def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu):
     """Contacts of mobile particle i with the inner and outer cylinders and the split bottom.
 
     Called only for particles within REBUILD_DISP of a wall (the caller tests that): a particle
@@ -246,12 +268,7 @@ def _walls(i, pos, vel, spin, radius, mass, wall_spring, fb, tb, acc, t, P, omeg
     dt = P[DT]
     k_n, k_t = P[K_N], P[K_T]
     for w in range(3):
-        if w == 0:  # inner cylinder, static; particle outside it
-            gap, ux, uy, uz = r - P[R_I], x / r, y / r, 0.0
-        elif w == 1:  # outer cylinder, rotating
-            gap, ux, uy, uz = P[R_O] - r, -x / r, -y / r, 0.0
-        else:  # bottom plane z = 0
-            gap, ux, uy, uz = z, 0.0, 0.0, 1.0
+        gap, ux, uy, uz = _wall_gap(w, x, y, z, r, P)
         if gap >= ai:
             if FRICTION:
                 if wall_spring[i, w, 0] != 0.0 or wall_spring[i, w, 1] != 0.0 or wall_spring[i, w, 2] != 0.0:
@@ -409,8 +426,8 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
                                    dt)
         if GLUED:
             n_far += place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_new, pos_built)
-        compute_forces(pos, vel, spin, radius, mass, n_mobile, glued_rot, start, nbr, shift, spring, wall_spring,
-                       blocks, fbuf, tbuf, acc, P)
+        compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,
+                       acc, P)
         glued_power = _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P,
                                        half)
         if ENERGY:
@@ -456,11 +473,7 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
     for i in prange(n):
         for e in range(start[i], start[i + 1]):
             j = nbr[e]
-            xj, yj = pos[j, 0], pos[j, 1]
-            if PERIODIC and shift[e] != 0:
-                xj, yj = rotate_z(xj, yj, ct, st * shift[e])
-            dx, dy, dz = pos[i, 0] - xj, pos[i, 1] - yj, pos[i, 2] - pos[j, 2]
-            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            dx, dy, dz, d = _pair_distance(pos, i, j, shift[e] if PERIODIC else 0, ct, st)
             delta = radius[i] + radius[j] - d
             if delta <= 0.0:
                 continue
@@ -495,12 +508,7 @@ def measure(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_sp
         x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
         r = math.sqrt(x * x + y * y)
         for w in range(3):
-            if w == 0:
-                gap, ux, uy, uz = r - P[R_I], x / r, y / r, 0.0
-            elif w == 1:
-                gap, ux, uy, uz = P[R_O] - r, -x / r, -y / r, 0.0
-            else:
-                gap, ux, uy, uz = z, 0.0, 0.0, 1.0
+            gap, ux, uy, uz = _wall_gap(w, x, y, z, r, P)
             if gap >= ai:
                 continue
             fn = P[K_N] * (ai - gap)
@@ -529,11 +537,7 @@ def contact_state(pos, radius, n_mobile, start, nbr, shift, spring, wall_spring,
     for i in range(pos.shape[0]):
         for e in range(start[i], start[i + 1]):
             j = nbr[e]
-            xj, yj = pos[j, 0], pos[j, 1]
-            if PERIODIC and shift[e] != 0:
-                xj, yj = rotate_z(xj, yj, ct, st * shift[e])
-            dx, dy, dz = pos[i, 0] - xj, pos[i, 1] - yj, pos[i, 2] - pos[j, 2]
-            delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy + dz * dz)
+            delta = radius[i] + radius[j] - _pair_distance(pos, i, j, shift[e] if PERIODIC else 0, ct, st)[3]
             if delta <= 0.0:
                 continue
             n_c += 1
@@ -546,7 +550,7 @@ def contact_state(pos, radius, n_mobile, start, nbr, shift, spring, wall_spring,
         x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
         r = math.sqrt(x * x + y * y)
         for w in range(3):
-            gap = r - P[R_I] if w == 0 else (P[R_O] - r if w == 1 else z)
+            gap = _wall_gap(w, x, y, z, r, P)[0]
             if gap >= ai:
                 continue
             delta = ai - max(gap, 1e-12 * ai)

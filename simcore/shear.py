@@ -170,9 +170,10 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
                 rate = (s - steps0) / (now - wall0)
                 eta = (n_total - s) / rate if rate > 0 else math.inf
                 ke, _ = sim.kinetic_potential()
+                _, overlap_max, n_contacts = sim.contact_state()  # one pass for both
                 log(f"shear {scene.name}: t = {state.time:.3f} of {sh.duration:g} s ({100 * s / n_total:.1f} %), "
-                    f"ETA {eta / 60:.1f} min, E_kin = {ke:.3g} J, overlap max = {sim.overlap_max:.3g} m, "
-                    f"contacts {sim.n_contacts}, {rate * state.n:.3g} particle-steps/s")
+                    f"ETA {eta / 60:.1f} min, E_kin = {ke:.3g} J, overlap max = {overlap_max:.3g} m, "
+                    f"contacts {n_contacts}, {rate * state.n:.3g} particle-steps/s")
         wall = time.perf_counter() - wall0
         rate = (sim.step_count - steps0) * state.n / wall if wall > 0 else math.nan
         path = writer.close({"wall_seconds": wall, "particle_steps_per_second": rate,

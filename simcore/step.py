@@ -298,8 +298,8 @@ class Simulator:
     # --- stepping -------------------------------------------------------------------
     def _args_forces(self, P):
         st = self.state
-        return (st.pos, st.vel, st.spin, st.radius, st.mass, st.n_mobile, self.glued_rot, self.start, self.nbr,
-                self.shift, self.spring, self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc, P)
+        return (st.pos, st.vel, st.spin, st.radius, st.n_mobile, self.start, self.nbr, self.shift, self.spring,
+                self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc, P)
 
     def _initial_forces(self) -> None:
         P0 = self.P.copy()

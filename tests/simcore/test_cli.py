@@ -284,26 +284,24 @@ def test_info_refuses_truncated_and_foreign_files(tiny_run, tmp_path):
 
 # ---------------------------------------------------------------- export-vtk, read back with VTK
 
-def read_vtu(path: Path):
-    """The vtkUnstructuredGrid of a .vtu file, read by VTK's XML reader."""
+def _read_xml(path: Path, reader_class):
     assert path.is_file(), path
-    reader = vtkXMLUnstructuredGridReader()
+    reader = reader_class()
     reader.SetFileName(str(path))
     reader.Update()
     grid = reader.GetOutput()
     assert grid.GetNumberOfPoints() > 0, f"VTK read no points from {path}"
     return grid
+
+
+def read_vtu(path: Path):
+    """The vtkUnstructuredGrid of a .vtu file, read by VTK's XML reader."""
+    return _read_xml(path, vtkXMLUnstructuredGridReader)
 
 
 def read_vts(path: Path):
     """The vtkStructuredGrid of a .vts file, read by VTK's XML reader."""
-    assert path.is_file(), path
-    reader = vtkXMLStructuredGridReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    grid = reader.GetOutput()
-    assert grid.GetNumberOfPoints() > 0, f"VTK read no points from {path}"
-    return grid
+    return _read_xml(path, vtkXMLStructuredGridReader)
 
 
 def dimensions(grid) -> tuple[int, int, int]:
