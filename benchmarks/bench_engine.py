@@ -7,8 +7,10 @@ paper's size - 34 519 mobile particles in the quarter ring (the original
 run's count) plus the glued wall particles - and times the shearing step on
 it for mu = 0.4 (friction + rotation compiled in) and mu = 0 (frictionless
 kernel), with 1 and 2 threads. ``--sizes`` adds the cost per particle-step
-for N from about 4 000 up to the paper's largest 64 000 (sectors phi < 5.6 ...
-90 degrees of one tall settled packing: same height and composition at every N). Also prints the compile
+for N from about 5 400 up to the paper's largest 64 000: one settled 15-degree
+wedge (periodic in phi) copied 1, 2, 3, 6 and 12 times around the axis into a
+15 ... 180-degree wedge, so height, composition and local structure are the
+same at every N and the copies join exactly at their seams. Also prints the compile
 time cold and from numba's cache, and the peak memory. Medians over repeats;
 the machine's load average is printed with the table.
 """
@@ -36,8 +38,11 @@ from simcore.step import Simulator  # noqa: E402
 
 PAPER_SCENE = {"name": "bench_paper", "filling": {"n_mobile": 34519, "seed": 1},
                "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
-TALL_SCENE = {"name": "bench_tall", "filling": {"n_mobile": 64000, "seed": 2},
-              "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+# a 15-degree wedge of about the paper's height (R_i = 0.0314 m: the narrowest wedge the seam allows at R_i)
+WEDGE_SCENE = {"name": "bench_wedge15", "filling": {"n_mobile": 5000, "seed": 3},
+               "geometry": {"R_i": 0.0314, "wedge_angle_deg": 15.0},
+               "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+SIZE_COPIES = (1, 2, 3, 6, 12)
 
 
 def packing(scene_dict: dict) -> Path:
@@ -50,18 +55,34 @@ def packing(scene_dict: dict) -> Path:
     return path
 
 
-def sector_state(state, angle_deg: float):
-    """The particles at azimuth phi < angle_deg of a packing (glued ones included): a smaller packing of the same
-    height and composition (the cut face at phi = angle is open)."""
+def _rotated(vectors: np.ndarray, angle: float) -> np.ndarray:
+    """Vectors (n, 3) rotated by angle (rad) about the z axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = vectors.copy()
+    out[:, 0] = c * vectors[:, 0] - s * vectors[:, 1]
+    out[:, 1] = s * vectors[:, 0] + c * vectors[:, 1]
+    return out
+
+
+def replicated_state(state, copies: int, wedge: float):
+    """A packing periodic in a wedge of ``wedge`` rad, copied ``copies`` times around the z axis: a packing
+    periodic in ``copies * wedge``, whose copies meet exactly as the original met its own images at the seam
+    (mobile particles of all copies first, then the glued ones)."""
     from simcore.step import State
 
-    phi = np.degrees(np.arctan2(state.pos[:, 1], state.pos[:, 0]))
-    keep = np.nonzero(phi < angle_deg + 1e-9)[0]
-    g = state.glued[keep]
-    return State(pos=state.pos[keep].copy(), vel=state.vel[keep].copy(), spin=state.spin[keep].copy(),
-                 radius=state.radius[keep].copy(), mass=state.mass[keep].copy(), glued=g,
-                 n_mobile=int(np.sum(g == 0)), glued_ref=state.pos[keep][g > 0].copy(),
-                 glued_turns=np.zeros(int(np.sum(g > 0)), np.int64))
+    blocks = (slice(0, state.n_mobile), slice(state.n_mobile, state.n))
+    angles = [c * wedge for c in range(copies)]
+
+    def stack(a, vector):
+        if a.shape[0] == 0:
+            return a.copy()
+        return np.concatenate([_rotated(a[b], t) if vector else a[b] for b in blocks for t in angles])
+
+    return State(pos=stack(state.pos, True), vel=stack(state.vel, True), spin=stack(state.spin, True),
+                 radius=stack(state.radius, False), mass=stack(state.mass, False), glued=stack(state.glued, False),
+                 n_mobile=state.n_mobile * copies,
+                 glued_ref=np.concatenate([_rotated(state.glued_ref, t) for t in angles]),
+                 glued_turns=np.zeros(state.n_glued * copies, np.int64))
 
 
 def median_rate(sim, steps: int, repeats: int) -> float:
@@ -162,17 +183,20 @@ def main(argv=None) -> None:
             print(f"  {key:<16} {1e3 * v:8.3f} ms  {share}")
     sizes = []
     if args.sizes:
-        # sectors phi < angle of the tall (64 000) settled packing: the same height, glued share and free
-        # surface at every N, so the cost per particle-step compares like with like (height cuts change them)
-        tall, _ = load_packing(packing(TALL_SCENE))
-        scene = load_scene({**TALL_SCENE, "material": {"mu": 0.4}})
-        for angle in (5.625, 11.25, 22.5, 45.0, 90.0):
-            st = sector_state(tall, angle)
+        # copies of one settled periodic wedge: the same height, glued share, free surface and local
+        # structure at every N (cut sectors of one big packing collapse sideways at their open faces)
+        wedge_state, _ = load_packing(packing(WEDGE_SCENE))
+        wedge_deg = WEDGE_SCENE["geometry"]["wedge_angle_deg"]
+        for copies in SIZE_COPIES:
+            st = replicated_state(wedge_state, copies, np.radians(wedge_deg))
+            geometry = {**WEDGE_SCENE["geometry"], "wedge_angle_deg": copies * wedge_deg}
+            scene = load_scene({**WEDGE_SCENE, "geometry": geometry, "material": {"mu": 0.4}})
             rate, info = throughput(scene, st, 1, args.steps, args.repeats)
-            sizes.append({"N": st.n, "wedge_deg": angle, "rate": rate, "ns_per_particle_step": 1e9 / rate,
-                          "glued_share": (st.n - st.n_mobile) / st.n,
-                          "list_entries_per_particle": info["list_entries_per_particle"]})
-            print(f"  N={st.n} (phi < {angle} deg): {rate:.3g} particle-steps/s", flush=True)
+            sizes.append({"N": st.n, "wedge_deg": copies * wedge_deg, "rate": rate,
+                          "ns_per_particle_step": 1e9 / rate, "glued_share": (st.n - st.n_mobile) / st.n,
+                          "list_entries_per_particle": info["list_entries_per_particle"],
+                          "contacts_per_particle": info["contacts_per_particle"], "rebuilds": info["rebuilds"]})
+            print(f"  N={st.n} ({copies} x {wedge_deg:g} deg): {rate:.3g} particle-steps/s", flush=True)
     comp = compile_times()
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -186,12 +210,13 @@ def main(argv=None) -> None:
     fr = {r["mu"]: r["rate"] for r in rows if r["threads"] == 1}
     print(f"frictionless / frictional step speed (1 thread): {fr[0.0] / fr[0.4]:.2f}x")
     if sizes:
-        print(f"\n{'N':>7} {'sector':>7} {'glued':>6} {'list/p':>6} {'particle-steps/s':>17} "
+        print(f"\n{'N':>7} {'wedge':>7} {'glued':>6} {'list/p':>6} {'contacts/p':>10} {'particle-steps/s':>17} "
               f"{'ns per particle-step':>21} {'vs median':>9}   (mu = 0.4, 1 thread)")
         mid = float(np.median([s["ns_per_particle_step"] for s in sizes]))
         for s in sizes:
             print(f"{s['N']:>7} {s['wedge_deg']:>6g}° {100 * s['glued_share']:>5.1f}% "
-                  f"{s['list_entries_per_particle']:>6.2f} {s['rate']:>17.3e} {s['ns_per_particle_step']:>21.1f} "
+                  f"{s['list_entries_per_particle']:>6.2f} {s['contacts_per_particle']:>10.2f} {s['rate']:>17.3e} "
+                  f"{s['ns_per_particle_step']:>21.1f} "
                   f"{s['ns_per_particle_step'] / mid:>9.2f}")
     print(f"\ncompile time (new process, make kernels + first steps): cold {comp['cold']:.1f} s, "
           f"from cache {comp['cached']:.2f} s")

@@ -123,6 +123,120 @@ def _glued_velocity(x, y, omega):
     return -omega * y, omega * x
 
 
+# contacts are handled in batches of at most BATCH: a branch-free pass over the neighbour list
+# compacts the touching pairs (their geometry) into a per-thread buffer; the buffer then gets the
+# partners' velocities and springs, the contact laws in one branch-free loop the compiler
+# vectorises, and the forces are added back to both particles. Row r of contact c is at
+# r * BATCH + c. (Measured: the per-entry branch "touching or not" of a one-pass loop is
+# mispredicted about every other entry and cost ~40 % of the step.)
+BATCH = 128
+(B_DX, B_DY, B_DZ, B_AI, B_AJ, B_VX, B_VY, B_VZ, B_WX, B_WY, B_WZ, B_SX, B_SY, B_SZ,
+ B_FX, B_FY, B_FZ, B_TX, B_TY, B_TZ) = range(20)
+N_BATCH_ROWS = 20
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _batch_laws(b, m, dt, k_n, k_t, g_n, g_t, mu):
+    """Contact laws of the m contacts in batch buffer b, in place: the force on i (B_F*), the torque
+    direction -n x f (B_T*) and the new spring (B_S*). Returns the energy dissipated, J."""
+    e_dis = 0.0
+    for c in range(m):
+        wsx = wsy = wsz = 0.0
+        if ROTATION:
+            wsx, wsy, wsz = b[B_WX * BATCH + c], b[B_WY * BATCH + c], b[B_WZ * BATCH + c]
+        sx = sy = sz = 0.0
+        if FRICTION:
+            sx, sy, sz = b[B_SX * BATCH + c], b[B_SY * BATCH + c], b[B_SZ * BATCH + c]
+        fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dis = _contact(
+            b[B_DX * BATCH + c], b[B_DY * BATCH + c], b[B_DZ * BATCH + c], b[B_AI * BATCH + c],
+            b[B_AJ * BATCH + c], b[B_VX * BATCH + c], b[B_VY * BATCH + c], b[B_VZ * BATCH + c],
+            wsx, wsy, wsz, sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu)
+        b[B_FX * BATCH + c] = fx
+        b[B_FY * BATCH + c] = fy
+        b[B_FZ * BATCH + c] = fz
+        if ROTATION:
+            b[B_TX * BATCH + c] = -(ny * fz - nz * fy)
+            b[B_TY * BATCH + c] = -(nz * fx - nx * fz)
+            b[B_TZ * BATCH + c] = -(nx * fy - ny * fx)
+        if FRICTION:
+            b[B_SX * BATCH + c] = sx
+            b[B_SY * BATCH + c] = sy
+            b[B_SZ * BATCH + c] = sz
+        if ENERGY:
+            e_dis += dis
+    return e_dis
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, ct, st, dt, k_n, k_t, g_n,
+                    g_t, mu):
+    """The m contacts compacted into b (geometry filled in): gather velocities and springs, apply the
+    contact laws, add forces and torques to owner and partner. Returns the energy dissipated, J."""
+    for c in range(m):
+        e = np.uint64(b_entry[c])
+        i = np.uint64(b_owner[c])
+        j = np.uint64(nbr[e])
+        vjx, vjy = vel[j, 0], vel[j, 1]
+        if ROTATION:
+            wjx, wjy = spin[j, 0], spin[j, 1]
+        if PERIODIC:
+            sh = shift[e]
+            if sh != 0:
+                s_ = st * sh
+                vjx, vjy = rotate_z(vjx, vjy, ct, s_)
+                if ROTATION:
+                    wjx, wjy = rotate_z(wjx, wjy, ct, s_)
+        b[B_VX * BATCH + c] = vel[i, 0] - vjx
+        b[B_VY * BATCH + c] = vel[i, 1] - vjy
+        b[B_VZ * BATCH + c] = vel[i, 2] - vel[j, 2]
+        if ROTATION:
+            ai, aj = b[B_AI * BATCH + c], b[B_AJ * BATCH + c]
+            b[B_WX * BATCH + c] = ai * spin[i, 0] + aj * wjx
+            b[B_WY * BATCH + c] = ai * spin[i, 1] + aj * wjy
+            b[B_WZ * BATCH + c] = ai * spin[i, 2] + aj * spin[j, 2]
+        if FRICTION:
+            b[B_SX * BATCH + c] = spring[e, 0]
+            b[B_SY * BATCH + c] = spring[e, 1]
+            b[B_SZ * BATCH + c] = spring[e, 2]
+    e_dis = _batch_laws(b, m, dt, k_n, k_t, g_n, g_t, mu)
+    for c in range(m):
+        e = np.uint64(b_entry[c])
+        i = np.uint64(b_owner[c])
+        j = np.uint64(nbr[e])
+        fx, fy, fz = b[B_FX * BATCH + c], b[B_FY * BATCH + c], b[B_FZ * BATCH + c]
+        if FRICTION:
+            spring[e, 0] = b[B_SX * BATCH + c]
+            spring[e, 1] = b[B_SY * BATCH + c]
+            spring[e, 2] = b[B_SZ * BATCH + c]
+        fb[i, 0] += fx
+        fb[i, 1] += fy
+        fb[i, 2] += fz
+        gx, gy = -fx, -fy  # force on j, rotated back into j's frame across the seam
+        if ROTATION:
+            # torque on i: (-a_i n) x f; on j: (-a_j n) x f (tangential part only contributes)
+            tx, ty, tz = b[B_TX * BATCH + c], b[B_TY * BATCH + c], b[B_TZ * BATCH + c]
+            ai, aj = b[B_AI * BATCH + c], b[B_AJ * BATCH + c]
+            tb[i, 0] += ai * tx
+            tb[i, 1] += ai * ty
+            tb[i, 2] += ai * tz
+            ux, uy = aj * tx, aj * ty
+        if PERIODIC:
+            sh = shift[e]
+            if sh != 0:
+                s_ = -st * sh
+                gx, gy = rotate_z(gx, gy, ct, s_)
+                if ROTATION:
+                    ux, uy = rotate_z(ux, uy, ct, s_)
+        fb[j, 0] += gx
+        fb[j, 1] += gy
+        fb[j, 2] -= fz
+        if ROTATION:
+            tb[j, 0] += ux
+            tb[j, 1] += uy
+            tb[j, 2] += aj * tz
+    return e_dis
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,
                    acc, P):
@@ -145,6 +259,9 @@ def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, 
     for t in prange(n_threads):
         fb = fbuf[t]
         tb = tbuf[t]
+        b = np.empty(N_BATCH_ROWS * BATCH)
+        b_entry = np.empty(BATCH, np.int64)
+        b_owner = np.empty(BATCH, np.int64)
         for k in range(fb.shape[0]):  # explicit loops: slice assignment increfs a view per row
             fb[k, 0] = 0.0
             fb[k, 1] = 0.0
@@ -155,100 +272,53 @@ def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, 
                 tb[k, 2] = 0.0
         for q in range(N_ACC):
             acc[t, q] = 0.0
-        # the dissipated energy and i's force/torque are summed in registers, written once
         e_dis = 0.0
+        m = 0
         for i_ in range(blocks[t], blocks[t + 1]):
             i = np.uint64(i_)
             ai = radius[i]
             xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-            vix, viy, viz = vel[i, 0], vel[i, 1], vel[i, 2]
-            if ROTATION:
-                wix, wiy, wiz = ai * spin[i, 0], ai * spin[i, 1], ai * spin[i, 2]
-            fix = fiy = fiz = 0.0
-            tix = tiy = tiz = 0.0
             for e_ in range(start[i_], start[i_ + 1]):
                 e = np.uint64(e_)
                 j = np.uint64(nbr[e])
                 aj = radius[j]
                 xj, yj = pos[j, 0], pos[j, 1]
-                sh = 0
-                s_ = 0.0
                 if PERIODIC:
                     sh = shift[e]
                     if sh != 0:
-                        s_ = st * sh
-                        xj, yj = rotate_z(xj, yj, ct, s_)
+                        xj, yj = rotate_z(xj, yj, ct, st * sh)
                 dx, dy, dz = xi - xj, yi - yj, zi - pos[j, 2]
-                r2 = dx * dx + dy * dy + dz * dz
                 rc = ai + aj
-                if r2 >= rc * rc:
-                    if FRICTION:
-                        if spring[e, 0] != 0.0 or spring[e, 1] != 0.0 or spring[e, 2] != 0.0:
-                            if ENERGY:
-                                e_dis += 0.5 * k_t * (spring[e, 0] ** 2 + spring[e, 1] ** 2 + spring[e, 2] ** 2)
-                            spring[e, 0] = 0.0
-                            spring[e, 1] = 0.0
-                            spring[e, 2] = 0.0
-                    continue
-                # in contact: now load the partner's velocities (rotated into i's frame across the seam)
-                vjx, vjy = vel[j, 0], vel[j, 1]
-                if ROTATION:
-                    wjx, wjy = spin[j, 0], spin[j, 1]
-                if PERIODIC and sh != 0:
-                    vjx, vjy = rotate_z(vjx, vjy, ct, s_)
-                    if ROTATION:
-                        wjx, wjy = rotate_z(wjx, wjy, ct, s_)
-                wsx = wsy = wsz = 0.0
-                if ROTATION:
-                    wsx = wix + aj * wjx
-                    wsy = wiy + aj * wjy
-                    wsz = wiz + aj * spin[j, 2]
-                sx = sy = sz = 0.0
+                touching = dx * dx + dy * dy + dz * dz < rc * rc
+                # written for every entry, kept (m advanced) only when touching: no branch
+                b[B_DX * BATCH + m] = dx
+                b[B_DY * BATCH + m] = dy
+                b[B_DZ * BATCH + m] = dz
+                b[B_AI * BATCH + m] = ai
+                b[B_AJ * BATCH + m] = aj
+                b_entry[m] = e_
+                b_owner[m] = i_
+                m += np.int64(touching)
+                if m == BATCH:  # full (rows may be longer than a batch)
+                    e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, ct,
+                                             st, dt, k_n, k_t, g_n, g_t, mu)
+                    m = 0
                 if FRICTION:
-                    sx, sy, sz = spring[e, 0], spring[e, 1], spring[e, 2]
-                fx, fy, fz, nx, ny, nz, delta, fn, sx, sy, sz, dis = _contact(
-                    dx, dy, dz, ai, aj, vix - vjx, viy - vjy, viz - vel[j, 2],
-                    wsx, wsy, wsz, sx, sy, sz, dt, k_n, k_t, g_n, g_t, mu)
-                if FRICTION:
-                    spring[e, 0], spring[e, 1], spring[e, 2] = sx, sy, sz
-                fix += fx
-                fiy += fy
-                fiz += fz
-                # force on j, rotated back into j's frame
-                gx, gy = -fx, -fy
-                if PERIODIC and sh != 0:
-                    gx, gy = rotate_z(gx, gy, ct, -s_)
-                fb[j, 0] += gx
-                fb[j, 1] += gy
-                fb[j, 2] -= fz
-                if ROTATION:
-                    # torque on i: (-a_i n) x f; on j: (-a_j n) x f (tangential part only contributes)
-                    tx = -(ny * fz - nz * fy)
-                    ty = -(nz * fx - nx * fz)
-                    tz = -(nx * fy - ny * fx)
-                    tix += ai * tx
-                    tiy += ai * ty
-                    tiz += ai * tz
-                    ux, uy = aj * tx, aj * ty
-                    if PERIODIC and sh != 0:
-                        ux, uy = rotate_z(ux, uy, ct, -s_)
-                    tb[j, 0] += ux
-                    tb[j, 1] += uy
-                    tb[j, 2] += aj * tz
-                if ENERGY:
-                    e_dis += dis
-            fb[i, 0] += fix
-            fb[i, 1] += fiy
-            fb[i, 2] += fiz
-            if ROTATION:
-                tb[i, 0] += tix
-                tb[i, 1] += tiy
-                tb[i, 2] += tiz
+                    # an opened contact loses its spring (and the energy in it), also without a branch
+                    keep = np.float64(touching)
+                    s0, s1, s2 = spring[e, 0], spring[e, 1], spring[e, 2]
+                    if ENERGY:
+                        e_dis += (1.0 - keep) * 0.5 * k_t * (s0 * s0 + s1 * s1 + s2 * s2)
+                    spring[e, 0] = s0 * keep
+                    spring[e, 1] = s1 * keep
+                    spring[e, 2] = s2 * keep
             if i < n_mobile:
                 lo, hi = r_in + ai, r_out - ai
                 r2i = xi * xi + yi * yi
                 if zi <= ai + margin or r2i <= lo * lo or r2i >= hi * hi:
                     _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, P, omega, g_n, g_t, mu)
+        e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, ct, st, dt, k_n,
+                                 k_t, g_n, g_t, mu)
         if ENERGY:
             acc[t, A_DISSIPATION] += e_dis
 

@@ -162,3 +162,26 @@ def test_coulomb_limit_pair_oblique_impact():
             touched += 1
             assert ft <= 0.3 * fn * (1 + 1e-9) + 1e-15
     assert touched > 20
+
+
+def test_particle_with_more_contacts_than_a_batch_gets_every_force():
+    """A big sphere touched by 2.5 batches of small ones (its neighbour-list row outgrows the kernel's
+    contact batch): every contact's force k delta n reaches both partners."""
+    from simcore.kernel_template import BATCH
+
+    sc = free_space_scene(friction=True)
+    big, small, delta = 8.0e-3, 0.5e-3, 1.0e-5
+    centre = at_azimuth(0.06, math.pi / 4, 0.03)
+    n = int(2.5 * BATCH)
+    k = np.arange(n) + 0.5  # Fibonacci points on the upper hemisphere
+    cos_t = 1.0 - k / n
+    sin_t = np.sqrt(1.0 - cos_t**2)
+    ang = math.pi * (3.0 - math.sqrt(5.0)) * k
+    u = np.column_stack([sin_t * np.cos(ang), sin_t * np.sin(ang), cos_t])
+    pos = np.vstack([centre, centre + (big + small - delta) * u])
+    gaps = np.linalg.norm(pos[1:, None] - pos[None, 1:], axis=-1) + 3 * small * np.eye(n)
+    assert gaps.min() > 2 * small  # the small ones touch only the big one
+    sim = make_sim(sc, pos, np.r_[big, np.full(n, small)])
+    assert sim.n_contacts == n
+    np.testing.assert_allclose(sim.force[1:], K * delta * u, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(sim.force[0], -K * delta * u.sum(axis=0), rtol=1e-9)
