@@ -45,6 +45,11 @@ N_PARAMS = 15
 # step: contact_state() computes them when they are asked for.
 A_DISSIPATION, A_WALL_POWER = range(2)
 N_ACC = 2
+# the kicks and drifts are plain IEEE arithmetic (no reassociation, FMA contraction or reciprocals, which
+# LLVM applies differently in differently shaped loops), so that the fused pass
+# (_reduce_kick_drift) gives exactly the numbers of _reduce_and_kick followed by _kick_drift: a run
+# does not depend on where it was split into calls (checkpoints, snapshots, rebuilds)
+KICK_FASTMATH = FASTMATH - {"reassoc", "contract", "arcp"}
 # status codes (mirrored by simcore.step.Status)
 OK, NEED_REBUILD, NONFINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4
 
@@ -240,8 +245,10 @@ def _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, t
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,
                    acc, P):
-    """Forces and torques on every particle into fbuf/tbuf (per thread); the energy dissipated into acc.
+    """Forces and torques on every particle added into fbuf/tbuf (per thread); the energy dissipated into acc.
 
+    fbuf and tbuf must be zero on entry: the passes that read them (_reduce_and_kick,
+    _reduce_kick_drift) zero them as they go, which saves a pass over the buffers per step.
     The power of the glued particles is not summed here, pair by pair: _reduce_and_kick gets it from
     their total force and torque.
     """
@@ -262,14 +269,6 @@ def compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, 
         b = np.empty(N_BATCH_ROWS * BATCH)
         b_entry = np.empty(BATCH, np.int64)
         b_owner = np.empty(BATCH, np.int64)
-        for k in range(fb.shape[0]):  # explicit loops: slice assignment increfs a view per row
-            fb[k, 0] = 0.0
-            fb[k, 1] = 0.0
-            fb[k, 2] = 0.0
-            if ROTATION:
-                tb[k, 0] = 0.0
-                tb[k, 1] = 0.0
-                tb[k, 2] = 0.0
         for q in range(N_ACC):
             acc[t, q] = 0.0
         e_dis = 0.0
@@ -381,9 +380,10 @@ def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, P, omega, g_n
             acc[t, A_WALL_POWER] += fx * wvx + fy * wvy
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, parallel=True, fastmath=KICK_FASTMATH, error_model="numpy")
 def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P, half_dt):
-    """force = sum of thread buffers (+ gravity); v += F/m dt/2 and w += T/I dt/2 for mobile particles.
+    """force = sum of thread buffers (+ gravity), the buffers zeroed; v += F/m dt/2 and w += T/I dt/2 for
+    mobile particles.
 
     Returns the power the glued particles put into the mobile ones, W: -sum_g (F_g . v_g + T_g . w_g)
     with F_g, T_g the total force and torque of the mobile particles on glued particle g. For a glued
@@ -400,11 +400,13 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
             f = 0.0
             for t in range(n_threads):
                 f += fbuf[t, i, d]
+                fbuf[t, i, d] = 0.0  # ready for the next compute_forces
             force[i, d] = f
             if ROTATION:
                 tq = 0.0
                 for t in range(n_threads):
                     tq += tbuf[t, i, d]
+                    tbuf[t, i, d] = 0.0
                 torque[i, d] = tq
         if i < n_mobile:
             if GRAVITY:
@@ -421,7 +423,70 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
     return power
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, parallel=True, fastmath=KICK_FASTMATH, error_model="numpy")
+def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, pos_built, P, dt):
+    """_reduce_and_kick of one step and _kick_drift of the next in one pass over the particles.
+
+    The same operations in the same order as the two (so the same numbers), but each particle's
+    arrays are read once, and the summed force and torque stay in registers: the force and torque
+    arrays are not written (advance ends every call with _reduce_and_kick, which writes them).
+    Returns (glued power as in _reduce_and_kick, particles past the rebuild distance, non-finite).
+    """
+    n_threads = fbuf.shape[0]
+    n = pos.shape[0]
+    g = P[G] if GRAVITY else 0.0
+    half = 0.5 * dt
+    lim2 = P[REBUILD_DISP] ** 2
+    power = 0.0
+    n_far = 0
+    n_bad = 0
+    for i in prange(n):
+        fx = fy = fz = 0.0
+        tx = ty = tz = 0.0
+        for t in range(n_threads):
+            fx += fbuf[t, i, 0]
+            fy += fbuf[t, i, 1]
+            fz += fbuf[t, i, 2]
+            fbuf[t, i, 0] = fbuf[t, i, 1] = fbuf[t, i, 2] = 0.0  # ready for the next compute_forces
+        if ROTATION:
+            for t in range(n_threads):
+                tx += tbuf[t, i, 0]
+                ty += tbuf[t, i, 1]
+                tz += tbuf[t, i, 2]
+                tbuf[t, i, 0] = tbuf[t, i, 1] = tbuf[t, i, 2] = 0.0
+        if i < n_mobile:
+            if GRAVITY:
+                fz -= g / inv_mass[i]
+            im = inv_mass[i]
+            for _ in range(2):  # the end of this step, the start of the next
+                vel[i, 0] += fx * im * half
+                vel[i, 1] += fy * im * half
+                vel[i, 2] += fz * im * half
+                if ROTATION:
+                    ii = inv_inertia[i]
+                    spin[i, 0] += tx * ii * half
+                    spin[i, 1] += ty * ii * half
+                    spin[i, 2] += tz * ii * half
+            pos[i, 0] += vel[i, 0] * dt
+            pos[i, 1] += vel[i, 1] * dt
+            pos[i, 2] += vel[i, 2] * dt
+            ex = pos[i, 0] - pos_built[i, 0]
+            ey = pos[i, 1] - pos_built[i, 1]
+            ez = pos[i, 2] - pos_built[i, 2]
+            d2 = ex * ex + ey * ey + ez * ez
+            if d2 > lim2:
+                n_far += 1
+            if not (d2 < 1e300):  # NaN or inf
+                n_bad += 1
+        elif ENERGY and ROTATING_WALLS:
+            p_g = fx * vel[i, 0] + fy * vel[i, 1] + fz * vel[i, 2]
+            if ROTATION:
+                p_g += tx * spin[i, 0] + ty * spin[i, 1] + tz * spin[i, 2]
+            power -= p_g
+    return power, n_far, n_bad
+
+
+@njit(cache=True, parallel=True, fastmath=KICK_FASTMATH, error_model="numpy")
 def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt):
     """First half kick and drift of mobile particles; counts particles past the rebuild distance."""
     half = 0.5 * dt
@@ -488,33 +553,40 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
     energy[0] accumulates dissipated energy, energy[1] the work of the moving walls (J).
     Returns (status, steps_done, particle_index or -1).
     """
+    if n_steps <= 0:
+        return OK, 0, -1
     dt = P[DT]
     half = 0.5 * dt
+    n_far, n_bad = _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt)
     for s in range(n_steps):
         t_new = t0 + (s + 1) * dt
-        n_far, n_bad = _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P,
-                                   dt)
         if GLUED:
             n_far += place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_new, pos_built)
         compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,
                        acc, P)
-        glued_power = _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P,
-                                       half)
+        # checks of this step's positions (the kicks below do not move anything)
+        status, k = OK, -1
+        if n_bad > 0:
+            status = NONFINITE
+        elif (s + 1) % check_every == 0 or n_far > 0:
+            k = _escaped(pos, radius, n_mobile, P)
+            if k >= 0:
+                status = ESCAPED if math.isfinite(pos[k, 0] + pos[k, 1] + pos[k, 2]) else NONFINITE
+        if status == OK and n_far > 0:
+            status = NEED_REBUILD
+        if status != OK or s == n_steps - 1:
+            glued_power = _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, force, torque, P,
+                                           half)
+        else:  # the second half kick of this step and the first half kick and drift of the next, fused
+            glued_power, n_far, n_bad = _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf,
+                                                           tbuf, pos_built, P, dt)
         if ENERGY:
             energy[1] += glued_power * dt
             for t in range(acc.shape[0]):
                 energy[0] += acc[t, A_DISSIPATION]
                 energy[1] += acc[t, A_WALL_POWER] * dt
-        if n_bad > 0:
-            return NONFINITE, s + 1, -1
-        if (s + 1) % check_every == 0 or n_far > 0:
-            k = _escaped(pos, radius, n_mobile, P)
-            if k >= 0:
-                if not math.isfinite(pos[k, 0] + pos[k, 1] + pos[k, 2]):
-                    return NONFINITE, s + 1, k
-                return ESCAPED, s + 1, k
-        if n_far > 0:
-            return NEED_REBUILD, s + 1, -1
+        if status != OK:
+            return status, s + 1, k
     return OK, n_steps, -1
 
 

@@ -58,6 +58,26 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
     np.testing.assert_allclose(a.state.vel, b.state.vel, rtol=0, atol=1e-8)
 
 
+@pytest.mark.parametrize("friction", [True, False])
+def test_a_run_gives_the_same_numbers_however_it_is_split_into_calls(friction):
+    """advance() fuses the end of one step with the start of the next except at the end of a call:
+    one call of 2 000 steps and 2 000 calls of one step agree bitwise (walls at rest, so the prescribed
+    wall motion does not see the time summed in a different order)."""
+    rng = np.random.default_rng(5)
+    pos, radius = _pile(tiny(), rng)
+    sc = tiny(shear={"f_o": 0.0}, effects={"friction": friction})
+    vel = rng.normal(0, 0.02, pos.shape) + [0.0, 0.0, -0.1]
+    whole, pieces = (make_sim(sc, pos, radius, vel=vel) for _ in range(2))
+    whole.run(2000)
+    for _ in range(2000):
+        pieces.run(1)
+    assert whole.n_contacts >= 5 and whole.rebuilds > 1  # it collided and rebuilt its list on the way
+    for name in ("pos", "vel", "spin"):
+        assert np.array_equal(getattr(whole.state, name), getattr(pieces.state, name)), name
+    assert np.array_equal(whole.energy, pieces.energy)
+    assert np.array_equal(whole.force, pieces.force)
+
+
 def test_frictionless_scene_allocates_no_history_and_no_spins():
     sc = tiny(material={"mu": 0.0})
     assert not sc.effects.friction and not sc.effects.rotation
