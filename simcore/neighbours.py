@@ -5,8 +5,8 @@ CSR rows ``(start, nbr, shift)``: for every particle i the partners j > i with
 |x_i - R(shift_j theta) x_j| < a_i + a_j + skin, where ``shift`` in {-1, 0, +1}
 says by how many wedge angles j's image is rotated to sit next to i. Pairs of
 two glued particles (indices >= n_mobile) are left out. Rows are sorted by j.
-Cost O(N): each particle looks at the 27 cells around it (cell edge >= the
-largest possible cut-off, 2 a_max + skin), so any size ratio is handled.
+Cost O(N): each particle looks at the (2 REACH + 1)^3 cells around it (cell edge >=
+the largest possible cut-off 2 a_max + skin, divided by REACH), so any size ratio is handled.
 
 ``transfer_history`` carries the tangential springs of pairs that persist from
 the old list to the new one (rotating the owner's frame if it was wrapped).
@@ -17,6 +17,10 @@ import numpy as np
 from numba import njit, prange
 
 from simcore.geometry import rotate_z
+
+#: cells are 1/REACH of the largest cut-off wide and a search visits REACH cells each way; measured
+#: (5 563 particles, one rebuild): 1 -> 4.6 ms, 2 (5^3 half-size cells, 42 % fewer candidates) -> 6.2 ms
+REACH = 1
 
 
 @njit(cache=True)
@@ -55,45 +59,46 @@ def build_cells(pos, lo, cell, dims):
 
 
 @njit(cache=True)
-def _visit(x, y, z, ai, i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder, need_greater, out, k0):
-    """Find partners of the point (x, y, z) of radius ai; write them to out[k0:] (if out is not None)."""
+def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, need_greater, out, k0):
+    """Find partners of the point (x, y, z) of radius ai; write them to out[k0:] (if out is not None).
+
+    cell_pos[q] = (x, y, z, radius) of particle corder[q]: the particles in cell order, so each row of
+    three neighbouring cells along x is one contiguous run of memory.
+    """
     inv = 1.0 / cell
     cx, cy, cz = _cell_of(x, y, z, lo, inv, dims)
+    x_lo, x_hi = max(cx - REACH, 0), min(cx + REACH, dims[0] - 1)
     k = k0
-    for dz in range(-1, 2):
+    for dz in range(-REACH, REACH + 1):
         zz = cz + dz
         if zz < 0 or zz >= dims[2]:
             continue
-        for dy in range(-1, 2):
+        for dy in range(-REACH, REACH + 1):
             yy = cy + dy
             if yy < 0 or yy >= dims[1]:
                 continue
-            for dx in range(-1, 2):
-                xx = cx + dx
-                if xx < 0 or xx >= dims[0]:
+            row = (zz * dims[1] + yy) * dims[0]
+            for q in range(cstart[row + x_lo], cstart[row + x_hi + 1]):
+                j = corder[q]
+                if need_greater and j <= i:
                     continue
-                c = (zz * dims[1] + yy) * dims[0] + xx
-                for q in range(cstart[c], cstart[c + 1]):
-                    j = corder[q]
-                    if need_greater and j <= i:
-                        continue
-                    if j == i:
-                        continue
-                    if i >= n_mobile and j >= n_mobile:
-                        continue
-                    ddx = x - pos[j, 0]
-                    ddy = y - pos[j, 1]
-                    ddz = z - pos[j, 2]
-                    rc = ai + radius[j] + skin
-                    if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
-                        if out.shape[0] > 0:
-                            out[k] = j
-                        k += 1
+                if j == i:
+                    continue
+                if i >= n_mobile and j >= n_mobile:
+                    continue
+                ddx = x - cell_pos[q, 0]
+                ddy = y - cell_pos[q, 1]
+                ddz = z - cell_pos[q, 2]
+                rc = ai + cell_pos[q, 3] + skin
+                if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
+                    if out.shape[0] > 0:
+                        out[k] = j
+                    k += 1
     return k
 
 
 @njit(cache=True)
-def _seam_pairs(pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder, theta, a_max):
+def _seam_pairs(pos, radius, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, theta, a_max):
     """Pairs across the seam: images of particles near phi = 0, rotated by +theta."""
     n = pos.shape[0]
     c, s = math.cos(theta), math.sin(theta)
@@ -110,13 +115,13 @@ def _seam_pairs(pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder, the
             continue
         x, y = rotate_z(pos[i, 0], pos[i, 1], c, s)
         z = pos[i, 2]
-        cnt = _visit(x, y, z, radius[i], i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder,
+        cnt = _visit(x, y, z, radius[i], i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder,
                      False, empty, 0)
         if cnt == 0:
             continue
         if cnt > buf.shape[0]:
             buf = np.empty(2 * cnt, np.int64)
-        _visit(x, y, z, radius[i], i, pos, radius, n_mobile, skin, lo, cell, dims, cstart, corder,
+        _visit(x, y, z, radius[i], i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder,
                False, buf, 0)
         for q in range(cnt):
             if m >= cap:
@@ -136,22 +141,23 @@ def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
     if n == 0:
         return np.zeros(1, np.int64), np.empty(0, np.int64), np.empty(0, np.int8)
     a_max = radius.max()
-    cell = 2.0 * a_max + skin
+    cutoff = 2.0 * a_max + skin  # the largest pair distance in the list
+    cell = cutoff / REACH
     lo = np.empty(3)
     hi = np.empty(3)
     for d in range(3):
-        lo[d] = pos[:, d].min() - cell
-        hi[d] = pos[:, d].max() + cell
+        lo[d] = pos[:, d].min() - cutoff
+        hi[d] = pos[:, d].max() + cutoff
     if periodic:
         # images across the seam land beyond phi = theta: widen the box to hold them
         c, s = math.cos(theta), math.sin(theta)
         for i in range(n):
-            if pos[i, 1] < cell and pos[i, 0] > 0.0:
+            if pos[i, 1] < cutoff and pos[i, 0] > 0.0:
                 x, y = rotate_z(pos[i, 0], pos[i, 1], c, s)
-                lo[0] = min(lo[0], x - cell)
-                lo[1] = min(lo[1], y - cell)
-                hi[0] = max(hi[0], x + cell)
-                hi[1] = max(hi[1], y + cell)
+                lo[0] = min(lo[0], x - cutoff)
+                lo[1] = min(lo[1], y - cutoff)
+                hi[0] = max(hi[0], x + cutoff)
+                hi[1] = max(hi[1], y + cutoff)
     dims = np.empty(3, np.int64)
     for d in range(3):
         dims[d] = max(1, int((hi[d] - lo[d]) / cell))
@@ -162,13 +168,18 @@ def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
             dims[d] = max(1, int((hi[d] - lo[d]) / cell))
     cell_eff = cell
     cstart, corder = build_cells(pos, lo, cell_eff, dims)
+    cell_pos = np.empty((n, 4))  # positions and radii in cell order: the searches read contiguous memory
+    for q in prange(n):
+        j = corder[q]
+        cell_pos[q, 0], cell_pos[q, 1], cell_pos[q, 2], cell_pos[q, 3] = pos[j, 0], pos[j, 1], pos[j, 2], radius[j]
     empty = np.empty(0, np.int64)
     counts = np.zeros(n + 1, np.int64)
     for i in prange(n):
-        counts[i + 1] = _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, pos, radius, n_mobile, skin, lo,
+        counts[i + 1] = _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, cell_pos, n_mobile, skin, lo,
                                cell_eff, dims, cstart, corder, True, empty, 0)
     if periodic:
-        si, sj = _seam_pairs(pos, radius, n_mobile, skin, lo, cell_eff, dims, cstart, corder, theta, a_max)
+        si, sj = _seam_pairs(pos, radius, cell_pos, n_mobile, skin, lo, cell_eff, dims, cstart, corder, theta,
+                             a_max)
     else:
         si, sj = np.empty(0, np.int64), np.empty(0, np.int64)
     regular = counts.copy()
@@ -179,7 +190,7 @@ def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
     nbr = np.empty(counts[n], np.int64)
     shift = np.zeros(counts[n], np.int8)
     for i in prange(n):
-        _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, pos, radius, n_mobile, skin, lo, cell_eff, dims,
+        _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, cell_pos, n_mobile, skin, lo, cell_eff, dims,
                cstart, corder, True, nbr[counts[i]:counts[i + 1]], 0)
     fill = np.empty(n, np.int64)
     for i in range(n):
