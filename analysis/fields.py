@@ -87,6 +87,14 @@ WEIGHTING_DEFINITION = {
 UNMASKED = ("n_particles", "rho", "nu")  # extensive densities stay defined (0) in empty cells: mass is conserved
 
 
+def in_window(times: np.ndarray, t_start: float, t_end: float) -> np.ndarray:
+    """Which snapshot times lie in [t_start, t_end] (s). A run's times are sums of time steps and carry their
+    rounding (a nominal 1.0 s is stored as 0.9999999999999994 or 1.0000000000000007), so both ends are
+    widened by 1e-9 relative."""
+    tol = 1e-9 * max(1.0, abs(t_start), abs(t_end)) if math.isfinite(t_end) else 1e-9 * max(1.0, abs(t_start))
+    return (times >= t_start - tol) & (times <= t_end + tol)
+
+
 @dataclass(frozen=True)
 class FieldSettings:
     """What to average and how. Lengths in m, times in s."""
@@ -205,7 +213,7 @@ class ContinuumFields:
         geom, mat = scene["geometry"], scene["material"]
         wedge = math.radians(float(geom["wedge_angle_deg"]))
         times_all = np.asarray(ds["time"].values, dtype=float)
-        sel = np.flatnonzero((times_all >= st.t_start) & (times_all <= st.t_end))
+        sel = np.flatnonzero(in_window(times_all, st.t_start, st.t_end))
         if sel.size == 0:
             raise ValueError(f"no snapshot with {st.t_start} <= t <= {st.t_end} s; file has t in "
                              f"[{times_all.min() if times_all.size else 'none'}, "

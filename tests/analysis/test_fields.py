@@ -258,3 +258,14 @@ def test_window_without_snapshots_is_an_error(make_snapshots):
     ds = make_snapshots(1000, 2)
     with pytest.raises(ValueError, match="no snapshot"):
         ContinuumFields(FieldSettings(t_start=5.0, t_end=6.0)).compute(ds)
+
+
+def test_window_keeps_snapshots_whose_times_carry_the_rounding_of_summed_steps():
+    """Times of a real run (sums of time steps): the nominal 1.0 s and 2.0 s snapshots of a 1-2 s window
+    are in it, the neighbours 0.95 s and 2.05 s are not."""
+    from analysis.fields import in_window
+
+    times = np.array([0.95, 0.9999999999999994, 1.0000000000000007, 1.5, 1.9999999999999993, 2.0000000000000027,
+                      2.05])
+    assert in_window(times, 1.0, 2.0).tolist() == [False, True, True, True, True, True, False]
+    assert in_window(times, 0.0, math.inf).all()
