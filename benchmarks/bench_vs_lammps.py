@@ -2,7 +2,8 @@
 
 Usage:  .venv/bin/python benchmarks/bench_vs_lammps.py [--packing PATH] [--steps 2000] [--repeats 3]
         .venv/bin/python benchmarks/bench_vs_lammps.py --quick     # small packing, few steps: does it all work?
-Needs `lmp` (Debian: apt-get install lammps, 29 Sep 2021 release); `mpirun` for the 2-rank rows.
+Needs `lmp` (Debian: apt-get install lammps, 29 Sep 2021 release; installed with apt-get when missing and run as
+root, unless --no-install); `mpirun` for the 2-rank rows.
 
 What is compared (walls at rest, f_o = 0, in both codes; no shearing):
 - The settled packing (default: bench_engine's paper-size packing, benchmarks/results/packing_bench_paper.nc)
@@ -237,13 +238,32 @@ def ringshear_check(path: Path, steps: int, mu: float) -> tuple[dict, dict]:
     return first, ring_quantities(sim)
 
 
+def install_lammps() -> None:
+    """Install Debian's lammps (lmp, and openmpi's mpirun) with apt-get when run as root on Debian/Ubuntu."""
+    apt = shutil.which("apt-get")
+    if apt is None or os.geteuid() != 0:
+        print("bench_vs_lammps: `lmp` is missing and cannot be installed here (needs root and apt-get)", flush=True)
+        return
+    print("bench_vs_lammps: `lmp` is missing: apt-get install --no-install-recommends lammps", flush=True)
+    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+    for cmd in ([apt, "update", "-qq"], [apt, "install", "-y", "-qq", "--no-install-recommends", "lammps"]):
+        res = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        if res.returncode != 0:
+            print(f"bench_vs_lammps: {' '.join(cmd[1:])} failed ({res.returncode}): {res.stderr.strip()[-500:]}",
+                  flush=True)
+            return
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--packing", type=Path, help="settled packing (.nc); default: bench_engine's paper-size one")
     ap.add_argument("--steps", type=int, default=2000, help="time steps per timed repeat and for the check")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="small packing (2000 mobile), 300 steps, 1 repeat")
+    ap.add_argument("--no-install", action="store_true", help="do not apt-get install lammps when lmp is missing")
     args = ap.parse_args(argv)
+    if shutil.which("lmp") is None and not args.no_install:
+        install_lammps()
     if shutil.which("lmp") is None:
         sys.exit("bench_vs_lammps: no `lmp` on PATH (Debian: apt-get install --no-install-recommends lammps)")
     if args.quick:
