@@ -423,6 +423,17 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
     return power
 
 
+@njit(cache=True, fastmath=KICK_FASTMATH, error_model="numpy", inline="always")
+def _moved_far(pos, pos_built, i, lim2):
+    """(1 if particle i moved more than sqrt(lim2) since the neighbour list was built, else 0;
+    1 if its position is NaN or inf, else 0)."""
+    ex = pos[i, 0] - pos_built[i, 0]
+    ey = pos[i, 1] - pos_built[i, 1]
+    ez = pos[i, 2] - pos_built[i, 2]
+    d2 = ex * ex + ey * ey + ez * ez
+    return (1 if d2 > lim2 else 0), (0 if d2 < 1e300 else 1)
+
+
 @njit(cache=True, parallel=True, fastmath=KICK_FASTMATH, error_model="numpy")
 def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, pos_built, P, dt):
     """_reduce_and_kick of one step and _kick_drift of the next in one pass over the particles.
@@ -470,14 +481,9 @@ def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tb
             pos[i, 0] += vel[i, 0] * dt
             pos[i, 1] += vel[i, 1] * dt
             pos[i, 2] += vel[i, 2] * dt
-            ex = pos[i, 0] - pos_built[i, 0]
-            ey = pos[i, 1] - pos_built[i, 1]
-            ez = pos[i, 2] - pos_built[i, 2]
-            d2 = ex * ex + ey * ey + ez * ez
-            if d2 > lim2:
-                n_far += 1
-            if not (d2 < 1e300):  # NaN or inf
-                n_bad += 1
+            far, bad = _moved_far(pos, pos_built, i, lim2)
+            n_far += far
+            n_bad += bad
         elif ENERGY and ROTATING_WALLS:
             p_g = fx * vel[i, 0] + fy * vel[i, 1] + fz * vel[i, 2]
             if ROTATION:
@@ -499,14 +505,9 @@ def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, 
             if ROTATION:
                 spin[i, d] += torque[i, d] * inv_inertia[i] * half
             pos[i, d] += vel[i, d] * dt
-        ex = pos[i, 0] - pos_built[i, 0]
-        ey = pos[i, 1] - pos_built[i, 1]
-        ez = pos[i, 2] - pos_built[i, 2]
-        d2 = ex * ex + ey * ey + ez * ez
-        if d2 > lim2:
-            n_far += 1
-        if not (d2 < 1e300):  # NaN or inf
-            n_bad += 1
+        far, bad = _moved_far(pos, pos_built, i, lim2)
+        n_far += far
+        n_bad += bad
     return n_far, n_bad
 
 
@@ -547,8 +548,9 @@ def _escaped(pos, radius, n_mobile, P):
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, n_mobile,
             glued_ref, glued_rot, glued_turns, start, nbr, shift, spring, wall_spring, blocks,
-            fbuf, tbuf, acc, energy, pos_built, P, t0, n_steps, check_every):
-    """Run up to n_steps steps from time t0; stop early when the neighbour list must be rebuilt.
+            fbuf, tbuf, acc, energy, pos_built, P, t_origin, step0, n_steps, check_every):
+    """Run up to n_steps steps from step step0 (time t_origin + step0 dt); stop early when the neighbour list
+    must be rebuilt.
 
     energy[0] accumulates dissipated energy, energy[1] the work of the moving walls (J).
     Returns (status, steps_done, particle_index or -1).
@@ -559,7 +561,7 @@ def advance(pos, vel, spin, force, torque, radius, mass, inv_mass, inv_inertia, 
     half = 0.5 * dt
     n_far, n_bad = _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, pos_built, P, dt)
     for s in range(n_steps):
-        t_new = t0 + (s + 1) * dt
+        t_new = t_origin + (step0 + s + 1) * dt  # the time after this step, as Simulator.run keeps it
         if GLUED:
             n_far += place_glued(pos, vel, spin, n_mobile, glued_ref, glued_rot, glued_turns, P, t_new, pos_built)
         compute_forces(pos, vel, spin, radius, n_mobile, start, nbr, shift, spring, wall_spring, blocks, fbuf, tbuf,

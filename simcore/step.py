@@ -221,6 +221,9 @@ class Simulator:
         self.wall_spring = np.zeros((state.n_mobile if eff.friction else 0, 3, 3))
         self.pos_built = state.pos.copy()
         self.step_count = 0
+        # time = time_origin + step_count * dt, one multiplication: not a sum of steps, whose rounding
+        # would depend on how the run was split into calls
+        self.time_origin = float(state.time)
         self.rebuilds = 0
         self.rebuild()
         self._initial_forces()
@@ -322,10 +325,10 @@ class Simulator:
                 st.pos, st.vel, st.spin, self.force, self.torque, st.radius, st.mass, self.inv_mass,
                 self.inv_inertia, st.n_mobile, st.glued_ref, self.glued_rot, st.glued_turns, self.start, self.nbr,
                 self.shift, self.spring, self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc,
-                self.energy, self.pos_built, self.P, st.time, n_steps - done, 50)
+                self.energy, self.pos_built, self.P, self.time_origin, self.step_count, n_steps - done, 50)
             done += steps
             self.step_count += steps
-            st.time = st.time + steps * dt
+            st.time = self.time_origin + self.step_count * dt
             if status == Status.NEED_REBUILD:
                 self.rebuild()
             elif status != Status.OK:
@@ -407,6 +410,7 @@ class Simulator:
                 "torque": self.torque, "energy": self.energy, "start": self.start, "nbr": self.nbr,
                 "shift": self.shift, "spring": self.spring, "wall_spring": self.wall_spring,
                 "pos_built": self.pos_built, "step_count": np.array(self.step_count),
+                "time_origin": np.array(self.time_origin),
                 "rebuilds": np.array(self.rebuilds)}
 
     def restore(self, arrays: dict) -> None:
@@ -419,6 +423,8 @@ class Simulator:
         self.spring, self.wall_spring = np.array(arrays["spring"]), np.array(arrays["wall_spring"])
         self.pos_built = np.array(arrays["pos_built"])
         self.step_count = int(arrays["step_count"])
+        self.time_origin = float(arrays["time_origin"]) if "time_origin" in arrays else \
+            st.time - self.step_count * float(self.P[kernel_template.DT])
         self.rebuilds = int(arrays["rebuilds"])
         self.blocks = self._blocks()
 

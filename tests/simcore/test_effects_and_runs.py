@@ -60,22 +60,31 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
 
 @pytest.mark.parametrize("friction", [True, False])
 def test_a_run_gives_the_same_numbers_however_it_is_split_into_calls(friction):
-    """advance() fuses the end of one step with the start of the next except at the end of a call:
-    one call of 2 000 steps and 2 000 calls of one step agree bitwise (walls at rest, so the prescribed
-    wall motion does not see the time summed in a different order)."""
+    """advance() fuses the end of one step with the start of the next except at the end of a call, and the
+    time is origin + steps x dt, not a sum: one call of 2 000 steps and 2 000 calls of one step agree
+    bitwise, also with glued particles turning with the rotating bottom."""
+    from simcore import kernel_template
+    from simcore.ncio import GLUED_BOTTOM_ROTATING
+
     rng = np.random.default_rng(5)
     pos, radius = _pile(tiny(), rng)
-    sc = tiny(shear={"f_o": 0.0}, effects={"friction": friction})
-    vel = rng.normal(0, 0.02, pos.shape) + [0.0, 0.0, -0.1]
-    whole, pieces = (make_sim(sc, pos, radius, vel=vel) for _ in range(2))
+    phi = np.linspace(0.55, 0.85, 12)  # a patch of the rotating bottom (r > R_s) under the pile
+    bottom = np.column_stack([0.025 * np.cos(phi), 0.025 * np.sin(phi), np.full(phi.size, -0.5e-3)])
+    pos, radius = np.vstack([pos, bottom]), np.r_[radius, np.full(phi.size, 1.0e-3)]
+    glued = np.r_[np.zeros(len(pos) - phi.size, np.int8), np.full(phi.size, GLUED_BOTTOM_ROTATING, np.int8)]
+    sc = tiny(shear={"f_o": 5.0}, effects={"friction": friction})
+    vel = np.vstack([rng.normal(0, 0.02, (len(pos) - phi.size, 3)) + [0.0, 0.0, -0.1], np.zeros((phi.size, 3))])
+    whole, pieces = (make_sim(sc, pos, radius, vel=vel, glued=glued) for _ in range(2))
     whole.run(2000)
     for _ in range(2000):
         pieces.run(1)
     assert whole.n_contacts >= 5 and whole.rebuilds > 1  # it collided and rebuilt its list on the way
+    assert not np.allclose(whole.state.pos[-phi.size:], bottom)  # the glued particles turned
     for name in ("pos", "vel", "spin"):
         assert np.array_equal(getattr(whole.state, name), getattr(pieces.state, name)), name
     assert np.array_equal(whole.energy, pieces.energy)
     assert np.array_equal(whole.force, pieces.force)
+    assert whole.state.time == pieces.state.time == 2000 * whole.P[kernel_template.DT]
 
 
 def test_frictionless_scene_allocates_no_history_and_no_spins():
