@@ -10,10 +10,12 @@ Imported directly, this module is the "everything on" kernel.
 A step is velocity Verlet for translation and rotation:
   v += F/m dt/2, w += T/I dt/2  ->  x += v dt  ->  prescribed glued motion
   ->  forces and torques at the new positions  ->  v += F/m dt/2, w += T/I dt/2.
+Inside ``advance`` the last kick of a step and the first kick and drift of the
+next are one pass (``_reduce_kick_drift``), with the same numbers as two.
 Forces are accumulated without races: the half neighbour list is split into
 one block per thread, each thread adds into its own force buffer, and the
 buffers are summed in a fixed order (bitwise reproducible for a given thread
-count).
+count). Contacts are found and computed in batches (see BATCH below).
 
 Status codes returned by ``advance`` are :class:`simcore.step.Status` values.
 """
