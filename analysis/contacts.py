@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from simcore.geometry import rotated_about_z
+
 WALL_NONE, WALL_INNER, WALL_OUTER, WALL_BOTTOM = -1, 0, 1, 2
 
 
@@ -91,14 +93,6 @@ class ContactSet:
         return cp, cw
 
 
-def _rotate(pos: np.ndarray, angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    out = pos.copy()
-    out[:, 0] = c * pos[:, 0] - s * pos[:, 1]
-    out[:, 1] = s * pos[:, 0] + c * pos[:, 1]
-    return out
-
-
 def rebuild_contacts(pos: np.ndarray, radius: np.ndarray, glued: np.ndarray, geometry: ContactGeometry,
                      k_n: float) -> ContactSet:
     """All normal contacts of one snapshot (positions (N, 3) m, radii (N,) m, glued groups (N,))."""
@@ -115,7 +109,7 @@ def rebuild_contacts(pos: np.ndarray, radius: np.ndarray, glued: np.ndarray, geo
     # images of the particles next to the phi = 0 plane, rotated by +Theta to sit beside phi = Theta
     if geometry.periodic and n:
         near = np.flatnonzero((pos[:, 0] > 0.0) & (pos[:, 1] < cut))
-        points = np.concatenate([pos, _rotate(pos[near], geometry.wedge)])
+        points = np.concatenate([pos, rotated_about_z(pos[near], geometry.wedge)])
         owner = np.concatenate([np.arange(n), near])
     else:
         points, owner = pos, np.arange(n)

@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 
+from simcore.geometry import rotated_about_z  # noqa: E402
 from simcore.prepare import load_packing, prepare_packing  # noqa: E402
 from simcore.scene import load_scene  # noqa: E402
 from simcore.step import Simulator  # noqa: E402
@@ -55,15 +56,6 @@ def packing(scene_dict: dict) -> Path:
     return path
 
 
-def _rotated(vectors: np.ndarray, angle: float) -> np.ndarray:
-    """Vectors (n, 3) rotated by angle (rad) about the z axis."""
-    c, s = np.cos(angle), np.sin(angle)
-    out = vectors.copy()
-    out[:, 0] = c * vectors[:, 0] - s * vectors[:, 1]
-    out[:, 1] = s * vectors[:, 0] + c * vectors[:, 1]
-    return out
-
-
 def replicated_state(state, copies: int, wedge: float):
     """A packing periodic in a wedge of ``wedge`` rad, copied ``copies`` times around the z axis: a packing
     periodic in ``copies * wedge``, whose copies meet exactly as the original met its own images at the seam
@@ -76,12 +68,12 @@ def replicated_state(state, copies: int, wedge: float):
     def stack(a, vector):
         if a.shape[0] == 0:
             return a.copy()
-        return np.concatenate([_rotated(a[b], t) if vector else a[b] for b in blocks for t in angles])
+        return np.concatenate([rotated_about_z(a[b], t) if vector else a[b] for b in blocks for t in angles])
 
     return State(pos=stack(state.pos, True), vel=stack(state.vel, True), spin=stack(state.spin, True),
                  radius=stack(state.radius, False), mass=stack(state.mass, False), glued=stack(state.glued, False),
                  n_mobile=state.n_mobile * copies,
-                 glued_ref=np.concatenate([_rotated(state.glued_ref, t) for t in angles]),
+                 glued_ref=np.concatenate([rotated_about_z(state.glued_ref, t) for t in angles]),
                  glued_turns=np.zeros(state.n_glued * copies, np.int64))
 
 

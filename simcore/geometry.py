@@ -8,6 +8,7 @@ Walls: inner cylinder r = R_i (particles outside), outer cylinder r = R_o
 """
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -31,6 +32,15 @@ def wrap_turns(x, y, theta):
     if k > n_wedges // 2:
         k -= n_wedges
     return k
+
+
+def rotated_about_z(vectors: np.ndarray, angle: float) -> np.ndarray:
+    """A copy of vectors (n, 3) rotated about the z axis by angle (rad); NumPy, for whole arrays."""
+    c, s = math.cos(angle), math.sin(angle)
+    out = np.array(vectors, dtype=float, copy=True)
+    out[:, 0] = c * vectors[:, 0] - s * vectors[:, 1]
+    out[:, 1] = s * vectors[:, 0] + c * vectors[:, 1]
+    return out
 
 
 def wedge_volume(R_i: float, R_o: float, H: float, theta: float) -> float:

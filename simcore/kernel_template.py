@@ -393,35 +393,20 @@ def _reduce_and_kick(vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, for
     mobile partner times the wall's velocity at the contact point (v_g + w_g x l), the power the
     contact law's relative velocity sees.
     """
-    n_threads = fbuf.shape[0]
     n = force.shape[0]
     g = P[G] if GRAVITY else 0.0
     power = 0.0
     for i in prange(n):
-        for d in range(3):
-            f = 0.0
-            for t in range(n_threads):
-                f += fbuf[t, i, d]
-                fbuf[t, i, d] = 0.0  # ready for the next compute_forces
-            force[i, d] = f
-            if ROTATION:
-                tq = 0.0
-                for t in range(n_threads):
-                    tq += tbuf[t, i, d]
-                    tbuf[t, i, d] = 0.0
-                torque[i, d] = tq
+        fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, i)
+        if i < n_mobile and GRAVITY:
+            fz -= g / inv_mass[i]
+        force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
+        if ROTATION:
+            torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz
         if i < n_mobile:
-            if GRAVITY:
-                force[i, 2] -= g / inv_mass[i]
-            for d in range(3):
-                vel[i, d] += force[i, d] * inv_mass[i] * half_dt
-                if ROTATION:
-                    spin[i, d] += torque[i, d] * inv_inertia[i] * half_dt
+            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half_dt)
         elif ENERGY and ROTATING_WALLS:
-            p_g = force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1] + force[i, 2] * vel[i, 2]
-            if ROTATION:
-                p_g += torque[i, 0] * spin[i, 0] + torque[i, 1] * spin[i, 1] + torque[i, 2] * spin[i, 2]
-            power -= p_g
+            power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
     return power
 
 
@@ -436,6 +421,48 @@ def _moved_far(pos, pos_built, i, lim2):
     return (1 if d2 > lim2 else 0), (0 if d2 < 1e300 else 1)
 
 
+@njit(cache=True, fastmath=KICK_FASTMATH, error_model="numpy", inline="always")
+def _take_sums(fbuf, tbuf, i):
+    """Force and torque on particle i summed over the thread buffers (in thread order), the buffers' rows
+    zeroed for the next compute_forces."""
+    fx = fy = fz = 0.0
+    tx = ty = tz = 0.0
+    for t in range(fbuf.shape[0]):
+        fx += fbuf[t, i, 0]
+        fy += fbuf[t, i, 1]
+        fz += fbuf[t, i, 2]
+        fbuf[t, i, 0] = fbuf[t, i, 1] = fbuf[t, i, 2] = 0.0
+        if ROTATION:
+            tx += tbuf[t, i, 0]
+            ty += tbuf[t, i, 1]
+            tz += tbuf[t, i, 2]
+            tbuf[t, i, 0] = tbuf[t, i, 1] = tbuf[t, i, 2] = 0.0
+    return fx, fy, fz, tx, ty, tz
+
+
+@njit(cache=True, fastmath=KICK_FASTMATH, error_model="numpy", inline="always")
+def _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half):
+    """v += F/m half, w += T/I half for particle i."""
+    im = inv_mass[i]
+    vel[i, 0] += fx * im * half
+    vel[i, 1] += fy * im * half
+    vel[i, 2] += fz * im * half
+    if ROTATION:
+        ii = inv_inertia[i]
+        spin[i, 0] += tx * ii * half
+        spin[i, 1] += ty * ii * half
+        spin[i, 2] += tz * ii * half
+
+
+@njit(cache=True, fastmath=KICK_FASTMATH, error_model="numpy", inline="always")
+def _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz):
+    """F . v + T . w of glued particle i: minus the power it puts into the mobile particles, W."""
+    p_g = fx * vel[i, 0] + fy * vel[i, 1] + fz * vel[i, 2]
+    if ROTATION:
+        p_g += tx * spin[i, 0] + ty * spin[i, 1] + tz * spin[i, 2]
+    return p_g
+
+
 @njit(cache=True, parallel=True, fastmath=KICK_FASTMATH, error_model="numpy")
 def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tbuf, pos_built, P, dt):
     """_reduce_and_kick of one step and _kick_drift of the next in one pass over the particles.
@@ -445,7 +472,6 @@ def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tb
     arrays are not written (advance ends every call with _reduce_and_kick, which writes them).
     Returns (glued power as in _reduce_and_kick, particles past the rebuild distance, non-finite).
     """
-    n_threads = fbuf.shape[0]
     n = pos.shape[0]
     g = P[G] if GRAVITY else 0.0
     half = 0.5 * dt
@@ -454,32 +480,12 @@ def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tb
     n_far = 0
     n_bad = 0
     for i in prange(n):
-        fx = fy = fz = 0.0
-        tx = ty = tz = 0.0
-        for t in range(n_threads):
-            fx += fbuf[t, i, 0]
-            fy += fbuf[t, i, 1]
-            fz += fbuf[t, i, 2]
-            fbuf[t, i, 0] = fbuf[t, i, 1] = fbuf[t, i, 2] = 0.0  # ready for the next compute_forces
-        if ROTATION:
-            for t in range(n_threads):
-                tx += tbuf[t, i, 0]
-                ty += tbuf[t, i, 1]
-                tz += tbuf[t, i, 2]
-                tbuf[t, i, 0] = tbuf[t, i, 1] = tbuf[t, i, 2] = 0.0
+        fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, i)
         if i < n_mobile:
             if GRAVITY:
                 fz -= g / inv_mass[i]
-            im = inv_mass[i]
-            for _ in range(2):  # the end of this step, the start of the next
-                vel[i, 0] += fx * im * half
-                vel[i, 1] += fy * im * half
-                vel[i, 2] += fz * im * half
-                if ROTATION:
-                    ii = inv_inertia[i]
-                    spin[i, 0] += tx * ii * half
-                    spin[i, 1] += ty * ii * half
-                    spin[i, 2] += tz * ii * half
+            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # end of this step
+            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # start of the next
             pos[i, 0] += vel[i, 0] * dt
             pos[i, 1] += vel[i, 1] * dt
             pos[i, 2] += vel[i, 2] * dt
@@ -487,10 +493,7 @@ def _reduce_kick_drift(pos, vel, spin, inv_mass, inv_inertia, n_mobile, fbuf, tb
             n_far += far
             n_bad += bad
         elif ENERGY and ROTATING_WALLS:
-            p_g = fx * vel[i, 0] + fy * vel[i, 1] + fz * vel[i, 2]
-            if ROTATION:
-                p_g += tx * spin[i, 0] + ty * spin[i, 1] + tz * spin[i, 2]
-            power -= p_g
+            power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
     return power, n_far, n_bad
 
 
@@ -502,11 +505,13 @@ def _kick_drift(pos, vel, spin, force, torque, inv_mass, inv_inertia, n_mobile, 
     n_far = 0
     n_bad = 0
     for i in prange(n_mobile):
-        for d in range(3):
-            vel[i, d] += force[i, d] * inv_mass[i] * half
-            if ROTATION:
-                spin[i, d] += torque[i, d] * inv_inertia[i] * half
-            pos[i, d] += vel[i, d] * dt
+        tx = ty = tz = 0.0
+        if ROTATION:
+            tx, ty, tz = torque[i, 0], torque[i, 1], torque[i, 2]
+        _half_kick(vel, spin, i, force[i, 0], force[i, 1], force[i, 2], tx, ty, tz, inv_mass, inv_inertia, half)
+        pos[i, 0] += vel[i, 0] * dt
+        pos[i, 1] += vel[i, 1] * dt
+        pos[i, 2] += vel[i, 2] * dt
         far, bad = _moved_far(pos, pos_built, i, lim2)
         n_far += far
         n_bad += bad

@@ -423,8 +423,7 @@ class Simulator:
         self.spring, self.wall_spring = np.array(arrays["spring"]), np.array(arrays["wall_spring"])
         self.pos_built = np.array(arrays["pos_built"])
         self.step_count = int(arrays["step_count"])
-        self.time_origin = float(arrays["time_origin"]) if "time_origin" in arrays else \
-            st.time - self.step_count * float(self.P[kernel_template.DT])
+        self.time_origin = float(arrays["time_origin"])
         self.rebuilds = int(arrays["rebuilds"])
         self.blocks = self._blocks()
 
