@@ -1,6 +1,6 @@
 # ringshear: split-bottom ring shear cell over a grid of fill heights H x friction mu.
 # Table of contents: config -> validation -> environment -> rules -> targets.
-# The logic lives in workflow/lib/ringshear_workflow.py (tested in tests/workflow).
+# The logic lives in the package workflow/lib/ringshear_workflow/ (tested in tests/workflow).
 import sys
 from pathlib import Path
 
@@ -30,6 +30,7 @@ rw.set_job_environment(ROOT)
 
 wildcard_constraints:
     scene=rw.SCENE_RE,
+    ensemble=rw.ENSEMBLE_RE,
     group=rw.GROUP_RE,
 
 
@@ -44,3 +45,13 @@ rule all:
     input:
         rw.targets(config),
     default_target: True
+
+
+# `snakemake validate`: the config was validated above, at parse time (a bad one stops there)
+rule validate:
+    run:
+        print(f"config valid: {rw.describe_grid(config)}")
+
+
+localrules:
+    validate,

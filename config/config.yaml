@@ -19,6 +19,7 @@
 grid:
   fill_height: [0.012, 0.02, 0.03]   # m
   mu: [0.0, 0.4]                     # 1 (the paper's mu = 0 is run exactly frictionless)
+  seeds: [1, 2, 3]                   # packing seeds: every (H, mu) is an ensemble of 3 runs
 scene_defaults:
   geometry:
     R_i: 0.0314

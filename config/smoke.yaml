@@ -2,8 +2,14 @@
 # here (a thin layer of a few hundred particles sheared for 0.2 s); it exercises every
 # stage and file format. Used by ./test.sh and profiles/smoke.
 grid:
-  fill_height: [0.005, 0.008]   # m
-  mu: [0.0, 0.4]                # 1
+  # one seed everywhere, and a second seed at one (H, mu), so that the ensemble stage
+  # computes a real across-seed scatter in the smoke run too
+  - fill_height: [0.005, 0.008]   # m
+    mu: [0.0, 0.4]                # 1
+    seeds: [1]
+  - fill_height: [0.008]
+    mu: [0.4]
+    seeds: [2]
 scene_defaults:
   geometry:
     R_i: 0.035

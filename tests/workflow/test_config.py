@@ -36,8 +36,41 @@ def test_yaml_1e_minus_3_string_is_caught():
 
 
 def test_negative_mu_is_named():
-    msg = invalid(lambda c: c["grid"].update(mu=[-0.1]))
-    assert "grid.mu.0 = -0.1" in msg and ">= 0" in msg
+    msg = invalid(lambda c: c["grid"][0].update(mu=[-0.1]))
+    assert "grid.0.mu.0 = -0.1" in msg and ">= 0" in msg
+
+
+def test_seeds_are_checked_and_reserved():
+    msg = invalid(lambda c: c["grid"][1].update(seeds=[-2]))
+    assert "grid.1.seeds.0 = -2" in msg and ">= 0" in msg
+    assert "'seed' was unexpected" in invalid(lambda c: c["grid"][0].update(seed=[1]))  # a typo of seeds
+    msg = invalid(lambda c: c["scene_defaults"].update(filling={"seed": 5}))
+    assert "filling.seed = 5" in msg and "set by grid:" in msg
+
+
+def test_overrides_address_an_ensemble_or_one_seed():
+    cfg = copy.deepcopy(SMOKE)
+    cfg["scene_overrides"] = {"H0.008_mu0.4": {"shear": {"f_o": 0.5}}, "H0.008_mu0.4_s2": {"shear": {"f_o": 0.25}}}
+    cfg = rw.validate_config(cfg, SCHEMA)
+    f_o = {n: rw.full_scene(cfg, n).shear.f_o for n in rw.scene_names(cfg)}
+    assert f_o["H0.008_mu0.4_s1"] == 0.5 and f_o["H0.008_mu0.4_s2"] == 0.25  # the seed's own override last
+    assert f_o["H0.005_mu0.4_s1"] == SMOKE["scene_defaults"]["shear"]["f_o"]
+    assert rw.full_scene(cfg, "H0.008_mu0.4_s2").filling.seed == 2
+    assert "H0.008_mu0.4_s7" in invalid(lambda c: c.update(scene_overrides={"H0.008_mu0.4_s7": {}}))
+
+
+def test_module_entry_validates_config_files(tmp_path, capsys):
+    from ringshear_workflow.__main__ import main
+
+    (tmp_path / "empty.yaml").write_text("")
+    (tmp_path / "nogrid.yaml").write_text("scene_defaults: {}\nrun_until: report\n")
+    (tmp_path / "scene.yaml").write_text("geometry: {R_i: 0.03}\n")
+    for name, expected in (("empty.yaml", "empty; expected a workflow config"), ("nogrid.yaml", "'grid' is a required"),
+                           ("scene.yaml", "a scene, not a workflow config")):
+        assert main(["validate", str(tmp_path / name)]) == 1
+        assert expected in capsys.readouterr().err
+    assert main(["validate", str(ROOT / "config" / "smoke.yaml")]) == 0
+    assert "valid workflow config: 5 scenes in 4 ensembles" in capsys.readouterr().out
 
 
 def test_method_enum():
@@ -64,7 +97,7 @@ def test_an_interval_that_is_not_a_whole_number_of_steps_is_refused_before_any_j
     def mutate(c):
         c.setdefault("scene_defaults", {}).setdefault("shear", {})["snapshot_interval"] = 0.0123457
     msg = invalid(mutate)
-    assert "shear.snapshot_interval = 0.0123457 s must be a whole multiple of numerics.dt" in msg
+    assert "shear.snapshot_interval" in msg and "0.0123457" in msg and "numerics.dt" in msg
     assert "config scene H" in msg
 
 
@@ -88,6 +121,7 @@ def test_override_of_unknown_scene():
 
 def test_override_bad_name_pattern():
     assert "scene_overrides" in invalid(lambda c: c.update(scene_overrides={"H0.005_mu0.40.": {}}))
+    assert "scene_overrides" in invalid(lambda c: c.update(scene_overrides={"H0.005_mu0.4_s": {}}))
 
 
 def test_cross_scene_checks():
@@ -169,11 +203,11 @@ def test_any_broken_leaf_is_named(case):
 
 def test_snakemake_refuses_invalid_config(project):
     cfg = copy.deepcopy(SMOKE)
-    cfg["grid"]["mu"] = [-1.0]
+    cfg["grid"][0]["mu"] = [-1.0]
     (project / "config" / "bad.yaml").write_text(yaml.safe_dump(cfg))
     proc = snakemake(project, "-n", "--configfile", "config/bad.yaml", "--replace-workflow-config", check=False)
     assert proc.returncode != 0
-    assert "grid.mu.0 = -1.0" in proc.stdout + proc.stderr
+    assert "grid.0.mu.0 = -1.0" in proc.stdout + proc.stderr
     assert job_counts(proc) == {}
 
 

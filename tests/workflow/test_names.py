@@ -1,4 +1,4 @@
-"""Scene names, the grid, targets and code hashes (workflow/lib/ringshear_workflow.py)."""
+"""Scene, ensemble and group names, the grid with its seeds, targets and code hashes (workflow/lib/ringshear_workflow/)."""
 import re
 
 import pytest
@@ -13,8 +13,9 @@ def test_zero_and_float_noise_have_one_spelling():
     assert rw.format_number(0) == rw.format_number(0.0) == "0"
     assert rw.format_number(0.1 + 0.2) == "0.3"
     assert rw.format_number(1.0) == rw.format_number(1) == "1"
-    assert rw.scene_name(0.037, 0.4) == "H0.037_mu0.4"
-    assert rw.scene_name(0.03, 0) == "H0.03_mu0"
+    assert rw.scene_name(0.037, 0.4, 2) == "H0.037_mu0.4_s2"
+    assert rw.ensemble_name(0.03, 0) == "H0.03_mu0"
+    assert rw.ensemble_of("H0.03_mu0_s12") == "H0.03_mu0"
     assert rw.mu_group(0.40) == "mu0.4"
 
 
@@ -27,14 +28,23 @@ def test_format_number_refuses(bad):
 decimal = st.integers(min_value=0, max_value=10**7).map(lambda i: i / 10**6)
 
 
-@given(decimal, decimal)
-def test_names_match_wildcards_and_round_trip(h, mu):
-    name = rw.scene_name(h, mu)
-    m = re.fullmatch(rf"H({rw.NUMBER_RE})_mu({rw.NUMBER_RE})", name)
-    assert m and re.fullmatch(rw.SCENE_RE, name)
+@given(decimal, decimal, st.integers(min_value=0, max_value=2**32 - 1))
+def test_names_match_wildcards_and_round_trip(h, mu, seed):
+    name = rw.scene_name(h, mu, seed)
+    m = re.fullmatch(rf"H({rw.NUMBER_RE})_mu({rw.NUMBER_RE})_s([0-9]+)", name)
+    assert m and re.fullmatch(rw.SCENE_RE, name) and not re.fullmatch(rw.ENSEMBLE_RE, name)
     assert float(m.group(1)) == pytest.approx(h, abs=1e-12)
     assert float(m.group(2)) == pytest.approx(mu, abs=1e-12)
+    assert int(m.group(3)) == seed
+    ens = rw.ensemble_of(name)
+    assert ens == rw.ensemble_name(h, mu) and re.fullmatch(rw.ENSEMBLE_RE, ens) and not re.fullmatch(rw.SCENE_RE, ens)
     assert re.fullmatch(rw.GROUP_RE, rw.mu_group(mu))
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True, "2"])
+def test_scene_name_refuses_bad_seeds(bad):
+    with pytest.raises(rw.ConfigError, match="seed"):
+        rw.scene_name(0.01, 0.4, bad)
 
 
 @given(st.lists(decimal, min_size=1, max_size=6, unique=True))
@@ -46,21 +56,38 @@ def test_grid_groups_and_targets():
     cfg = rw.validate_config(load_yaml(ROOT / "config" / "smoke.yaml"), ROOT / "workflow/schemas/config.schema.yaml",
                              check_scenes=False)
     names = rw.scene_names(cfg)
-    assert len(names) == len(cfg["grid"]["fill_height"]) * len(cfg["grid"]["mu"])
+    blocks = rw.grid_blocks(cfg)
+    assert len(names) == sum(len(b["fill_height"]) * len(b["mu"]) * len(b.get("seeds", [1])) for b in blocks)
+    ensembles = rw.ensembles(cfg)
+    assert sorted(n for members in ensembles.values() for n in members) == sorted(names)
+    assert all(rw.ensemble_of(n) == e for e, members in ensembles.items() for n in members)
+    assert max(len(m) for m in ensembles.values()) == 2  # the smoke runs a second seed at one (H, mu)
     groups = rw.groups(cfg)
-    assert sorted(n for g in groups.values() for n in g) == sorted(names)
+    assert sorted(e for g in groups.values() for e in g) == sorted(ensembles)
     for g, members in groups.items():
         hs = rw.group_fill_heights(cfg, g)
-        assert hs == sorted(hs) and all(n.endswith("_" + g) for n in members)
+        assert hs == sorted(hs) and all(e.endswith("_" + g) for e in members)
     cfg["run_until"] = "shear"
     assert all(t.endswith(("packing.nc", "shear.nc")) for t in rw.targets(cfg))
     cfg["run_until"] = "report"
     full = rw.targets(cfg)
-    assert "reports/report.md" in full and len(full) == 4 * len(names) + len(groups) + len(rw.FIGURES) + 2
+    assert "reports/report.md" in full
+    assert len(full) == 4 * len(names) + len(ensembles) + len(groups) + len(rw.FIGURES) + 2
+
+
+def test_seeds_default_to_one_and_blocks_unite():
+    one = {"grid": {"fill_height": [0.01, 0.02], "mu": [0.0, 0.4]}}
+    assert list(rw.grid(one)) == ["H0.01_mu0_s1", "H0.02_mu0_s1", "H0.01_mu0.4_s1", "H0.02_mu0.4_s1"]
+    two = {"grid": [{"fill_height": [0.02], "mu": [0.4], "seeds": [3, 2]},
+                    {"fill_height": [0.01, 0.02], "mu": [0.4], "seeds": [2]}]}
+    assert rw.grid(two) == {"H0.01_mu0.4_s2": (0.01, 0.4, 2), "H0.02_mu0.4_s2": (0.02, 0.4, 2),
+                            "H0.02_mu0.4_s3": (0.02, 0.4, 3)}
+    assert rw.ensembles(two) == {"H0.01_mu0.4": ["H0.01_mu0.4_s2"], "H0.02_mu0.4": ["H0.02_mu0.4_s2", "H0.02_mu0.4_s3"]}
+    assert rw.seeds_of(two, "H0.02_mu0.4") == [2, 3] and rw.first_scene(two, "H0.02_mu0.4") == "H0.02_mu0.4_s2"
 
 
 def test_duplicate_names_refused():
-    with pytest.raises(rw.ConfigError, match="both give scene name"):
+    with pytest.raises(rw.ConfigError, match="both give the name"):
         rw.grid({"grid": {"fill_height": [0.01, 0.0100000000001], "mu": [0.4]}})
 
 

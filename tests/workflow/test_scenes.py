@@ -13,12 +13,13 @@ def cfg():
 
 
 def test_scene_json_is_canonical_and_named(cfg):
-    for name, (h, mu) in rw.grid(cfg).items():
+    for name, (h, mu, seed) in rw.grid(cfg).items():
         text = rw.scene_json(cfg, name, "shear")
         data = json.loads(text)
         assert text == json.dumps(data, sort_keys=True, separators=(",", ":"))
         assert data["name"] == name
         assert data["filling"]["fill_height"] == h and data["material"]["mu"] == mu
+        assert data["filling"]["seed"] == seed
 
 
 def test_prepare_scene_leaves_out_shear(cfg):

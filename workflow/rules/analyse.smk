@@ -1,4 +1,5 @@
-# Analysis stages: fields (coarse-graining) and bands (fits) per scene, scaling per mu.
+# Analysis stages: fields (coarse-graining) and bands (fits) per scene (one seed), the ensemble
+# statistics across the seeds of each (H, mu), scaling per mu from the ensembles.
 # Only each rule's own analysis settings (one canonical JSON string) and the content
 # hash of analysis/ + its script flow in here.
 # rule all asks for these only when config run_until is fields, bands, scaling or report.
@@ -42,9 +43,28 @@ rule bands:
         "../scripts/bands.py"
 
 
+rule ensemble:
+    input:
+        bands=lambda wc: [rw.scene_path(n, "bands") for n in rw.ensembles(config)[wc.ensemble]],
+        fields=lambda wc: [rw.scene_path(n, "fields") for n in rw.ensembles(config)[wc.ensemble]],
+    output:
+        ensemble="results/ensemble/{ensemble}.nc",
+    log:
+        "logs/ensemble/{ensemble}.log",
+    benchmark:
+        "results/benchmarks/ensemble/{ensemble}.tsv"
+    params:
+        code=rw.rule_code_hash(ROOT, "analysis.ensemble", "ensemble.py"),
+    threads: config["threads"]["analysis"]
+    conda:
+        "../envs/ringshear.yaml"
+    script:
+        "../scripts/ensemble.py"
+
+
 rule scaling:
     input:
-        bands=lambda wc: expand("results/{scene}/bands.nc", scene=rw.groups(config)[wc.group]),
+        ensembles=lambda wc: [rw.ensemble_path(e) for e in rw.groups(config)[wc.group]],
     output:
         scaling="results/scaling/{group}.nc",
     log:

@@ -6,6 +6,7 @@
 
 localrules:
     bands,
+    ensemble,
     scaling,
     figures,
     report,

@@ -3,23 +3,23 @@
 
 rule figures:
     input:
-        fields=expand("results/{scene}/fields.nc", scene=rw.scene_names(config)),
-        bands=expand("results/{scene}/bands.nc", scene=rw.scene_names(config)),
-        scaling=expand("results/scaling/{group}.nc", group=list(rw.groups(config))),
-        snapshots=expand("results/{scene}/shear.nc", scene=rw.scene_names(config)),
+        ensembles=[rw.ensemble_path(e) for e in rw.ensemble_names(config)],
+        scaling=[rw.scaling_path(g) for g in rw.groups(config)],
+        # Fig. 1 draws one particle snapshot: that of each ensemble's lowest seed
+        snapshots=[rw.scene_path(rw.first_scene(config, e), "shear") for e in rw.ensemble_names(config)],
     output:
         figures=[
             report(f"reports/figures/{name}.png", caption=f"../../reports/figures/{name}.rst",
                    category="figures") for name in rw.FIGURES
         ],
-        pdfs=[f"reports/figures/{name}.pdf" for name in rw.FIGURES],
-        captions=[f"reports/figures/{name}.rst" for name in rw.FIGURES],
+        pdfs=rw.figure_paths("pdf"),
+        captions=rw.figure_paths("rst"),
     log:
         "logs/figures/figures.log",
     benchmark:
         "results/benchmarks/figures/figures.tsv"
     params:
-        scenes=rw.scene_names(config),
+        ensembles=rw.ensemble_names(config),
         groups=list(rw.groups(config)),
         code=rw.rule_code_hash(ROOT, "analysis.figures", "figures.py"),
     threads: 1
@@ -31,10 +31,9 @@ rule figures:
 
 rule report:
     input:
-        fields=expand("results/{scene}/fields.nc", scene=rw.scene_names(config)),
-        bands=expand("results/{scene}/bands.nc", scene=rw.scene_names(config)),
-        scaling=expand("results/scaling/{group}.nc", group=list(rw.groups(config))),
-        figures=expand("reports/figures/{name}.png", name=rw.FIGURES),
+        ensembles=[rw.ensemble_path(e) for e in rw.ensemble_names(config)],
+        scaling=[rw.scaling_path(g) for g in rw.groups(config)],
+        figures=rw.figure_paths(),
     output:
         report="reports/report.md",
         html="reports/report.html",
@@ -43,7 +42,7 @@ rule report:
     benchmark:
         "results/benchmarks/report/report.tsv"
     params:
-        scenes=rw.scene_names(config),
+        ensembles=rw.ensemble_names(config),
         groups=list(rw.groups(config)),
         code=rw.rule_code_hash(ROOT, "analysis.report", "report.py"),
         # the stage wall times of the report's header, read by path and not declared as input: a benchmark
@@ -56,6 +55,7 @@ rule report:
             *expand(rules.shear.benchmark, scene=rw.scene_names(config)),
             *expand(rules.fields.benchmark, scene=rw.scene_names(config)),
             *expand(rules.bands.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.ensemble.benchmark, ensemble=rw.ensemble_names(config)),
             *expand(rules.scaling.benchmark, group=list(rw.groups(config))),
             rules.figures.benchmark,
         ],

@@ -12,23 +12,11 @@ additionalProperties: false
 required: [grid]
 properties:
   grid:
-    type: object
-    additionalProperties: false
-    required: [fill_height, mu]
-    description: "the scenes are every pair (H, mu) of these two lists"
-    properties:
-      fill_height:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        description: "filling heights H, m"
-        items: {type: number, exclusiveMinimum: 0, maximum: 1.0}
-      mu:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        description: "Coulomb friction coefficients mu, 1"
-        items: {type: number, minimum: 0, maximum: 10.0}
+    type: [object, array]
+    minItems: 1
+    description: >
+      one block {fill_height, mu, seeds} or a list of blocks; the scenes are the union of every
+      block's products H x mu x seeds (each block is checked against $defs/grid_block)
   scene_defaults:
     type: object
     default: {}
@@ -36,8 +24,8 @@ properties:
   scene_overrides:
     type: object
     default: {}
-    description: "scene name (e.g. H0.037_mu0.4) -> partial scene applied last"
-    propertyNames: {pattern: "^H[0-9]+(\\.[0-9]+)?_mu[0-9]+(\\.[0-9]+)?$"}
+    description: "ensemble (H0.037_mu0.4: every seed) or scene (H0.037_mu0.4_s2: one seed) -> partial scene applied last (the scene's after its ensemble's)"
+    propertyNames: {pattern: "^H[0-9]+(\\.[0-9]+)?_mu[0-9]+(\\.[0-9]+)?(_s[0-9]+)?$"}
     additionalProperties: {type: object}
   analysis:
     type: object
@@ -77,7 +65,7 @@ properties:
       analysis: {type: integer, minimum: 1, maximum: 1024, default: 1, description: "threads of each analysis job"}
   run_until:
     type: string
-    enum: [packing, shear, fields, bands, scaling, report]
+    enum: [packing, shear, fields, bands, ensemble, scaling, figures, report]
     default: shear
     description: "last stage that rule all asks for; every earlier stage is built too"
   accuracy_cost:
@@ -145,3 +133,29 @@ properties:
           goal_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "goal of the default profile: |R_c deviation| at most this, m"}
           goal_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "goal of the default profile: |tau/p deviation| at most this fraction of the reference's, 1"}
           goal_cost_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.1, description: "goal of the default profile: wall time at most this fraction of the reference's, 1"}
+$defs:
+  grid_block:
+    type: object
+    additionalProperties: false
+    required: [fill_height, mu]
+    description: "scenes: every (H, mu, seed) of these lists"
+    properties:
+      fill_height:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        description: "filling heights H, m"
+        items: {type: number, exclusiveMinimum: 0, maximum: 1.0}
+      mu:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        description: "Coulomb friction coefficients mu, 1"
+        items: {type: number, minimum: 0, maximum: 10.0}
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        default: [1]
+        description: "packing seeds (the scene's filling.seed): one scene, and one packing, per seed"
+        items: {type: integer, minimum: 0, maximum: 4294967295}

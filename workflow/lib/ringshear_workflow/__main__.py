@@ -1,0 +1,57 @@
+"""``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does.
+
+Each file is validated alone (not merged over config/config.yaml, as
+``snakemake --configfile`` would), so a missing ``grid`` is reported. Exit
+status 0 if every file is valid, 1 if any is not, 2 on a usage error. A scene
+file given here is recognised and sent to ``ringshear validate``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+from .config import describe_grid, validate_config
+from .errors import ConfigError
+
+#: top-level sections of a simcore scene (simcore/scene.schema.yaml), to recognise a scene given by mistake
+SCENE_SECTIONS = {"geometry", "material", "effects", "filling", "preparation", "shear", "numerics"}
+
+
+def check_file(path: Path) -> tuple[bool, str]:
+    """(valid, message) of one config file."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        return False, f"{path}: cannot read: {exc.strerror}"
+    except yaml.YAMLError as exc:
+        return False, f"{path}: not YAML: {exc}"
+    if data is None:
+        return False, f"{path}: empty; expected a workflow config (top-level keys grid, scene_defaults, ...)"
+    if isinstance(data, dict) and "grid" not in data and set(data) & SCENE_SECTIONS and "scene_defaults" not in data:
+        return False, f"{path}: a scene, not a workflow config: check it with `ringshear validate {path}`"
+    try:
+        cfg = validate_config(data)
+    except ConfigError as exc:
+        return False, f"{path}: invalid\n{exc}"
+    return True, f"{path}: valid workflow config: {describe_grid(cfg)}"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ringshear_workflow", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    val = sub.add_parser("validate", help="validate workflow config files")
+    val.add_argument("configs", nargs="+", type=Path)
+    args = parser.parse_args(argv)
+    ok = True
+    for path in args.configs:
+        good, message = check_file(path)
+        print(message, file=sys.stdout if good else sys.stderr)
+        ok &= good
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
