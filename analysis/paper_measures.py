@@ -4,7 +4,7 @@ Contract: small pure functions turn ringshear outputs (``ringshear.fields``,
 ``ringshear.bands``, ``ringshear.scaling`` datasets) into the quantities the
 paper quotes (``paper_window_stats``, ``plateau_onset``, ``band_friction``,
 ``band_shape``, ``viscosity_exponent``, ``viscosity_pressure_exponent``,
-``measured_height``), each with a standard error. The paper's values are the
+``viscosity_joint``, ``measured_height``), each with a standard error. The paper's values are the
 constants of ``PAPER`` (S. Luding, "The effect of friction on wide shear
 bands", text and Figs. 1–6).
 
@@ -26,8 +26,8 @@ import xarray as xr
 
 from simcore.ncio import open_checked
 
-from .scaling import BETA_EXPERIMENT
 
+BETA_EXPERIMENT = 2.5      # exponent of the experimental law (R_s - R_c)/R_s = (H/R_s)^(5/2)
 PAPER_R_O = 0.110          # m, outer radius of the paper's cell
 PAPER_F_O = 0.01           # s-1, rotation rate of the paper's outer cylinder
 PAPER_WINDOW_R = (0.03, 0.10)    # m, Fig. 2 window in r
@@ -52,7 +52,7 @@ PAPER = {
 # ----------------------------------------------------------------------------- inputs
 
 #: stages whose files are read whole into memory and closed at once (small); others stay lazy (snapshots)
-EAGER_STAGES = ("fields", "bands", "scaling")
+EAGER_STAGES = ("fields", "bands", "ensemble", "scaling")
 
 
 def open_output(data, stage: str) -> xr.Dataset | None:
@@ -255,6 +255,48 @@ def viscosity_pressure_exponent(fields: xr.Dataset, gamma_dot_min: float = GAMMA
 
 
 @dataclass(frozen=True)
+class ViscosityFit:
+    """Joint least squares ln(|tau|/gamma_dot) = c + a ln I + b ln p over the band cells."""
+
+    I_exponent: float       # a: the exponent of I at fixed p
+    I_exponent_se: float
+    p_exponent: float       # b: the exponent of p at fixed I
+    p_exponent_se: float
+    corr_logI_logp: float   # correlation of ln I and ln p over the cells (what confounds the one-variable slope)
+    n_cells: int
+
+
+VISCOSITY_JOINT_DEFINITION = (
+    "joint least squares ln(|τ|/γ̇) = c + a ln I + b ln p over the band cells (γ̇ > 0.02 s-1 × f_o/0.01 s-1, "
+    "|τ|, I, p > 0); a is the exponent of I at fixed p, SE from the residual variance (n − 3 dof); the one-variable "
+    "slope against ln I alone (Fig. 6) absorbs b × the regression of ln p on ln I")
+
+
+def viscosity_joint(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> ViscosityFit:
+    """The exponents of I and of p in |tau|/gamma_dot ∝ I^a p^b, fitted jointly over the band cells
+    (VISCOSITY_JOINT_DEFINITION; paper: a ≈ −1); NaN with fewer than 4 cells or collinear ln I, ln p."""
+    gd, tau, I, p = (_values(fields, n) for n in ("gamma_dot", "tau", "I", "p"))
+    sel = (np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(I) & (I > 0)
+           & np.isfinite(p) & (p > 0))
+    n = int(sel.sum())
+    nan = ViscosityFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
+    if n < 4:
+        return nan
+    li, lp, ly = np.log(I[sel]), np.log(p[sel]), np.log(tau[sel] / gd[sel])
+    if np.ptp(li) <= 0 or np.ptp(lp) <= 0:
+        return nan
+    X = np.column_stack([np.ones(n), li, lp])
+    xtx = X.T @ X
+    if np.linalg.cond(xtx) > 1e12:
+        return nan
+    coef = np.linalg.solve(xtx, X.T @ ly)
+    s2 = float(np.sum((ly - X @ coef) ** 2)) / (n - 3)
+    se = np.sqrt(np.diag(np.linalg.inv(xtx)) * s2)
+    corr = float(np.corrcoef(li, lp)[0, 1])
+    return ViscosityFit(float(coef[1]), float(se[1]), float(coef[2]), float(se[2]), corr, n)
+
+
+@dataclass(frozen=True)
 class PlateauOnset:
     """Where |tau|/p reaches its plateau: the threshold gamma_dot_c of the text before Fig. 4."""
 
@@ -372,6 +414,19 @@ def _median_se(values) -> tuple[float, float]:
         return math.nan, math.nan
     se = 1.2533 * v.std(ddof=1) / math.sqrt(v.size) if v.size >= 2 else math.nan
     return float(np.median(v)), float(se)
+
+def mobile_count(fields: xr.Dataset | None) -> int | None:
+    """Mobile particles of a run from its fields: attribute ``n_mobile``, else the sum over the grid of the mean
+    particle count per cell (every mobile particle lies on the grid, kernel rows sum to 1); None if unknown."""
+    if fields is None:
+        return None
+    if "n_mobile" in fields.attrs:
+        return int(fields.attrs["n_mobile"])
+    if "n_particles" not in fields:
+        return None
+    total = float(np.nansum(fields["n_particles"].values))
+    return int(round(total)) if total > 0 else None
+
 
 def reference_scenes(fields_by_scene: dict, bands_by_scene: dict) -> dict[float, str]:
     """Per mu, the scene whose fill height is closest to the paper's H = 0.037 m times R_o/0.110."""
