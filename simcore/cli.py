@@ -6,10 +6,16 @@ Subcommands (``ringshear --help``, ``ringshear CMD --help``):
   prepare the packing (written to ``RUN.packing.nc`` unless ``--packing``
   names one) and shear it; checkpoints go to ``RUN.nc.checkpoint/``;
   ``--resume`` continues an interrupted run; a summary at the end.
-* ``validate FILE.yaml``: a scene, or a workflow config (a mapping with
-  ``grid:``), checked as the engine and the workflow check it.
+* ``validate FILE.yaml``: a scene, checked as the engine checks it
+  (``simcore.scene.load_scene``: schema and cross-field rules, the shear
+  run's interval rule included). A workflow config (top-level keys such as
+  ``grid``, ``scene_defaults``, ``analysis``) is recognised and pointed to the
+  workflow's own check, ``./run.sh validate --configfile FILE``: the engine
+  knows nothing of the workflow. An empty file, or one that is neither, is
+  refused with what was expected.
 * ``info FILE.nc``: stage, schema, completeness, scene, provenance,
-  snapshots and variables of any ringshear NetCDF file.
+  snapshots and variables of any ringshear NetCDF file
+  (:mod:`simcore.cli_info`).
 * ``export-vtk FILE.nc DIR/``: ParaView files (see :mod:`simcore.vtk_export`).
 
 Bad input is a message on stderr naming the file or key and exit status 1
@@ -17,6 +23,10 @@ Bad input is a message on stderr naming the file or key and exit status 1
 temporary names and renamed when complete. An interrupted ``run`` exits 130
 (Ctrl-C) or 143 (SIGTERM); once the engine's loop runs, both stop it cleanly
 at its next record with a checkpoint, and ``--resume`` continues from there.
+When the reader of the output goes away (``ringshear info FILE | head``), the
+command stops quietly with exit status 141 (128 + SIGPIPE, what a shell shows
+for a C tool killed by SIGPIPE), so ``set -o pipefail`` still sees that the
+output was cut short.
 """
 from __future__ import annotations
 
@@ -24,10 +34,12 @@ import argparse
 import contextlib
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away
 
 
 class CLIError(Exception):
@@ -38,10 +50,6 @@ def _say(*parts) -> None:
     print(*parts, flush=True)
 
 
-def _repo_root() -> Path:
-    return Path(__file__).resolve().parent.parent
-
-
 # ---------------------------------------------------------------- run
 
 def _packing_default(out: Path) -> Path:
@@ -50,22 +58,11 @@ def _packing_default(out: Path) -> Path:
 
 
 def run_interval_errors(scene) -> list[str]:
-    """The shear run's rules that the scene schema does not check, as messages (empty: none broken).
+    """Deprecated, kept until the workflow stops calling it: ``load_scene`` applies the interval rule
+    itself (``simcore.scene.interval_errors``), so a loaded scene has none and this returns []."""
+    from simcore.scene import interval_errors
 
-    ``run_shear`` refuses a snapshot or energy interval that is not a whole
-    multiple of dt, but only after the packing is prepared; ``run`` and
-    ``validate`` ask the engine's own rule here first, so a refused run costs
-    nothing and leaves nothing behind.
-    """
-    from simcore.shear import _interval_steps
-
-    errors = []
-    for what in ("snapshot_interval", "energy_interval"):
-        try:
-            _interval_steps(getattr(scene.shear, what), scene.numerics.dt, what)
-        except ValueError as exc:
-            errors.append(str(exc))
-    return errors
+    return interval_errors(scene)
 
 
 class Interrupted(CLIError):
@@ -135,10 +132,7 @@ def cmd_run(args) -> int:
     from simcore.scene import load_scene
     from simcore.shear import CHECKPOINT_NAME, run_shear
 
-    scene = load_scene(args.scene)
-    errors = run_interval_errors(scene)
-    if errors:
-        raise CLIError(f"{args.scene}: " + "; ".join(errors))
+    scene = load_scene(args.scene)  # every rule of the run, the interval rule included: nothing is made yet
     if args.threads is not None:
         if args.threads < 1:
             raise CLIError(f"--threads {args.threads}: allowed: an integer >= 1")
@@ -202,7 +196,12 @@ def cmd_run(args) -> int:
 
 
 def energy_balance(ds) -> tuple[float, float, float, float]:
-    """(W, D, dE, residual) over the run from the energy records; residual = |W - D - dE| / |W|."""
+    """(W, D, dE, residual) over the run from the energy records, J and 1.
+
+    residual = |W - D - dE| / max(|W|, |D|, |dE|): the largest of the three is the scale, because
+    over a short run from a fresh packing the wall work W is small next to the dissipation D and
+    the release of elastic and potential energy dE, and a residual relative to W alone reads large.
+    """
     import numpy as np
 
     def series(name):
@@ -213,7 +212,8 @@ def energy_balance(ds) -> tuple[float, float, float, float]:
     if e.size < 2:
         return math.nan, math.nan, math.nan, math.nan
     W, D, dE = w[-1] - w[0], d[-1] - d[0], e[-1] - e[0]
-    res = abs(W - D - dE) / abs(W) if W != 0 else math.nan
+    scale = max(abs(W), abs(D), abs(dE))
+    res = abs(W - D - dE) / scale if scale > 0 else math.nan
     return W, D, dE, res
 
 
@@ -238,16 +238,50 @@ def run_summary(path) -> list[str]:
              f"  particle-steps per second: {rate:.4g} ({wall:.1f} s wall{', resumed part only' if resumed else ''})",
              f"  largest overlap: {ov_max:.4g} m ({ov_max / radius.min():.3g} of the smallest radius)",
              f"  energy balance: W = {W:.4g} J (wall work), D = {D:.4g} J (dissipated), dE = {dE:.4g} J "
-             f"(kinetic + potential + elastic); |W - D - dE| / W = {res:.3g}"]
+             f"(kinetic + potential + elastic); |W - D - dE| / max(|W|, |D|, |dE|) = {res:.3g}"]
     return lines
 
 
 # ---------------------------------------------------------------- validate
 
+#: top-level keys of a workflow config (workflow/schemas/config.schema.yaml; the engine cannot import the
+#: workflow, so they are named here, and a test holds them equal to the schema's)
+WORKFLOW_CONFIG_KEYS = ("grid", "scene_defaults", "scene_overrides", "analysis", "threads", "run_until",
+                        "accuracy_cost")
+#: the command that validates a workflow config (the workflow's ``validate`` target)
+CONFIG_VALIDATE_COMMAND = "./run.sh validate --configfile {path}"
+
+
+def _expected(scene_keys) -> str:
+    return (f"expected a scene (a mapping with the top-level sections {', '.join(scene_keys)}; all optional) "
+            f"or a workflow config (top-level keys {', '.join(WORKFLOW_CONFIG_KEYS)}; 'grid' required)")
+
+
+def classify_yaml(data) -> str:
+    """What a parsed YAML file is: 'scene', 'config', 'empty' or 'neither'.
+
+    A mapping with a scene section, or the empty mapping, is a scene (an unknown key among scene
+    sections is then the scene's error, naming the key); one with workflow-config keys and no scene
+    section is a config.
+    """
+    from simcore.scene import scene_schema
+
+    if data is None:
+        return "empty"
+    if not isinstance(data, dict):
+        return "neither"
+    keys = set(data)
+    if not keys or keys & set(scene_schema()["properties"]):
+        return "scene"
+    return "config" if keys & set(WORKFLOW_CONFIG_KEYS) else "neither"
+
+
 def cmd_validate(args) -> int:
+    import shlex
+
     import yaml
 
-    from simcore.scene import SceneError, load_scene
+    from simcore.scene import load_scene, scene_schema
 
     path = Path(args.file)
     if not path.is_file():
@@ -256,125 +290,28 @@ def cmd_validate(args) -> int:
         data = yaml.safe_load(path.read_text())
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise CLIError(f"{path}: not valid YAML: {exc}") from exc
-    if isinstance(data, dict) and "grid" in data:
-        lib = str(_repo_root() / "workflow" / "lib")
-        if lib not in sys.path:
-            sys.path.insert(0, lib)
-        try:
-            from ringshear_workflow import ConfigError, scene_names, validate_config
-        except ImportError as exc:
-            raise CLIError(f"{path}: looks like a workflow config (has 'grid:') but the workflow library "
-                           f"({lib}) cannot be imported: {exc}") from exc
-        schema = _repo_root() / "workflow" / "schemas" / "config.schema.yaml"
-        try:
-            cfg = validate_config(data, schema)
-        except (ConfigError, SceneError) as exc:
-            raise CLIError(f"{path}: invalid workflow config:\n{exc}") from exc
-        names = scene_names(cfg)  # validate_config also applied the shear run's interval rule to every scene
-        _say(f"{path}: valid workflow config ({len(names)} scenes)")
-        return EXIT_OK
-    scene = load_scene(path)
-    errors = run_interval_errors(scene)
-    if errors:
-        raise CLIError(f"{path}: invalid scene: " + "; ".join(errors))
+    kind = classify_yaml(data)
+    expected = _expected(list(scene_schema()["properties"]))
+    if kind == "empty":
+        raise CLIError(f"{path}: empty (no YAML content), not valid; {expected}")
+    if kind == "config":
+        raise CLIError(f"{path}: a workflow config (top-level keys {', '.join(data)}), not a scene; "
+                       "ringshear validate checks scenes. Validate the config with: "
+                       + CONFIG_VALIDATE_COMMAND.format(path=shlex.quote(str(path))))
+    if kind == "neither":
+        what = f"top-level keys {', '.join(map(str, data))}" if isinstance(data, dict) else \
+            f"top level is a {type(data).__name__}"
+        raise CLIError(f"{path}: neither a scene nor a workflow config ({what}); {expected}")
+    scene = load_scene(path)  # schema, cross-field rules and the shear run's interval rule
     _say(f"{path}: valid scene {scene.name!r} (hash {scene.hash}; effects on: {' '.join(scene.effects.names_on())})")
     return EXIT_OK
 
 
 # ---------------------------------------------------------------- info
 
-def _scene_lines(text: str) -> list[str]:
-    try:
-        s = json.loads(text)
-    except (TypeError, ValueError):
-        return ["  (scene attribute is not JSON)"]
-    g, m, f, sh, nu = (s.get(k, {}) for k in ("geometry", "material", "filling", "shear", "numerics"))
-    eff = [k for k, v in s.get("effects", {}).items() if v]
-    return [f"scene: {s.get('name')}",
-            f"  geometry: R_i = {g.get('R_i')} m, R_s = {g.get('R_s')} m, R_o = {g.get('R_o')} m, "
-            f"wedge = {g.get('wedge_angle_deg')} deg",
-            f"  material: radius {m.get('radius_min')} .. {m.get('radius_max')} m, density {m.get('density')} "
-            f"kg m-3, mu = {m.get('mu')}, k_n = {m.get('k_n')} N m-1",
-            "  filling: " + (f"n_mobile = {f.get('n_mobile')}" if f.get("n_mobile") is not None
-                             else f"target fill_height = {f.get('fill_height')} m") + f", seed = {f.get('seed')}",
-            f"  shear: f_o = {sh.get('f_o')} Hz, duration = {sh.get('duration')} s, snapshots every "
-            f"{sh.get('snapshot_interval')} s",
-            f"  numerics: dt = {nu.get('dt')} s",
-            f"  effects on: {' '.join(eff) if eff else '(none)'}"]
-
-
-def file_info(path) -> list[str]:
-    """Lines describing a ringshear NetCDF file; raises NetCDFSchemaError naming the file."""
-    import netCDF4
-    import numpy as np
-
-    from simcore import ncio
-
-    path = Path(path)
-    if not path.is_file():
-        raise ncio.NetCDFSchemaError(f"{path}: file not found")
-    try:
-        ds = netCDF4.Dataset(path, "r")
-    except OSError as exc:
-        raise ncio.NetCDFSchemaError(f"{path}: not a readable NetCDF file (truncated or corrupt?): {exc}") from exc
-    try:
-        ds.set_auto_mask(False)
-        attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
-        name = attrs.get("schema_name")
-        if not isinstance(name, str) or not name.startswith("ringshear."):
-            raise ncio.NetCDFSchemaError(f"{path}: not a ringshear file (schema_name is {name!r})")
-        stage = name.split(".", 1)[1]
-        complete = int(attrs.get("complete", 0)) == 1
-        version = str(attrs.get("schema_version"))
-        lines = [f"file: {path}",
-                 f"stage: {stage} (schema {name}, version {version}"
-                 f"{'' if version == ncio.SCHEMA_VERSION else ', this code reads ' + ncio.SCHEMA_VERSION})",
-                 f"complete: {'yes' if complete else 'NO (the run that wrote it did not finish)'}"]
-        if "scene" in attrs:
-            lines += _scene_lines(attrs["scene"])
-            if "scene_hash" in attrs:
-                lines.append(f"  scene hash: {attrs['scene_hash']}")
-        try:
-            inputs = json.loads(attrs.get("inputs", "{}") or "{}")
-        except ValueError:
-            inputs = attrs.get("inputs")
-        lines += ["provenance:",
-                  f"  code version: {attrs.get('code_version', '?')}",
-                  f"  created: {attrs.get('created', '?')}",
-                  f"  config hash: {attrs.get('config_hash') or '(none: run outside the workflow)'}"]
-        if isinstance(inputs, dict):
-            lines.append("  inputs:" + ("" if inputs else " (none)"))
-            lines += [f"    {p} sha256 {h[:16]}" for p, h in inputs.items()]
-        else:
-            lines.append(f"  inputs: {inputs}")
-        if "package_versions" in attrs:
-            lines.append(f"  packages: {attrs['package_versions']}")
-        for key in ("n_mobile", "n_glued", "fill_height", "dt", "omega_o", "effects_on", "wall_seconds",
-                    "particle_steps_per_second", "resumed", "window_start", "window_end", "n_snapshots"):
-            if key in attrs:
-                lines.append(f"  {key}: {attrs[key]}")
-        if "time" in ds.variables and ds["time"].dimensions == ("time",):
-            t = np.asarray(ds["time"][:], dtype=float)
-            lines.append(f"snapshots: {t.size}" + (f", t = {t.min():g} .. {t.max():g} s" if t.size else ""))
-        if "energy_time" in ds.variables:
-            te = np.asarray(ds["energy_time"][:], dtype=float)
-            lines.append(f"energy records: {te.size}" + (f", t = {te.min():g} .. {te.max():g} s" if te.size else ""))
-        dims = ", ".join(f"{d} = {len(v)}{' (unlimited)' if v.isunlimited() else ''}" for d, v in ds.dimensions.items())
-        lines += [f"dimensions: {dims}", "variables:"]
-        width = max((len(v) for v in ds.variables), default=0)
-        for vname, var in ds.variables.items():
-            units = var.getncattr("units") if "units" in var.ncattrs() else "-"
-            lines.append(f"  {vname:<{width}}  ({', '.join(var.dimensions)})  [{units}]  {var.dtype}")
-    except ncio.NetCDFSchemaError:
-        raise
-    except (RuntimeError, OSError, ValueError, KeyError, IndexError) as exc:
-        raise ncio.NetCDFSchemaError(f"{path}: cannot be read (truncated or corrupt?): {exc}") from exc
-    finally:
-        ds.close()
-    return lines
-
-
 def cmd_info(args) -> int:
+    from simcore.cli_info import file_info
+
     for line in file_info(args.file):
         _say(line)
     return EXIT_OK
@@ -418,9 +355,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wall seconds between progress lines (default 30)")
     r.set_defaults(func=cmd_run)
 
-    v = sub.add_parser("validate", help="check a scene or workflow config", description="Check a scene file, "
-                       "or a workflow config (a mapping with 'grid:'), against its schema and rules; "
-                       "exit status 0 when valid, 1 otherwise.")
+    v = sub.add_parser("validate", help="check a scene file", description="Check a scene file against its "
+                       "schema and rules; exit status 0 when valid, 1 otherwise. A workflow config is "
+                       "recognised and refused with the command that checks it: "
+                       + CONFIG_VALIDATE_COMMAND.format(path="FILE") + ".")
     v.add_argument("file", metavar="FILE.yaml")
     v.set_defaults(func=cmd_validate)
 
@@ -442,7 +380,27 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _stdout_to_devnull() -> None:
+    """Point stdout at /dev/null, so that the interpreter's final flush finds no broken pipe."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout without a file descriptor (captured in a test)
+        pass
+
+
 def main(argv=None) -> int:
+    """The ``ringshear`` command; returns its exit status (see the module docstring)."""
+    try:
+        code = _main(argv)
+        sys.stdout.flush()  # a reader that went away shows here, not in the interpreter's final flush
+        return code
+    except BrokenPipeError:  # the reader of stdout went away (`ringshear info FILE | head`): stop quietly
+        _stdout_to_devnull()
+        return EXIT_BROKEN_PIPE
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -468,6 +426,8 @@ def main(argv=None) -> int:
     except Interrupted as exc:
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)
         return exc.code
+    except BrokenPipeError:  # not a user error: main stops quietly
+        raise
     except (CLIError, SceneError, NetCDFSchemaError, ExportError, SimulationError) as exc:
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)
         return EXIT_ERROR
@@ -479,7 +439,7 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)
         return EXIT_ERROR
-    except ValueError as exc:  # e.g. scene intervals that are not multiples of dt
+    except ValueError as exc:  # e.g. a packing that does not belong to the scene
         print(f"ringshear {args.command}: {exc}", file=sys.stderr)
         return EXIT_ERROR
 

@@ -4,8 +4,18 @@ Contract: ``load_scene(path_or_dict) -> Scene``. The YAML/dict is checked
 against the closed schema ``scene.schema.yaml`` (an unknown key, a wrong type
 or a value out of range is a :class:`SceneError` naming the key, the value and
 the allowed range), defaults are filled in, cross-field rules are checked
-(R_i < R_s < R_o, 360/wedge integer, radius_min <= radius_max, a stable time
-step, ...), and the result is a tree of frozen dataclasses.
+(R_i < R_s < R_o, 360/wedge integer, radius_min <= radius_max, a wedge wide
+enough for the neighbour cut-off of both the shearing and the settling skin,
+a stable time step, snapshot and energy intervals a whole number of steps,
+...), and the result is a tree of frozen dataclasses.
+
+The interval rule is the shear run's (:func:`shear_steps` gives its step
+counts), checked here so that every entry point (the CLI, the workflow, a
+test) refuses such a scene before anything is computed. A probe scene whose
+dt is fitted later (the accuracy study derives dt from t_c,min of a scene
+loaded first) says so by name: ``load_scene(..., unfitted_intervals=True)``;
+such a scene keeps that permission through :meth:`Scene.replace`, and
+``run_shear`` still refuses it while its intervals do not fit.
 
 ``Scene.effects`` (an :class:`Effects`) is the compile-time key of the step
 kernel: it says which physics is on. Values (k, mu, dt, ...) are run-time
@@ -26,8 +36,6 @@ from typing import Any
 
 import jsonschema
 import yaml
-
-SCHEMA_VERSION = "1"
 
 
 class SceneError(ValueError):
@@ -172,9 +180,14 @@ class Scene:
     preparation: Preparation
     shear: Shear
     numerics: Numerics
+    #: loaded with ``load_scene(..., unfitted_intervals=True)``: the intervals need not fit dt yet.
+    #: How the scene was loaded, not what it computes: left out of to_dict, to_json, hash and ==.
+    unfitted_intervals: bool = dataclasses.field(default=False, compare=False)
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        d.pop("unfitted_intervals")
+        return d
 
     def to_json(self) -> str:
         """Canonical JSON (sorted keys): stored in every output file."""
@@ -188,14 +201,73 @@ class Scene:
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
     def replace(self, **sections) -> "Scene":
-        """A copy with whole sections or fields changed, e.g. replace(shear={'duration': 1.0})."""
+        """A copy with whole sections or fields changed, e.g. replace(shear={'duration': 1.0}).
+
+        The copy is validated like a new scene; it keeps this scene's ``unfitted_intervals``.
+        """
         d = self.to_dict()
         for key, value in sections.items():
             if isinstance(value, dict):
                 d[key].update(value)
             else:
                 d[key] = value
-        return load_scene(d)
+        return load_scene(d, unfitted_intervals=self.unfitted_intervals)
+
+
+def steps_for(duration: float, dt: float) -> int:
+    """Number of steps of size dt in duration (rounded to the nearest integer)."""
+    return int(math.floor(duration / dt + 0.5))
+
+
+#: shear intervals that must be a whole number of time steps (the checkpoint interval is rounded instead)
+FITTED_INTERVALS = ("snapshot_interval", "energy_interval")
+
+
+@dataclasses.dataclass(frozen=True)
+class ShearSteps:
+    """Step counts of a shear run: its length and its record intervals, in steps of numerics.dt."""
+
+    total: int       # shear.duration / dt, rounded
+    snapshot: int    # shear.snapshot_interval / dt, exact
+    energy: int      # shear.energy_interval / dt, exact
+    checkpoint: int  # shear.checkpoint_interval / dt rounded down to whole snapshots, at least one snapshot
+
+
+def _interval_error(where: str, what: str, interval: float, dt: float) -> str | None:
+    n = steps_for(interval, dt)
+    if n >= 1 and abs(n * dt - interval) <= 1e-6 * interval:
+        return None
+    lo = math.floor(interval / dt)
+    near = [lo, lo + 1] if lo >= 1 else [1]
+    return (f"{where}: shear.{what} = {interval} s must be a whole multiple of numerics.dt = {dt} s "
+            f"(it is {interval / dt:.6g} steps); allowed: n dt for an integer n >= 1, e.g. "
+            + " or ".join(f"{k * dt:.6g} s" for k in near))
+
+
+def interval_errors(scene: "Scene", where: str = "scene") -> list[str]:
+    """The shear run's interval rule as messages that start with ``where`` (empty: none broken):
+    the snapshot and energy intervals are whole multiples of numerics.dt (:data:`FITTED_INTERVALS`)."""
+    dt = scene.numerics.dt
+    errors = (_interval_error(where, what, getattr(scene.shear, what), dt) for what in FITTED_INTERVALS)
+    return [e for e in errors if e is not None]
+
+
+def shear_steps(scene: "Scene") -> ShearSteps:
+    """The step counts of the shear run of ``scene``; SceneError while its intervals do not fit dt.
+
+    The checkpoint interval need not fit: it is rounded down to a whole number of snapshot
+    intervals (at least one), so that a checkpoint always falls on a snapshot.
+    """
+    errors = interval_errors(scene)
+    if errors:
+        how = (" (the scene was loaded with unfitted_intervals=True; fit numerics.dt or the intervals "
+               "before shearing it)" if scene.unfitted_intervals else "")
+        raise SceneError(f"scene {scene.name}: cannot be sheared{how}:\n" + "\n".join(errors))
+    sh, dt = scene.shear, scene.numerics.dt
+    every_snap = steps_for(sh.snapshot_interval, dt)
+    return ShearSteps(total=steps_for(sh.duration, dt), snapshot=every_snap,
+                      energy=steps_for(sh.energy_interval, dt),
+                      checkpoint=max(every_snap, (steps_for(sh.checkpoint_interval, dt) // every_snap) * every_snap))
 
 
 def contact_time(k: float, gamma: float, m_r: float) -> float:
@@ -229,8 +301,36 @@ def shortest_contact_time(scene: Scene) -> float:
     return math.pi * math.sqrt(0.5 * m / k)
 
 
+def neighbour_cutoff(radius_max: float, skin: float) -> float:
+    """The neighbour cut-off that the wedge-size rule uses, 2 a_max (1 + skin), m (skin in units of a_max).
+
+    It bounds the Verlet list's largest pair distance 2 a_max + skin a_max (simcore.neighbours) from above.
+    """
+    return 2.0 * radius_max * (1.0 + skin)
+
+
+def smallest_inner_radius(wedge_angle_deg: float, radius_max: float, skin: float) -> float:
+    """The R_i from which on a periodic wedge holds the rule R_i sin(angle/2) >= neighbour_cutoff, m."""
+    return neighbour_cutoff(radius_max, skin) / math.sin(math.radians(wedge_angle_deg) / 2.0)
+
+
+def _check_wedge_size(g: dict, a_max: float, skins: dict) -> None:
+    """Periodic images: R_i sin(angle/2) must exceed the neighbour cut-off of every skin in use
+    (``skins``: field name -> skin in units of a_max), so that at most one image of a partner is in range."""
+    half_arc = g["R_i"] * math.sin(math.radians(g["wedge_angle_deg"]) / 2.0)
+    for field, skin in skins.items():
+        cutoff = neighbour_cutoff(a_max, skin)
+        if half_arc < cutoff:
+            raise SceneError(
+                f"scene: geometry.wedge_angle_deg = {g['wedge_angle_deg']} is too narrow at R_i = {g['R_i']} m "
+                f"for {field} = {skin}: R_i sin(angle/2) = {half_arc:.3g} m must exceed the neighbour cut-off "
+                f"2 a_max (1 + skin) = {cutoff:.3g} m; allowed: a wider wedge, R_i >= "
+                f"{smallest_inner_radius(g['wedge_angle_deg'], a_max, skin):.4g} m, or {field} <= "
+                f"{half_arc / (2.0 * a_max) - 1.0:.3g}")
+
+
 def _check_cross_fields(s: dict) -> None:
-    g, m, f, sh, nu = s["geometry"], s["material"], s["filling"], s["shear"], s["numerics"]
+    g, m, f, sh, num = s["geometry"], s["material"], s["filling"], s["shear"], s["numerics"]
     if not g["R_i"] < g["R_s"] < g["R_o"]:
         raise SceneError(
             f"scene: geometry R_i = {g['R_i']}, R_s = {g['R_s']}, R_o = {g['R_o']}: "
@@ -245,15 +345,8 @@ def _check_cross_fields(s: dict) -> None:
             f"scene: material.radius_min = {m['radius_min']} > radius_max = {m['radius_max']}: "
             "allowed: radius_min <= radius_max (m)")
     a_max = m["radius_max"]
-    cutoff = 2.0 * a_max * (1.0 + nu["skin"])
-    if round(n_wedges) > 1:
-        half_arc = g["R_i"] * math.sin(math.radians(g["wedge_angle_deg"]) / 2.0)
-        if half_arc < cutoff:
-            raise SceneError(
-                f"scene: geometry.wedge_angle_deg = {g['wedge_angle_deg']} is too narrow at R_i = {g['R_i']} m: "
-                f"R_i sin(angle/2) = {half_arc:.3g} m must exceed the neighbour cut-off 2 a_max (1 + skin) "
-                f"= {cutoff:.3g} m; "
-                "allowed: a wider wedge or a larger R_i")
+    if round(n_wedges) > 1:  # shearing, then settling (preparation.skin, usually the wider one)
+        _check_wedge_size(g, a_max, {"numerics.skin": num["skin"]})  # SETTLING-SKIN: added last
     if g["R_o"] - g["R_i"] < 4.0 * a_max:
         raise SceneError(
             f"scene: geometry R_o - R_i = {g['R_o'] - g['R_i']:.3g} m: allowed: at least 4 radius_max "
@@ -279,8 +372,12 @@ def _effective_effects(req: dict, mat: dict, shear: dict) -> dict:
     return eff
 
 
-def load_scene(source: str | Path | dict) -> Scene:
-    """Read, validate and freeze a scene from a YAML path or a dict (see module docstring)."""
+def load_scene(source: str | Path | dict, *, unfitted_intervals: bool = False) -> Scene:
+    """Read, validate and freeze a scene from a YAML path or a dict (see module docstring).
+
+    ``unfitted_intervals=True``: a probe scene whose snapshot and energy intervals need not be whole
+    multiples of numerics.dt yet (every other rule holds); ``run_shear`` refuses it until they are.
+    """
     if isinstance(source, (str, Path)):
         path = Path(source)
         if not path.is_file():
@@ -311,9 +408,13 @@ def load_scene(source: str | Path | dict) -> Scene:
         preparation=Preparation(**full["preparation"]),
         shear=Shear(**full["shear"]),
         numerics=Numerics(**full["numerics"]),
+        unfitted_intervals=bool(unfitted_intervals),
     )
     check_time_step(scene)
     check_time_step(scene, scene.numerics.dt * scene.preparation.dt_factor, "preparation.dt_factor * numerics.dt")
+    errors = [] if unfitted_intervals else interval_errors(scene, what)
+    if errors:
+        raise SceneError("\n".join(errors))
     return scene
 
 

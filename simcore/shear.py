@@ -28,17 +28,10 @@ import numpy as np
 
 from simcore import ncio
 from simcore.prepare import load_packing
-from simcore.scene import Scene
-from simcore.step import SimulationError, Simulator, steps_for
+from simcore.scene import Scene, shear_steps
+from simcore.step import SimulationError, Simulator
 
 CHECKPOINT_NAME = "checkpoint.npz"
-
-
-def _interval_steps(interval: float, dt: float, what: str) -> int:
-    n = steps_for(interval, dt)
-    if n < 1 or abs(n * dt - interval) > 1e-6 * interval:
-        raise ValueError(f"scene: shear.{what} = {interval} s must be a whole multiple of numerics.dt = {dt} s")
-    return n
 
 
 def _in_main_thread() -> bool:
@@ -87,14 +80,16 @@ def _truncate_records(path: Path, n_snap: int, n_energy: int) -> None:
 
 def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=print, progress_seconds=30.0,
               config_hash: str = "", stop_after_steps: int | None = None) -> Path:
-    """Shear a packing; see the module docstring. ``stop_after_steps`` (tests) simulates a kill."""
+    """Shear a packing; see the module docstring. ``stop_after_steps`` (tests) simulates a kill.
+
+    A scene whose snapshot or energy interval is not a whole number of steps (one loaded with
+    ``unfitted_intervals=True``) is refused with a SceneError before anything is read or written.
+    """
     out_path = Path(out_path)
     ckpt_dir = Path(checkpoint_dir) if checkpoint_dir else out_path.with_name(out_path.name + ".checkpoint")
     sh, dt = scene.shear, scene.numerics.dt
-    n_total = steps_for(sh.duration, dt)
-    every_snap = _interval_steps(sh.snapshot_interval, dt, "snapshot_interval")
-    every_energy = _interval_steps(sh.energy_interval, dt, "energy_interval")
-    every_ckpt = max(every_snap, (steps_for(sh.checkpoint_interval, dt) // every_snap) * every_snap)
+    steps = shear_steps(scene)
+    n_total, every_snap, every_energy, every_ckpt = steps.total, steps.snapshot, steps.energy, steps.checkpoint
 
     state, pack_attrs = load_packing(packing_path, scene)
     sim = Simulator(scene, state)

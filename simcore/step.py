@@ -19,7 +19,6 @@ import enum
 import functools
 import hashlib
 import importlib.util
-import math
 import os
 import re
 import sys
@@ -427,7 +426,3 @@ class Simulator:
         self.rebuilds = int(arrays["rebuilds"])
         self.blocks = self._blocks()
 
-
-def steps_for(duration: float, dt: float) -> int:
-    """Number of steps of size dt in duration (rounded to the nearest integer)."""
-    return int(math.floor(duration / dt + 0.5))

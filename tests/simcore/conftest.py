@@ -11,12 +11,16 @@ DENSITY = 2000.0
 
 
 def scene(**sections):
-    """A scene with the paper's defaults, sections overridden (dicts are merged)."""
+    """A scene with the paper's defaults, sections overridden (dicts are merged).
+
+    Loaded as a probe (``unfitted_intervals=True``, kept by ``Scene.replace``): engine tests set dt to
+    fractions of t_c without fitting the shear intervals; ``run_shear`` still refuses such a scene.
+    """
     base = {"numerics": {"threads": 1}}
     for key, value in sections.items():
         base.setdefault(key, {})
         base[key] = {**base[key], **value} if isinstance(value, dict) else value
-    return load_scene(base)
+    return load_scene(base, unfitted_intervals=True)
 
 
 def free_space_scene(**effects):

@@ -117,7 +117,8 @@ def test_run_writes_a_complete_file_a_packing_and_a_summary(tiny_run):
     ncio.check_file(tiny_run.packing, "packing")
     assert sorted(p.name for p in tiny_run.dir.iterdir() if p.name.startswith("run")) == \
         ["run.nc", "run.packing.nc"]  # no .part, no checkpoint folder left
-    assert "particle-steps per second" in text and "largest overlap" in text and "|W - D - dE| / W" in text
+    assert "particle-steps per second" in text and "largest overlap" in text
+    assert "|W - D - dE| / max(|W|, |D|, |dE|)" in text
     with netCDF4.Dataset(out) as ds:
         assert len(ds.dimensions["time"]) == 3
         np.testing.assert_allclose(ds["time"][:], [0.0, 0.005, 0.01])
@@ -232,17 +233,72 @@ def test_validate_good_and_bad_files_exit_0_and_1(tiny_run, tmp_path):
     assert_refused(ringshear("validate", bad, cwd=d), "geometry.R_i", "-0.01", "allowed")
     odd = write_scene(d / "odd.yaml", {**TINY, "shear": {**TINY["shear"], "energy_interval": 0.0010001}})
     assert_refused(ringshear("validate", odd, cwd=d), "shear.energy_interval = 0.0010001 s")
-    res = ringshear("validate", REPO / "config" / "smoke.yaml", cwd=d)
-    assert res.returncode == 0 and "valid workflow config" in res.stdout, res.stderr
-    cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
-    cfg["grid"]["mu"] = [-0.5]
-    badcfg = d / "badcfg.yaml"
-    badcfg.write_text(yaml.safe_dump(cfg))
-    assert_refused(ringshear("validate", badcfg, cwd=d), "mu", "-0.5")
     assert_refused(ringshear("validate", d / "missing.yaml", cwd=d), "missing.yaml", "not found")
     notyaml = d / "notyaml.yaml"
     notyaml.write_text("grid: [unclosed\n")
     assert_refused(ringshear("validate", notyaml, cwd=d), "notyaml.yaml", "not valid YAML")
+
+
+
+def test_validate_points_a_workflow_config_to_the_workflows_own_check(tmp_path):
+    """A config, with or without grid:, is no scene: no complaint about unknown scene keys, but the command
+    that validates configs (the engine imports nothing of the workflow)."""
+    cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    nogrid = {k: v for k, v in cfg.items() if k != "grid"}
+    for name, data in (("cfg.yaml", cfg), ("nogrid.yaml", nogrid)):
+        path = write_scene(tmp_path / name, data)
+        res = ringshear("validate", path, cwd=tmp_path)
+        assert_refused(res, f"{path}: a workflow config", f"./run.sh validate --configfile {path}")
+        assert "unexpected" not in res.stderr and "Additional properties" not in res.stderr, res.stderr
+
+
+def test_validate_refuses_an_empty_file_and_one_that_is_neither_saying_what_it_expected(tmp_path):
+    sections = "name, geometry, material, effects, filling, preparation, shear, numerics"
+    config_keys = "grid, scene_defaults, scene_overrides, analysis, threads, run_until, accuracy_cost"
+    for name, text, says in (("empty.yaml", "", "empty (no YAML content), not valid"),
+                             ("comment.yaml", "# nothing here\n", "empty (no YAML content), not valid"),
+                             ("other.yaml", "colour: blue\n", "neither a scene nor a workflow config "
+                                                               "(top-level keys colour)"),
+                             ("list.yaml", "- 1\n- 2\n", "neither a scene nor a workflow config "
+                                                          "(top level is a list)")):
+        path = tmp_path / name
+        path.write_text(text)
+        res = ringshear("validate", path, cwd=tmp_path)
+        assert_refused(res, says, f"top-level sections {sections}", f"top-level keys {config_keys}")
+        assert "valid scene" not in res.stdout
+
+
+def test_the_named_config_keys_are_the_workflow_schemas():
+    from simcore.cli import WORKFLOW_CONFIG_KEYS
+
+    schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    assert set(WORKFLOW_CONFIG_KEYS) == set(schema["properties"])
+
+
+def test_the_engine_imports_nothing_of_the_workflow():
+    for path in (REPO / "simcore").glob("*.py"):
+        text = path.read_text()
+        assert "ringshear_workflow" not in text and "sys.path" not in text, path
+
+
+# ---------------------------------------------------------------- run summary
+
+def test_energy_balance_is_relative_to_the_largest_of_W_D_and_dE():
+    """The issue's paper-size short run: W = 6.6e-6 J, D = 9.6e-5 J, dE = -8.8e-5 J (residual ~1.5 % of D,
+    not 0.2 of W)."""
+    from simcore.cli import energy_balance
+
+    zero = np.zeros(3)
+    ds = {"kinetic_energy": np.array([1.0e-4, 5.0e-5, 2.0e-5]), "potential_energy": zero,
+          "elastic_energy": np.array([0.0, 0.0, -8.0e-6]), "wall_work": np.array([0.0, 3.0e-6, 6.6e-6]),
+          "dissipated_energy": np.array([0.0, 5.0e-5, 9.6e-5])}
+    W, D, dE, res = energy_balance(ds)
+    assert (W, D, dE) == pytest.approx((6.6e-6, 9.6e-5, -8.8e-5))
+    assert res == pytest.approx(abs(6.6e-6 - 9.6e-5 + 8.8e-5) / 9.6e-5)
+    # a long run, where W dominates, keeps the residual relative to W
+    ds["wall_work"] = np.array([0.0, 1.0e-3, 2.0e-3])
+    assert energy_balance(ds)[3] == pytest.approx(abs(2.0e-3 - 9.6e-5 + 8.8e-5) / 2.0e-3)
+    assert np.isnan(energy_balance({k: np.zeros(2) for k in ds})[3])
 
 
 # ---------------------------------------------------------------- info
@@ -268,6 +324,23 @@ def test_info_on_each_stage_file(tiny_run, analysed, stage, variable, units, sou
         assert entry in text, (entry, text)
     if stage == "shear":
         assert "snapshots: 3, t = 0 .. 0.01 s" in text and "energy records: 11" in text
+
+
+def test_info_into_a_reader_that_goes_away_exits_quietly(tiny_run):
+    """`ringshear info FILE | head -1`: no 'Broken pipe' message; a reader gone before the first line: 141."""
+    res = subprocess.run(["bash", "-c", 'set -o pipefail; "$0" info "$1" | head -1', str(RINGSHEAR),
+                          str(tiny_run.run)], capture_output=True, text=True, timeout=120)
+    assert res.stdout == f"file: {tiny_run.run}\n" and res.stderr == "", res
+    assert res.returncode in (0, 141), res  # 141 when head left before the last line was written
+    import os
+    read, write = os.pipe()
+    os.close(read)  # the reader is gone before the command writes: the first write fails with EPIPE
+    try:
+        proc = subprocess.run([str(RINGSHEAR), "info", str(tiny_run.run)], stdout=write, stderr=subprocess.PIPE,
+                              text=True, timeout=120)
+    finally:
+        os.close(write)
+    assert proc.returncode == 141 and proc.stderr == "", proc
 
 
 def test_info_refuses_truncated_and_foreign_files(tiny_run, tmp_path):

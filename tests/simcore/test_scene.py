@@ -95,3 +95,51 @@ def test_any_value_outside_its_schema_range_is_refused(field, excess, below):
     with pytest.raises(SceneError) as err:
         load_scene({section: {key: value}})
     assert f"{section}.{key}" in str(err.value) or key in str(err.value)
+
+
+# ---------------------------------------------------------------- the shear run's interval rule
+
+def test_intervals_that_are_not_whole_steps_are_refused_naming_field_value_and_allowed():
+    with pytest.raises(SceneError) as err:
+        load_scene({"shear": {"energy_interval": 0.0100001}})  # dt = 5e-6 s: 2000.02 steps
+    msg = str(err.value)
+    assert "shear.energy_interval = 0.0100001 s must be a whole multiple of numerics.dt = 5e-06 s" in msg
+    assert "2000.02 steps" in msg and "allowed" in msg and "0.01 s or 0.010005 s" in msg
+    with pytest.raises(SceneError, match="shear.snapshot_interval = 0.1 s"):
+        load_scene({"numerics": {"dt": 3.0e-6}})
+    with pytest.raises(SceneError, match="shear.energy_interval = 1e-06 s"):  # shorter than one step
+        load_scene({"shear": {"energy_interval": 1.0e-6}})
+
+
+def test_shear_steps_give_the_runs_step_counts_and_round_the_checkpoint_to_snapshots():
+    from simcore.scene import ShearSteps, shear_steps, steps_for
+
+    sc = load_scene({"shear": {"duration": 0.1, "snapshot_interval": 0.005, "energy_interval": 0.001,
+                               "checkpoint_interval": 0.013}, "numerics": {"dt": 1.0e-5}})
+    assert shear_steps(sc) == ShearSteps(total=10000, snapshot=500, energy=100, checkpoint=1000)
+    # a checkpoint interval shorter than one snapshot interval: every snapshot
+    assert shear_steps(sc.replace(shear={"checkpoint_interval": 0.001})).checkpoint == 500
+    assert steps_for(0.3, 0.1) == 3 and steps_for(0.36, 0.1) == 4  # nearest, not floor (0.3 / 0.1 < 3)
+
+
+def test_a_probe_scene_may_have_unfitted_intervals_but_cannot_be_sheared(tmp_path):
+    from simcore.scene import interval_errors, shear_steps
+    from simcore.shear import run_shear
+
+    probe = load_scene({"numerics": {"dt": 3.0e-6}}, unfitted_intervals=True)
+    assert probe.unfitted_intervals and len(interval_errors(probe)) == 2
+    # how it was loaded is not what it computes: not in the JSON, the hash or ==
+    fitted = load_scene({"numerics": {"dt": 3.0e-6}, "shear": {"snapshot_interval": 0.099999,
+                                                               "energy_interval": 0.009999}})
+    assert "unfitted" not in probe.to_json() and not fitted.unfitted_intervals
+    assert probe.replace(shear={"snapshot_interval": 0.099999, "energy_interval": 0.009999}) == fitted
+    assert probe.replace(material={"mu": 0.3}).unfitted_intervals  # replace keeps the permission
+    with pytest.raises(SceneError, match="unfitted_intervals=True"):
+        shear_steps(probe)
+    # run_shear refuses it before it reads the packing or writes anything
+    with pytest.raises(SceneError, match="shear.snapshot_interval = 0.1 s must be a whole multiple"):
+        run_shear(probe, tmp_path / "no_packing.nc", tmp_path / "out.nc", log=lambda *_: None)
+    assert list(tmp_path.iterdir()) == []
+    # a fitted scene loaded strictly is refused when a replace unfits it
+    with pytest.raises(SceneError, match="energy_interval"):
+        fitted.replace(numerics={"dt": 4.0e-6})
