@@ -32,8 +32,8 @@ import numpy as np
 
 from simcore import ncio
 from simcore.geometry import wedge_volume
-from simcore.scene import Scene, particle_mass
-from simcore.step import Simulator, State, steps_for
+from simcore.scene import Scene, particle_mass, steps_for
+from simcore.step import Simulator, State
 
 
 def mean_particle_volume(a0: float, a1: float) -> float:
