@@ -4,8 +4,8 @@ Contract: ``load_scene(path_or_dict) -> Scene``. The YAML/dict is checked
 against the closed schema ``scene.schema.yaml`` (an unknown key, a wrong type
 or a value out of range is a :class:`SceneError` naming the key, the value and
 the allowed range), defaults are filled in, cross-field rules are checked
-(R_i < R_s < R_o, 360/wedge integer, radius_min <= radius_max, a wedge wide
-enough for the neighbour cut-off of both the shearing and the settling skin,
+(R_i < R_s < R_o, 360/wedge integer, radius_min <= radius_max, a periodic
+wedge wide enough for the neighbour cut-off of the shearing skin,
 a stable time step, snapshot and energy intervals a whole number of steps,
 ...), and the result is a tree of frozen dataclasses.
 
@@ -321,12 +321,13 @@ def _check_wedge_size(g: dict, a_max: float, skins: dict) -> None:
     for field, skin in skins.items():
         cutoff = neighbour_cutoff(a_max, skin)
         if half_arc < cutoff:
+            largest_skin = half_arc / (2.0 * a_max) - 1.0
             raise SceneError(
                 f"scene: geometry.wedge_angle_deg = {g['wedge_angle_deg']} is too narrow at R_i = {g['R_i']} m "
                 f"for {field} = {skin}: R_i sin(angle/2) = {half_arc:.3g} m must exceed the neighbour cut-off "
                 f"2 a_max (1 + skin) = {cutoff:.3g} m; allowed: a wider wedge, R_i >= "
-                f"{smallest_inner_radius(g['wedge_angle_deg'], a_max, skin):.4g} m, or {field} <= "
-                f"{half_arc / (2.0 * a_max) - 1.0:.3g}")
+                f"{smallest_inner_radius(g['wedge_angle_deg'], a_max, skin):.4g} m"
+                + (f", or {field} <= {largest_skin:.3g}" if largest_skin > 0 else ""))
 
 
 def _check_cross_fields(s: dict) -> None:
@@ -345,8 +346,12 @@ def _check_cross_fields(s: dict) -> None:
             f"scene: material.radius_min = {m['radius_min']} > radius_max = {m['radius_max']}: "
             "allowed: radius_min <= radius_max (m)")
     a_max = m["radius_max"]
-    if round(n_wedges) > 1:  # shearing, then settling (preparation.skin, usually the wider one)
-        _check_wedge_size(g, a_max, {"numerics.skin": num["skin"]})  # SETTLING-SKIN: added last
+    if round(n_wedges) > 1:
+        # The shearing skin only, as before. The settling skin (preparation.skin, default 1.0) is not checked
+        # yet: with it the rule refuses the default, standard and accuracy profiles, both test fixtures and
+        # the engine benchmark's wedge (R_i sin(angle/2) = 4.1-5.2 mm < 6 mm); adding it is one entry here,
+        # {"preparation.skin": s["preparation"]["skin"]}, once those scenes set a settling skin that fits.
+        _check_wedge_size(g, a_max, {"numerics.skin": num["skin"]})
     if g["R_o"] - g["R_i"] < 4.0 * a_max:
         raise SceneError(
             f"scene: geometry R_o - R_i = {g['R_o'] - g['R_i']:.3g} m: allowed: at least 4 radius_max "

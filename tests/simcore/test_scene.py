@@ -143,3 +143,16 @@ def test_a_probe_scene_may_have_unfitted_intervals_but_cannot_be_sheared(tmp_pat
     # a fitted scene loaded strictly is refused when a replace unfits it
     with pytest.raises(SceneError, match="energy_interval"):
         fitted.replace(numerics={"dt": 4.0e-6})
+
+
+def test_the_wedge_rule_names_the_skin_and_the_smallest_inner_radius():
+    from simcore.scene import smallest_inner_radius
+
+    r_min = smallest_inner_radius(15.0, 1.5e-3, 0.3)  # numerics.skin 0.3, a_max 1.5 mm
+    assert r_min == pytest.approx(2 * 1.5e-3 * 1.3 / math.sin(math.radians(7.5)))
+    geometry = {"wedge_angle_deg": 15.0, "R_s": 0.085, "R_o": 0.110}
+    load_scene({"geometry": {**geometry, "R_i": 1.001 * r_min}})
+    with pytest.raises(SceneError) as err:
+        load_scene({"geometry": {**geometry, "R_i": 0.999 * r_min}})
+    msg = str(err.value)
+    assert "too narrow" in msg and "numerics.skin = 0.3" in msg and f"R_i >= {r_min:.4g} m" in msg
