@@ -1,19 +1,24 @@
-"""Reproduction report: the paper's numbers next to the ones ringshear measures.
+"""Reproduction report: the paper's numbers next to the ones ringshear measures, over seed ensembles.
 
 Contract: ``write_report`` lays out, as one Markdown table per friction
-coefficient (and a plain HTML copy), quantity | paper | ringshear (± SE) |
+coefficient (and a plain HTML copy), quantity | paper | ringshear (± SE, n) |
 deviation | tolerance | verdict, under a header with the run's configuration,
-scenes and stage wall times. The pieces live one concept per module:
-``analysis.paper_measures`` measures the paper's quantities from the fields,
-bands and scaling files (each with a standard error; the paper's values are
-its ``PAPER``), ``analysis.verdicts`` judges each against the paper under its
-tolerance, ``analysis.timings`` reads the Snakemake benchmark files. Nothing
-here reads a simulation result that was not passed in.
+the number of seeds, the (H, mu) ensembles and the stages' wall times. Every
+number is an ensemble mean (``analysis.ensemble``: each quantity measured per
+seed, then averaged); its SE is the across-seed SE when n >= 2, else the
+within-run SE, which the row says understates the scatter. Verdicts within
+2 SE of the tolerance's edge are listed with the number of seeds that would
+resolve them (``verdicts.seeds_to_resolve``). The pieces live one concept per
+module: ``analysis.paper_measures`` measures the paper's quantities (the
+paper's values are its ``PAPER``), ``analysis.ensemble`` aggregates the seeds,
+``analysis.scaling`` fits R_c(H), W(H), ``analysis.verdicts`` judges, and
+``analysis.timings`` reads the Snakemake benchmark files. Nothing here reads a
+simulation result that was not passed in.
 """
-from __future__ import annotations
 from __future__ import annotations
 
 import html
+import json
 import math
 import re
 from pathlib import Path
@@ -21,115 +26,161 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-
-from .scaling import AGREEMENT_DEFINITION, BETA_EXPERIMENT
+from . import ensemble as E
 from .paper_measures import (
-    GAMMA_DOT_BAND, PAPER, PAPER_MU, PAPER_N_MOBILE, PLATEAU_ONSET_DEFINITION, band_friction, band_shape,
-    fill_height_of, measured_height, mu_of, open_output, paper_window_stats, plateau_onset,
-    rate_scale, reference_scenes, scene_of, viscosity_exponent, viscosity_pressure_exponent,
+    BETA_EXPERIMENT, GAMMA_DOT_BAND, PAPER, PAPER_MU, PAPER_N_MOBILE, PLATEAU_ONSET_DEFINITION,
+    VISCOSITY_JOINT_DEFINITION, band_friction, band_shape, fill_height_of, measured_height, mobile_count, mu_of,
+    open_output, paper_scale, paper_window_stats, plateau_onset, rate_scale, reference_scenes, scene_of,
+    viscosity_exponent, viscosity_joint, viscosity_pressure_exponent,
 )
+from .scaling import AGREEMENT_DEFINITION, PREFACTOR_DEFINITION
 from .timings import timing_lines
 from .verdicts import (
-    VERDICT_RULE, fmt_number, fmt_pm, deviation, judge, not_comparable, range_agreement, reduced_scale_notes,
-    reduction_kinds, tolerance_notes,
+    RESOLVE_RULE, VERDICT_RULE, assess, deviation, fmt_number, fmt_pm, judge, not_comparable, range_agreement,
+    reduced_scale_notes, reduction_kinds, seeds_to_resolve, tolerance_notes,
 )
 
-
-# ----------------------------------------------------------------------------- report
-
-
-Row = tuple[str, str, str, str, str, str]  # quantity, paper, ringshear ± SE, deviation, tolerance, verdict
-TABLE_HEADER = ("quantity", "paper", "ringshear (± SE)", "deviation", "tolerance", "verdict")
+#: re-exported for the callers and tests that read the measures through the report
+REEXPORTED = (band_friction, band_shape, judge, measured_height, mobile_count, paper_window_stats, plateau_onset,
+              viscosity_exponent, viscosity_joint, viscosity_pressure_exponent, scene_of)
 
 
-def report_rows(mu: float, fields: xr.Dataset | None, bands: xr.Dataset | None,
-                scaling: xr.Dataset | None, config_summary: dict | None = None) -> list[Row]:
-    """Rows (quantity, paper, ringshear ± SE, deviation, tolerance, verdict) for one friction coefficient;
-    tolerances of TOLERANCES, verdicts of ``verdict``; a trailing † on the verdict marks a number that the reduced
-    scale of the run (``reduced_scale_notes``) makes not comparable."""
+# ----------------------------------------------------------------------------- rows
+
+Row = tuple[str, str, str, str, str, str]  # quantity, paper, ringshear ± SE (n), deviation, tolerance, verdict
+TABLE_HEADER = ("quantity", "paper", "ringshear (± SE, n seeds)", "deviation", "tolerance", "verdict")
+WITHIN_RUN_NOTE = "within-run SE, understates the scatter"
+
+
+class Unresolved(tuple):
+    """(mu, quantity, n, seeds that would resolve it or None, SE, distance from the tolerance's edge)."""
+
+
+def _n_text(st: E.Stat) -> str:
+    if st.n == 0:
+        return ""
+    return f" (n = {st.n})" if st.across_seeds else f" (n = {st.n}: {WITHIN_RUN_NOTE})"
+
+
+def _pm(st: E.Stat, digits: int = 3, scale: float = 1.0) -> str:
+    return fmt_pm(st.mean * scale, st.se * scale, digits) + _n_text(st)
+
+
+def report_rows(mu: float, ens: xr.Dataset | None, scaling: xr.Dataset | None,
+                config_summary: dict | None = None, unresolved: list | None = None) -> list[Row]:
+    """Rows (quantity, paper, ringshear ± SE (n), deviation, tolerance, verdict) for one friction coefficient
+    from its reference ensemble ``ens`` and its ``scaling``; tolerances of TOLERANCES, verdicts of
+    ``verdict`` with the ``E.stat`` SE; a trailing † marks a row that the reduced scale of the run makes not
+    comparable. Inconclusive rows are appended to ``unresolved`` (``Unresolved``) when it is given."""
     paper = PAPER.get(float(mu), PAPER[0.4 if mu > 0.2 else 0.0])
     kinds = reduction_kinds(config_summary)
     rows: list[Row] = []
 
-    def add(key, q, p, v, dev, value, se, ref, tol_key=None):
-        tol, ver = judge(tol_key or key, value, se, ref)
+    def add(key, q, p, v, dev, value, se, ref, n=0, tol_key=None):
+        tol, ver, excess = assess(tol_key or key, value, se, ref)
         rows.append((q, p, v, dev, tol, ver + (" †" if not_comparable(key, kinds) else "")))
+        if ver == "inconclusive" and unresolved is not None:
+            across = n >= 2
+            unresolved.append(Unresolved((mu, q, n, seeds_to_resolve(excess, se, n) if across else None, se,
+                                          excess)))
 
-    if fields is not None:
-        ws = paper_window_stats(fields)
-        win = f" (window ×{ws.scale:.3g}, {ws.n_cells} cells)"
-        add("nu", "ν range" + win, f"{paper['nu'][0]}–{paper['nu'][1]}",
-            f"{fmt_number(ws.nu_min)}–{fmt_number(ws.nu_max)} (cell SE ~{fmt_number(ws.nu_se, 2)})",
-            range_agreement(ws.nu_min, ws.nu_max, *paper["nu"]), (ws.nu_min, ws.nu_max), ws.nu_se, paper["nu"])
-        add("C", "C range" + win, f"{paper['C'][0]}–{paper['C'][1]}",
-            f"{fmt_number(ws.C_min)}–{fmt_number(ws.C_max)} (cell SE ~{fmt_number(ws.C_se, 2)})",
-            range_agreement(ws.C_min, ws.C_max, *paper["C"]), (ws.C_min, ws.C_max), ws.C_se, paper["C"])
-        add("g2", "g2 = trF/(νC), fit through 0", f"≈ {paper['g2']}", fmt_pm(ws.g2, ws.g2_se),
-            deviation(ws.g2, ws.g2_se, paper["g2"]), ws.g2, ws.g2_se, paper["g2"])
-        s = rate_scale(fields)
-        po = plateau_onset(fields)
-        g_run = f"run: {fmt_number(po.gamma_dot_c)} s-1; " if s != 1 else ""
+    st = (lambda name: E.stat(ens, name)) if ens is not None else None  # noqa: E731
+    if ens is not None and st("window_cells").n > 0:
+        scale = paper_scale(ens)
+        win = f" (window ×{scale:.3g}, {fmt_number(st('window_cells').mean, 3)} cells)"
+        for key, name in (("nu", "ν"), ("C", "C")):
+            lo, hi = st(f"{key}_min"), st(f"{key}_max")
+            se = max(lo.se, hi.se) if np.isfinite(lo.se) and np.isfinite(hi.se) else math.nan
+            add(key, f"{name} range" + win, f"{paper[key][0]}–{paper[key][1]}",
+                f"{fmt_number(lo.mean)}–{fmt_number(hi.mean)} (SE of an end ~{fmt_number(se, 2)}){_n_text(lo)}",
+                range_agreement(lo.mean, hi.mean, *paper[key]), (lo.mean, hi.mean), se, paper[key], lo.n)
+        g2 = st("g2")
+        add("g2", "g2 = trF/(νC), fit through 0", f"≈ {paper['g2']}", _pm(g2),
+            deviation(g2.mean, g2.se, paper["g2"]), g2.mean, g2.se, paper["g2"], g2.n)
+        s = rate_scale(ens)
+        lg, plateau = st("ln_gamma_dot_c_paper"), st("plateau_tau_over_p")
+        g = math.exp(lg.mean) if np.isfinite(lg.mean) else math.nan
+        bound = bool(int(ens["gamma_dot_c_bound_any"])) if "gamma_dot_c_bound_any" in ens else False
         add("gamma_dot_c", "γ̇_c, onset of the |τ|/p plateau / s-1" + (" (÷ f_o/0.01 s-1)" if s != 1 else ""),
             f"≈ {GAMMA_DOT_BAND}",
-            ("≤ " if po.bound else "") + fmt_pm(po.gamma_dot_c_paper, po.gamma_dot_c_paper * po.se_log)
-            + f" ({g_run}plateau |τ|/p = {fmt_number(po.plateau)} from {po.n_plateau} cells)",
-            deviation(po.gamma_dot_c_paper, po.gamma_dot_c_paper * po.se_log, GAMMA_DOT_BAND)
-            + ("; upper bound: the plateau reaches the slowest class" if po.bound else ""),
-            po.gamma_dot_c_paper, po.se_log, GAMMA_DOT_BAND)
+            ("≤ " if bound else "") + fmt_pm(g, g * lg.se) + _n_text(lg)
+            + f" (geometric mean over seeds; plateau |τ|/p = {fmt_number(plateau.mean)})",
+            deviation(g, g * lg.se, GAMMA_DOT_BAND) + ("; upper bound: the plateau reaches the slowest class"
+                                                       if bound else ""),
+            g, lg.se, GAMMA_DOT_BAND, lg.n)
         thr = GAMMA_DOT_BAND * s
-        bf = band_friction(fields, thr)
-        band = f" (γ̇ > {thr:.3g} s-1, {bf.n_cells} cells)"
-        add("tau_over_p", "|τ|/p in the band" + band, f"≈ {paper['tau_over_p']}",
-            fmt_pm(bf.tau_over_p, bf.tau_over_p_se),
-            deviation(bf.tau_over_p, bf.tau_over_p_se, paper["tau_over_p"]), bf.tau_over_p, bf.tau_over_p_se,
-            paper["tau_over_p"])
-        add("psi", "ψ = arcsin(|τ|/p) / °", f"≈ {paper['psi_deg']:g}", fmt_pm(bf.psi_deg, bf.psi_deg_se),
-            deviation(bf.psi_deg, bf.psi_deg_se, paper["psi_deg"]), bf.psi_deg, bf.psi_deg_se, paper["psi_deg"])
-        add("mu_eff", "μ_eff, |τ| = μ_eff p fit (Fig. 4)", f"{paper['tau_over_p']}", fmt_pm(bf.mu_eff, bf.mu_eff_se),
-            deviation(bf.mu_eff, bf.mu_eff_se, paper["tau_over_p"]), bf.mu_eff, bf.mu_eff_se, paper["tau_over_p"])
-        ve, ve_se, n = viscosity_exponent(fields, thr)
-        add("viscosity", f"exponent of |τ|/γ̇ against I in the band ({n} cells)", "≈ −1 (∝ I^-1)", fmt_pm(ve, ve_se),
-            deviation(ve, ve_se, paper["viscosity_exponent"]), ve, ve_se, paper["viscosity_exponent"])
-        vp, vp_se, n = viscosity_pressure_exponent(fields, thr)
-        add("viscosity_p", f"exponent of |τ|/γ̇ against p in the band ({n} cells)", "1 (∝ p)", fmt_pm(vp, vp_se),
-            deviation(vp, vp_se, paper["viscosity_p_exponent"]), vp, vp_se, paper["viscosity_p_exponent"])
-    if bands is not None:
-        bs = band_shape(bands)
-        note = "" if bs.surface_usable else " (surface fit not usable)"
-        for name, v, se in (("A", bs.A, bs.A_se), ("B", bs.B, bs.B_se)):
-            # an unusable surface fit (band at a wall, not converged) shows its numbers but gets no verdict
-            add(name, f"{name} of eq. (2), surface{note}", "0.51 ± 0.01", fmt_pm(v, se), deviation(v, se, 0.51, 0.01),
-                v if bs.surface_usable else math.nan, se, paper[name][0])
-        worst = max((bs.A_median_z, bs.B_median_z), key=lambda x: abs(x - paper["A"][0]) if np.isfinite(x) else -1)
+        band = f" (γ̇ > {thr:.3g} s-1, {fmt_number(st('band_cells').mean, 3)} cells)"
+        for key, q, p_key, ref_text in (("tau_over_p", "|τ|/p in the band" + band, "tau_over_p", None),
+                                        ("psi", "ψ = arcsin(|τ|/p) / °", "psi_deg", None),
+                                        ("mu_eff", "μ_eff, |τ| = μ_eff p fit (Fig. 4)", "tau_over_p", "")):
+            v = st({"psi": "psi_deg"}.get(key, key))
+            ref = paper[p_key]
+            add(key, q, (f"≈ {ref:g}" if ref_text is None else f"{ref}"), _pm(v), deviation(v.mean, v.se, ref),
+                v.mean, v.se, ref, v.n)
+        vj, corr = st("viscosity_I_exponent_joint"), st("viscosity_corr_logI_logp")
+        add("viscosity", f"exponent of |τ|/γ̇ against I at fixed p (joint fit on ln I, ln p; "
+                         f"{fmt_number(st('viscosity_cells').mean, 3)} cells)", "≈ −1 (∝ I^-1)", _pm(vj),
+            deviation(vj.mean, vj.se, paper["viscosity_exponent"]) + f"; corr(ln I, ln p) = {fmt_number(corr.mean, 2)}",
+            vj.mean, vj.se, paper["viscosity_exponent"], vj.n)
+        v1 = st("viscosity_exponent")
+        add("viscosity_1var", "slope of |τ|/γ̇ against I alone (Fig. 6; confounded by p)", "≈ −1 (∝ I^-1)", _pm(v1),
+            deviation(v1.mean, v1.se, paper["viscosity_exponent"]), v1.mean, v1.se, paper["viscosity_exponent"],
+            v1.n, tol_key="viscosity")
+        vp = st("viscosity_p_exponent")
+        add("viscosity_p", "exponent of |τ|/γ̇ against p alone in the band", "1 (∝ p)", _pm(vp),
+            deviation(vp.mean, vp.se, paper["viscosity_p_exponent"]), vp.mean, vp.se, paper["viscosity_p_exponent"],
+            vp.n)
+    if ens is not None:
+        for name in ("A", "B"):
+            v = st(f"surface_{name}")
+            note = "" if v.n > 0 else " (no usable surface fit)"
+            add(name, f"{name} of eq. (2), surface{note}", "0.51 ± 0.01", _pm(v), deviation(v.mean, v.se, 0.51, 0.01),
+                v.mean, v.se, paper[name][0], v.n)
+        am, bm = st("A_median_z"), st("B_median_z")
+        worst = max((am, bm), key=lambda x: abs(x.mean - paper["A"][0]) if np.isfinite(x.mean) else -1)
         add("AB", "A, B median over usable heights", "0.51 ± 0.01",
-            f"{fmt_number(bs.A_median_z)}, {fmt_number(bs.B_median_z)} ({bs.n_usable_z} heights)",
-            deviation(worst, math.nan, paper["A"][0]) + " (the farther of the two)", worst, math.nan, paper["A"][0])
-    if fields is not None or bands is not None:
-        H, H_se = measured_height(fields, bands)
-        add("H", "H measured", f"{paper['H']} m", fmt_pm(H, H_se) + " m", deviation(H, H_se, paper["H"]), H, H_se,
-            paper["H"])
+            f"{fmt_number(am.mean)}, {fmt_number(bm.mean)}{_n_text(am)}",
+            deviation(worst.mean, worst.se, paper["A"][0]) + " (the farther of the two)", worst.mean, worst.se,
+            paper["A"][0], worst.n)
+        H = st("H_measured")
+        add("H", "H measured", f"{paper['H']} m", fmt_pm(H.mean, H.se) + " m" + _n_text(H),
+            deviation(H.mean, H.se, paper["H"]), H.mean, H.se, paper["H"], H.n)
     if scaling is not None:
-        beta, lo, hi = (float(scaling[k]) for k in ("beta", "beta_ci_low", "beta_ci_high"))
-        beta_se = float(scaling["beta_se"]) if "beta_se" in scaling else math.nan
-        inside = ("5/2 inside the 95 % CI" if lo <= BETA_EXPERIMENT <= hi else "5/2 outside the 95 % CI") \
-            if np.isfinite(lo) and np.isfinite(hi) else "CI n/a"
-        n_used = int(scaling["n_used"]) if "n_used" in scaling else 0
-        n_H = int(scaling.sizes.get("H", n_used))
-        add("beta", f"β of (R_s−R_c)/R_s = (H/R_s)^β ({n_used} of {n_H} heights)", "5/2 (experiment)",
-            f"{fmt_number(beta)} [95 % CI {fmt_number(lo)}, {fmt_number(hi)}]",
-            inside if np.isfinite(beta) else "not measured",
-            beta, beta_se, paper["beta"])
-        a, alo, ahi = (float(scaling[k]) for k in ("alpha", "alpha_ci_low", "alpha_ci_high"))
-        a_se = float(scaling["alpha_se"]) if "alpha_se" in scaling else math.nan
-        add("alpha", "α of W ∝ H^α", "≈ 1 (almost linear)",
-            f"{fmt_number(a)} [95 % CI {fmt_number(alo)}, {fmt_number(ahi)}]",
-            deviation(a, a_se, paper["alpha"]), a, a_se, paper["alpha"])
-        ag = float(scaling["agreement"])
-        add("agreement", "agreement with (H/R_s)^(5/2)", f"{paper['agreement'] * 100:.0f} %",
-            "n/a" if not np.isfinite(ag) else f"{ag * 100:.0f} %",
-            "not measured" if not np.isfinite(ag) else f"{(ag - paper['agreement']) * 100:+.0f} points",
-            ag, math.nan, paper["agreement"])
+        _scaling_rows(scaling, paper, add)
     return rows
+
+
+def _scaling_rows(scaling, paper, add) -> None:
+    """The rows of the scaling fits (β, α, the prefactor a, the agreement), through ``add`` of report_rows."""
+    get = lambda k: float(scaling[k]) if k in scaling else math.nan  # noqa: E731
+    n_used = int(scaling["n_used"]) if "n_used" in scaling else 0
+    n_H = int(scaling.sizes.get("H", n_used))
+    n_seeds = int(scaling["n_seeds"].min()) if "n_seeds" in scaling and scaling.sizes.get("H", 0) else 0
+    across = bool(int(scaling["errors_across_seeds"].min())) if "errors_across_seeds" in scaling and n_H else False
+    src = f"n = {n_seeds}" + ("" if across else f": {WITHIN_RUN_NOTE}")
+    beta, lo, hi = get("beta"), get("beta_ci_low"), get("beta_ci_high")
+    inside = ("5/2 inside the 95 % CI" if lo <= BETA_EXPERIMENT <= hi else "5/2 outside the 95 % CI")         if np.isfinite(lo) and np.isfinite(hi) else "CI n/a"
+    add("beta", f"β of (R_s−R_c)/R_s = (H/R_s)^β, measured H ({n_used} of {n_H} heights)", "5/2 (experiment)",
+        f"{fmt_number(beta)} [95 % CI {fmt_number(lo)}, {fmt_number(hi)}] ({src})",
+        inside if np.isfinite(beta) else "not measured", beta, get("beta_se"), paper["beta"], n_seeds)
+    a, alo, ahi = get("alpha"), get("alpha_ci_low"), get("alpha_ci_high")
+    add("alpha", "α of W ∝ H^α", "≈ 1 (almost linear)", f"{fmt_number(a)} [95 % CI {fmt_number(alo)}, "
+        f"{fmt_number(ahi)}] ({src})", deviation(a, get("alpha_se"), paper["alpha"]), a, get("alpha_se"),
+        paper["alpha"], n_seeds)
+    k, klo, khi = get("prefactor"), get("prefactor_ci_low"), get("prefactor_ci_high")
+    add("prefactor", "agreement (a): prefactor a of (R_s−R_c)/R_s = a (H/R_s)^(5/2)", "1 (experimental law)",
+        f"{fmt_number(k)} [95 % CI {fmt_number(klo)}, {fmt_number(khi)}] ({src})",
+        ("1 inside the 95 % CI" if klo <= 1 <= khi else "1 outside the 95 % CI") if np.isfinite(klo) else "CI n/a",
+        k, get("prefactor_se"), 1.0, n_seeds)
+    ag, n_ag = get("agreement"), int(scaling["n_agreement"]) if "n_agreement" in scaling else 0
+    hs = [f"{float(h) * 1e3:.3g}" for h, u in zip(scaling["H"].values, scaling["agreement_resolved"].values,
+                                                    strict=True) if u] if "agreement_resolved" in scaling else []
+    add("agreement", f"agreement (b): with (H/R_s)^(5/2), paper's definition over the {n_ag} heights whose "
+        f"shift exceeds 2 SE (H = {', '.join(hs) or 'none'} mm)", f"{paper['agreement'] * 100:.0f} %",
+        "n/a" if not np.isfinite(ag) else f"{ag * 100:.0f} % (no SE; all heights: "
+        f"{fmt_number(get('agreement_all_heights') * 100, 2)} %)",
+        "not measured" if not np.isfinite(ag) else f"{(ag - paper['agreement']) * 100:+.0f} points",
+        ag, math.nan, paper["agreement"], 0)
 
 
 def _table(rows) -> list[str]:
@@ -138,25 +189,65 @@ def _table(rows) -> list[str]:
     return out
 
 
-def _qualitative_rows(ref_bands: dict[float, xr.Dataset]) -> list[Row]:
-    """'Frictional band narrower and further inward' from the surface fits of the two reference scenes:
-    the difference (μ = 0.4 minus μ = 0) must be negative; its SE combines the fits' SEs."""
-    b0, b4 = ref_bands.get(0.0), ref_bands.get(0.4)
-    if b0 is None or b4 is None:
+# ----------------------------------------------------------------------------- friction
+
+def _by_height(ensembles: dict) -> dict[float, dict[float, xr.Dataset]]:
+    """{nominal H: {mu: ensemble}}."""
+    out: dict = {}
+    for ds in ensembles.values():
+        out.setdefault(round(fill_height_of(ds), 12), {})[mu_of(ds)] = ds
+    return dict(sorted(out.items()))
+
+
+def friction_shifts(ensembles: dict) -> list[tuple[float, E.Stat, E.Stat, float, float]]:
+    """Per nominal H with both mu = 0 and 0.4: (H, R_c(0), R_c(0.4), R_c(0.4) − R_c(0), its SE) from the
+    ensemble means and their ``stat`` SEs (across seeds when n >= 2)."""
+    out = []
+    for H, by_mu in _by_height(ensembles).items():
+        if 0.0 in by_mu and 0.4 in by_mu:
+            r0, r4 = E.stat(by_mu[0.0], "surface_R_c"), E.stat(by_mu[0.4], "surface_R_c")
+            out.append((H, r0, r4, r4.mean - r0.mean, math.hypot(r0.se, r4.se)))
+    return out
+
+
+def _qualitative_rows(refs: dict[float, xr.Dataset], unresolved: list | None = None) -> list[Row]:
+    """'Frictional band narrower and further inward' from the surface fits of the two reference ensembles:
+    the difference (μ = 0.4 minus μ = 0) of the means must be negative; its SE combines their SEs."""
+    e0, e4 = refs.get(0.0), refs.get(0.4)
+    if e0 is None or e4 is None:
         return []
     rows = []
     for key, name, what in (("narrower", "W", "band with friction narrower (surface W)"),
                             ("inward", "R_c", "band with friction further inward (surface R_c)")):
-        v0, v4 = float(b0[f"surface_{name}"]), float(b4[f"surface_{name}"])
-        se = math.hypot(*(float(b[f"surface_{name}_se"]) if f"surface_{name}_se" in b else math.nan
-                          for b in (b0, b4)))
-        diff = v4 - v0
-        tol, ver = judge(key, diff, se, None)
-        rows.append((what, "yes", f"{name}(0.4) = {fmt_number(v4)} m, {name}(0) = {fmt_number(v0)} m",
-                     "not measured" if not np.isfinite(diff) else f"{name}(0.4) − {name}(0) = {fmt_pm(diff, se)} m",
-                     tol, ver))
+        s0, s4 = E.stat(e0, f"surface_{name}"), E.stat(e4, f"surface_{name}")
+        diff, se = s4.mean - s0.mean, math.hypot(s0.se, s4.se)
+        tol, ver, excess = assess(key, diff, se, None)
+        n = min(s0.n, s4.n)
+        across = s0.across_seeds and s4.across_seeds
+        src = f"n = {s0.n}, {s4.n}" + ("" if across else f": {WITHIN_RUN_NOTE}")
+        rows.append((what, "yes", f"{name}(0.4) = {fmt_number(s4.mean)} m, {name}(0) = {fmt_number(s0.mean)} m",
+                     "not measured" if not np.isfinite(diff) else
+                     f"{name}(0.4) − {name}(0) = {fmt_pm(diff * 1e3, se * 1e3)} mm ({src})", tol, ver))
+        if ver == "inconclusive" and unresolved is not None:
+            unresolved.append(Unresolved(("0.4 − 0", what, n, seeds_to_resolve(excess, se, n) if across else None,
+                                          se, excess)))
     return rows
 
+
+def _shift_lines(ensembles: dict) -> list[str]:
+    shifts = friction_shifts(ensembles)
+    if not shifts:
+        return []
+    out = ["Friction shift of the surface band centre, R_c(μ = 0.4) − R_c(μ = 0) at the same configured H "
+           "(ensemble means ± SE across seeds; within-run SE where one seed):", "",
+           "| H set / m | R_c(0) / mm | R_c(0.4) / mm | shift / mm | seeds (0, 0.4) |", "|---|---|---|---|---|"]
+    for H, r0, r4, d, se in shifts:
+        out.append(f"| {fmt_number(H)} | {fmt_pm(r0.mean * 1e3, r0.se * 1e3)} | {fmt_pm(r4.mean * 1e3, r4.se * 1e3)} "
+                   f"| {fmt_pm(d * 1e3, se * 1e3)} | {r0.n}, {r4.n} |")
+    return out + [""]
+
+
+# ----------------------------------------------------------------------------- header
 
 def config_summary_from(ds: xr.Dataset) -> dict:
     """A config summary (geometry, wedge, duration, dt, f_o; N if stored) from a dataset's scene attribute."""
@@ -175,42 +266,36 @@ def config_summary_from(ds: xr.Dataset) -> dict:
     return out
 
 
-def mobile_count(fields: xr.Dataset | None) -> int | None:
-    """Mobile particles of a run from its fields: attribute ``n_mobile``, else the sum over the grid of the mean
-    particle count per cell (every mobile particle lies on the grid, kernel rows sum to 1); None if unknown."""
-    if fields is None:
-        return None
-    if "n_mobile" in fields.attrs:
-        return int(fields.attrs["n_mobile"])
-    if "n_particles" not in fields:
-        return None
-    total = float(np.nansum(fields["n_particles"].values))
-    return int(round(total)) if total > 0 else None
+
+def _seed_counts(ensembles: dict) -> tuple[str, list[int]]:
+    counts = sorted({int(ds.attrs.get("n_seeds", ds.sizes.get("seed", 1))) for ds in ensembles.values()})
+    seeds = sorted({int(s) for ds in ensembles.values() for s in np.atleast_1d(ds["seed"].values)})
+    text = str(counts[0]) if len(counts) == 1 else f"{counts[0]}–{counts[-1]}"
+    return text, seeds
 
 
-def _scene_lines(fields: dict, bands: dict, refs: dict[float, str]) -> list[str]:
-    """Table of the scenes: mu, configured and measured fill height, mobile particles, role."""
-    names = sorted(set(fields) | set(bands), key=lambda n: (mu_of((fields.get(n) or bands.get(n))),
-                                                            fill_height_of((fields.get(n) or bands.get(n)))))
-    if not names:
+def _ensemble_lines(ensembles: dict, refs: dict[float, str]) -> list[str]:
+    """Table of the (H, mu) ensembles: mu, configured and measured fill height, seeds, mobile particles, role."""
+    if not ensembles:
         return []
-    out = ["| scene | μ | H set / m | H measured / m | N mobile | used for |", "|---|---|---|---|---|---|"]
+    names = sorted(ensembles, key=lambda n: (mu_of(ensembles[n]), fill_height_of(ensembles[n])))
+    out = ["| (H, μ) | μ | H set / m | H measured / m (± SE, n) | seeds | N mobile | used for |",
+           "|---|---|---|---|---|---|---|"]
     for n in names:
-        f, b = fields.get(n), bands.get(n)
-        ds = f if f is not None else b
-        H, _ = measured_height(f, b)
-        N = mobile_count(f)
+        ds = ensembles[n]
+        H, N = E.stat(ds, "H_measured"), E.stat(ds, "n_mobile")
         role = "tables, Figs. 1–6, scaling" if n in refs.values() else "scaling"
-        out.append(f"| {n} | {mu_of(ds):g} | {fmt_number(fill_height_of(ds))} | {fmt_number(H)} | "
-                   f"{N if N is not None else 'n/a'} | {role} |")
+        seeds = ", ".join(str(int(s)) for s in np.atleast_1d(ds["seed"].values))
+        out.append(f"| {n} | {mu_of(ds):g} | {fmt_number(fill_height_of(ds))} | {_pm(H, 4)} | {seeds} | "
+                   f"{fmt_number(N.mean, 5)} | {role} |")
     return out
 
 
-def _averaging(fields: dict, refs: dict[float, str]) -> str:
-    """'t = a–b s, n snapshots' of the reference scenes' fields (their window_start/end, n_snapshots attributes)."""
+def _averaging(ensembles: dict, refs: dict[float, str]) -> str:
+    """'a–b (n snapshots)' of the reference ensembles (their window_start/end, n_snapshots attributes)."""
     parts = []
     for name in dict.fromkeys(refs.values()):
-        f = fields.get(name)
+        f = ensembles.get(name)
         if f is not None and "window_start" in f.attrs:
             parts.append(f"{float(f.attrs['window_start']):.3g}–{float(f.attrs['window_end']):.3g} "
                          f"({int(f.attrs.get('n_snapshots', 0))} snapshots)")
@@ -230,70 +315,92 @@ def _verdict_counts(rows) -> str:
     return text + (f"; {daggers} of them marked † (not comparable at this scale)" if daggers else "")
 
 
-def write_report(out_md, fields_by_scene: dict, bands_by_scene: dict, scaling_by_mu: dict,
-                 figure_paths, config_summary: dict | None = None, benchmarks=None) -> tuple[Path, Path]:
+
+def _unresolved_lines(items: list) -> list[str]:
+    if not items:
+        return []
+    out = ["## Claims this profile cannot resolve", "",
+           "Verdicts within 2 SE of the tolerance's edge, with the number of seeds that would resolve them "
+           f"({RESOLVE_RULE}):", ""]
+    for mu, q, n, need, se, excess in items:
+        mu_text = f"μ = {mu:g}" if isinstance(mu, float) else f"μ = {mu}"
+        how = (f"about {need} seeds would resolve it" if need is not None else
+               "not estimable: one seed has no measured scatter (its SE is within-run)" if n < 2 else
+               "not estimable (the value lies on the edge)")
+        out.append(f"- {mu_text}, {q}: n = {n}, {fmt_number(abs(excess), 2)} from the edge with SE "
+                   f"{fmt_number(se, 2)}; {how}")
+    return out + [""]
+
+
+# ----------------------------------------------------------------------------- report
+
+def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, config_summary: dict | None = None,
+                 benchmarks=None) -> tuple[Path, Path]:
     """Write the reproduction report ``out_md`` (Markdown) and ``out_md`` with suffix .html.
 
-    ``fields_by_scene``/``bands_by_scene``: scene name -> ringshear.fields / .bands (Dataset or path);
-    ``scaling_by_mu``: mu -> ringshear.scaling; ``figure_paths``: PNG paths to show; ``config_summary``:
-    see ``reduced_scale_notes`` (N is filled in from the reference scenes' fields when absent);
-    ``benchmarks``: Snakemake benchmark files results/benchmarks/<stage>/<job>.tsv (``stage_timings``).
-    The numbers of figs. 2–6 come from the reference scene of each mu (``reference_scenes``).
+    ``ensembles``: (H, mu) id (``H0.02_mu0.4``) -> ringshear.ensemble (Dataset or path); ``scaling_by_mu``:
+    mu -> ringshear.scaling; ``figure_paths``: PNG paths to show; ``config_summary``: see
+    ``reduced_scale_notes`` (N is filled in from the reference ensembles when absent); ``benchmarks``: Snakemake
+    benchmark files results/benchmarks/<stage>/<job>.tsv. The numbers of the tables come from the reference
+    ensemble of each mu (``reference_scenes``: fill height closest to 0.037 m × R_o/0.110).
     Returns (markdown path, html path).
     """
     out_md = Path(out_md)
-    fields = {k: open_output(v, "fields") for k, v in (fields_by_scene or {}).items()}
-    bands = {k: open_output(v, "bands") for k, v in (bands_by_scene or {}).items()}
+    ens = {k: open_output(v, "ensemble") for k, v in (ensembles or {}).items()}
     scaling = {float(k): open_output(v, "scaling") for k, v in (scaling_by_mu or {}).items()}
-    refs = reference_scenes(fields, bands)
+    refs = reference_scenes(ens, {})
     c = dict(config_summary or {})
-    ref_counts = [mobile_count(fields.get(name)) for name in refs.values()]
-    if "N" not in c and any(n is not None for n in ref_counts):
-        c["N"] = max(n for n in ref_counts if n is not None)
+    counts = [E.stat(ens[name], "n_mobile").mean for name in refs.values()]
+    if "N" not in c and any(np.isfinite(n) for n in counts):
+        c["N"] = int(round(max(n for n in counts if np.isfinite(n))))
     notes = reduced_scale_notes(c)
 
-    sections, all_rows = [], []
-    mus = sorted(set(refs) | set(scaling) | set(PAPER_MU))
-    for mu in mus:
-        scene = refs.get(mu)
-        f = fields.get(scene) if scene else None
-        b = bands.get(scene) if scene else None
-        s = scaling.get(mu)
-        lines = [f"## μ = {mu:g}" + (f" (reference scene {scene})" if scene else ""), ""]
-        if f is None and b is None and s is None:
+    sections, all_rows, unresolved = [], [], []
+    for mu in sorted(set(refs) | set(scaling) | set(PAPER_MU)):
+        name = refs.get(mu)
+        e, s = (ens.get(name) if name else None), scaling.get(mu)
+        lines = [f"## μ = {mu:g}" + (f" (reference ensemble {name})" if name else ""), ""]
+        if e is None and s is None:
             sections += lines + [f"No ringshear output for μ = {mu:g}: nothing to compare.", ""]
             continue
-        rows = report_rows(mu, f, b, s, c)
+        rows = report_rows(mu, e, s, c, unresolved)
         all_rows += rows
         lines += _table(rows) + [""]
         if s is not None and "H" in s.coords:
             excl = [f"H = {float(h):.4g} m: {str(r)}" for h, r, u in zip(s["H"].values, s["reason"].values,
                                                                          s["used"].values, strict=True) if not u]
             if excl:
-                lines += ["Heights excluded from the scaling fits:", ""] + [f"- {e}" for e in excl] + [""]
+                lines += ["Heights excluded from the scaling fits:", ""] + [f"- {x}" for x in excl] + [""]
+            lines += [f"Scaling errors: {s.attrs.get('error_source', 'n/a')}; {s.attrs.get('ci_method', '')}.", ""]
         sections += lines
-    qual = _qualitative_rows({mu: bands.get(name) for mu, name in refs.items() if bands.get(name) is not None})
+    qual = _qualitative_rows({mu: ens[name] for mu, name in refs.items()}, unresolved)
     if qual:
         all_rows += qual
         sections += ["## Friction: qualitative findings", ""] + _table(qual) + [""]
+    sections += _shift_lines(ens)
 
     title = "reduced-scale reproduction" if notes else "reproduction"
+    n_text, seeds = _seed_counts(ens) if ens else ("0", [])
     lines = [f"# ringshear: {title} of Luding, “The effect of friction on wide shear bands”", ""]
     if notes:
         lines += ["**This run is reduced-scale**: every number below is indicative; rows marked † are not "
                   "comparable with the paper (reasons below).", ""]
+    lines += [f"**Seeds per (H, μ): {n_text}** (packing seeds {', '.join(map(str, seeds)) or 'n/a'}). Every "
+              "number is the mean over the seeds of the value measured in each run; ± is the SE across seeds "
+              "(sd/√n) where n ≥ 2, else the within-run SE, which understates the scatter between seeds.", ""]
     geom = ", ".join(fmt_number(c.get("geometry", {}).get(k, math.nan)) for k in ("R_i", "R_s", "R_o"))
     lines += ["## Run configuration", "", "| setting | this run | paper |", "|---|---|---|",
               f"| geometry R_i, R_s, R_o / m | {geom} | 0.0147, 0.085, 0.110 |",
               f"| wedge / ° | {c.get('wedge_angle_deg', 'n/a')} | 90 |",
-              f"| N mobile (reference scenes) | {c.get('N', 'n/a')} | {PAPER_N_MOBILE} |",
+              f"| N mobile (reference ensembles) | {c.get('N', 'n/a')} | {PAPER_N_MOBILE} |",
+              f"| seeds per (H, μ) | {n_text} | 1 |",
               f"| duration / s | {c.get('duration', 'n/a')} | > 50 |",
-              f"| averaging window / s | {_averaging(fields, refs)} | larger times, typically 40–60 snapshots |",
+              f"| averaging window / s | {_averaging(ens, refs)} | larger times, typically 40–60 snapshots |",
               f"| dt / s | {c.get('dt', 'n/a')} | n/a |",
               f"| f_o / s-1 | {c.get('f_o', 'n/a')} | 0.01 |", ""]
-    scenes = _scene_lines(fields, bands, refs)
-    if scenes:
-        lines += ["Scenes:", ""] + scenes + [""]
+    table = _ensemble_lines(ens, refs)
+    if table:
+        lines += ["Ensembles:", ""] + table + [""]
     timing = timing_lines(benchmarks)
     if timing:
         lines += ["Wall time of every stage, from the Snakemake benchmark files of the jobs that made these results "
@@ -309,13 +416,17 @@ def write_report(out_md, fields_by_scene: dict, bands_by_scene: dict, scaling_by
               "(times R_o/0.110) below the local free surface and 10 mm from the inner cylinder (the paper's "
               "window ends 7 mm below its surface and 10 mm from its outer wall); "
               "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)). "
-              "SE of cell means treats cells as independent.",
+              "Within one run, the SE of cell means treats cells as independent.",
               "", f"Definition of the measured {PLATEAU_ONSET_DEFINITION}.",
-              "", f"Agreement definition (analysis/scaling.py): {AGREEMENT_DEFINITION}.", "",
+              "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}.",
+              "", "Scaling: H is the measured fill height (mean over seeds of the median free-surface height).",
+              "", f"Agreement (a), prefactor (analysis/scaling.py): {PREFACTOR_DEFINITION}.",
+              "", f"Agreement (b), the paper's definition (analysis/scaling.py): {AGREEMENT_DEFINITION}.", "",
               f"Verdicts ({VERDICT_RULE}); tolerances:", ""]
     lines += [f"- {t}" for t in tolerance_notes()] + [""]
     if all_rows:
         lines += [f"Verdicts over all rows: {_verdict_counts(all_rows)}.", ""]
+    lines += _unresolved_lines(unresolved)
     lines += sections
     figs = [Path(p) for p in (figure_paths or [])]
     if figs:

@@ -2,7 +2,9 @@
 
 Contract: ``judge(key, value, se, paper)`` compares one measured quantity with the
 paper's value under the row's ``TOLERANCES`` entry and returns (tolerance text,
-verdict) by ``VERDICT_RULE``; ``reduction_kinds`` / ``not_comparable`` say which
+verdict) by ``VERDICT_RULE`` (``assess`` adds the distance beyond the tolerance);
+``seeds_to_resolve`` estimates how many seeds would turn an inconclusive verdict
+into a definite one; ``reduction_kinds`` / ``not_comparable`` say which
 rows a reduced-scale run cannot compare. The tolerances are ours and
 ``tolerance_notes`` states why each was chosen.
 """
@@ -94,8 +96,8 @@ def reduced_scale_notes(config_summary: dict | None) -> list[str]:
 #: which reductions make which rows not comparable (row key -> kinds); 'duration' affects every row
 NOT_COMPARABLE_UNDER = {
     "H": {"geometry"}, "R_c": {"geometry"}, "W": {"geometry"}, "viscosity": {"rate"}, "viscosity_p": {"rate"},
-    "gamma_dot_c": {"rate"},
-    "beta": {"geometry"}, "alpha": {"geometry"}, "agreement": {"geometry"},
+    "gamma_dot_c": {"rate"}, "viscosity_1var": {"rate"},
+    "beta": {"geometry"}, "prefactor": {"geometry"}, "alpha": {"geometry"}, "agreement": {"geometry"},
 }
 
 
@@ -181,6 +183,8 @@ TOLERANCES = {
     "A": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
     "B": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
     "AB": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
+    "prefactor": Tolerance("abs", 0.20, "prefactor a of the 5/2 law: ± 0.2, the deviation of the band shift that "
+                                        "the paper's own 80 % agreement (μ = 0) leaves"),
     "agreement": Tolerance("abs", 0.10, "agreement with experiment: ± 10 points, the step between the paper's 80 % "
                                         "and 90 %", label="± 10 points"),
     "narrower": Tolerance("sign", 0.0, "friction's effect on the band: the sign of the difference"),
@@ -198,13 +202,31 @@ def verdict(excess: float, se: float = math.nan) -> str:
     return "disagrees" if excess - margin > 0 else "inconclusive"
 
 
-def judge(key: str, value, se: float, paper) -> tuple[str, str]:
-    """(tolerance text, verdict) of row ``key`` (TOLERANCES) for ringshear's ``value`` ± ``se``."""
+def assess(key: str, value, se: float, paper) -> tuple[str, str, float]:
+    """(tolerance text, verdict, distance beyond the tolerance) of row ``key`` (TOLERANCES) for ``value`` ± ``se``."""
     tol = TOLERANCES[key]
     finite = all(np.isfinite(v) for v in (value if isinstance(value, tuple) else (value,)))
     if not finite:
-        return tol.text(paper), "not measured"
-    return tol.text(paper), verdict(*tol.excess(value, se, paper))
+        return tol.text(paper), "not measured", math.nan
+    excess, se = tol.excess(value, se, paper)
+    return tol.text(paper), verdict(excess, se), excess
+
+
+def judge(key: str, value, se: float, paper) -> tuple[str, str]:
+    """(tolerance text, verdict) of row ``key`` (TOLERANCES) for ringshear's ``value`` ± ``se``."""
+    return assess(key, value, se, paper)[:2]
+
+
+RESOLVE_RULE = ("seeds that would resolve an inconclusive verdict: the SE across seeds falls as 1/sqrt(n), so n' = "
+                "ceil(n (2 SE / |distance from the tolerance's edge|)^2), SE and n the measured ones")
+
+
+def seeds_to_resolve(excess: float, se: float, n: int) -> int | None:
+    """Seeds after which 2 SE < |excess| (RESOLVE_RULE), from the across-seed ``se`` of ``n`` seeds; None when
+    it cannot be estimated (no across-seed SE, n < 2, or the value on the tolerance's edge)."""
+    if n is None or n < 2 or not (np.isfinite(excess) and np.isfinite(se)) or se <= 0 or excess == 0:
+        return None
+    return max(n + 1, math.ceil(n * (2.0 * se / abs(excess)) ** 2))
 
 
 def tolerance_notes() -> list[str]:

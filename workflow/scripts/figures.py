@@ -1,4 +1,5 @@
-"""Snakemake script of rule figures: the paper's figures from all fields, bands, scaling fits and snapshots."""
+"""Snakemake script of rule figures: the paper's figures from the seed ensembles (Figs. 2-6: fields averaged over
+the seeds), the scaling fits and the first seed's snapshots (Fig. 1)."""
 from pathlib import Path
 
 import ringshear_workflow as rw
@@ -11,10 +12,9 @@ def main(smk) -> None:
         out_dir = Path(smk.output.figures[0]).parent
         log(f"figures into {out_dir} (analysis {smk.params.code})")
         done = make_figures(
-            fields=dict(zip(smk.params.scenes, smk.input.fields, strict=True)),
-            bands=dict(zip(smk.params.scenes, smk.input.bands, strict=True)),
+            ensembles=dict(zip(smk.params.ensembles, smk.input.ensembles, strict=True)),
             scaling=dict(zip(smk.params.groups, smk.input.scaling, strict=True)),
-            snapshots=dict(zip(smk.params.scenes, smk.input.snapshots, strict=True)),
+            snapshots=dict(zip(smk.params.ensembles, smk.input.snapshots, strict=True)),
             out_dir=out_dir,
         )
         log(f"wrote {sorted(done)}")

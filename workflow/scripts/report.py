@@ -1,5 +1,5 @@
-"""Snakemake script of rule report: the reproduction report (Markdown + HTML) from fields, fits, figures and the
-stages' benchmark files."""
+"""Snakemake script of rule report: the reproduction report (Markdown + HTML) from the seed ensembles, the scaling
+fits, the figures and the stages' benchmark files."""
 import ringshear_workflow as rw
 
 
@@ -7,15 +7,13 @@ def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
         from analysis.report import config_summary_from, open_output, write_report
 
-        fields = dict(zip(smk.params.scenes, smk.input.fields, strict=True))
-        scaling = {}
-        for group, path in zip(smk.params.groups, smk.input.scaling, strict=True):
-            scaling[float(group.removeprefix("mu"))] = path
-        first = open_output(smk.input.fields[0], "fields")
-        summary = config_summary_from(first)
-        log(f"report (analysis {smk.params.code}); configuration {summary}")
-        write_report(smk.output.report, fields, dict(zip(smk.params.scenes, smk.input.bands, strict=True)),
-                     scaling, list(smk.input.figures), summary, benchmarks=list(smk.params.benchmarks))
+        ensembles = dict(zip(smk.params.ensembles, smk.input.ensembles, strict=True))
+        scaling = {float(group.removeprefix("mu")): path
+                   for group, path in zip(smk.params.groups, smk.input.scaling, strict=True)}
+        summary = config_summary_from(open_output(smk.input.ensembles[0], "ensemble"))
+        log(f"report of {len(ensembles)} ensembles (analysis {smk.params.code}); configuration {summary}")
+        write_report(smk.output.report, ensembles, scaling, list(smk.input.figures), summary,
+                     benchmarks=list(smk.params.benchmarks))
 
 
 main(snakemake)  # noqa: F821 - injected by Snakemake

@@ -1,4 +1,5 @@
-"""Snakemake script of rule scaling: R_c(H), W(H) of one friction coefficient across fill heights."""
+"""Snakemake script of rule scaling: R_c(H), W(H) of one friction coefficient across fill heights, from the seed
+ensembles (measured H, errors across seeds)."""
 import json
 
 import ringshear_workflow as rw
@@ -10,9 +11,9 @@ def main(smk) -> None:
         from analysis.scaling import compute_scaling
 
         settings = json.loads(smk.params.settings)
-        log(f"scaling {smk.wildcards.group} of {list(smk.input.bands)} with {settings} "
+        log(f"scaling {smk.wildcards.group} of {list(smk.input.ensembles)} with {settings} "
             f"(analysis {smk.params.code})")
-        compute_scaling(list(smk.input.bands), smk.output.scaling, **settings,
+        compute_scaling(list(smk.input.ensembles), smk.output.scaling, **settings,
                         config_hash=rw.digest(smk.params.settings, smk.params.code))
 
 
