@@ -33,7 +33,7 @@ from scipy.special import erf
 
 from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
 
-from .schema import BAND_PARAMS, BAND_VARS, annotate
+from .schema import BAND_PARAMS, annotate
 
 MIN_POINTS = 5
 
@@ -168,9 +168,7 @@ def fit_bands(fields, *, flat_threshold: float = 0.1, sigma_floor: float = 1e-3)
     h = ds["surface_height"].values
     data["surface_height_median"] = ((), float(np.nanmedian(h)) if np.any(np.isfinite(h)) else math.nan)
     out = xr.Dataset(data, coords={"z": ds["z"].values})
-    out["z"].attrs.update(units="m", long_name="height above the bottom (field cell centre)")
-    table = dict(BAND_VARS, height_median=("m", "median over r of the free-surface height of the fields"))
-    annotate(out, table, prefixes={"surface_": "at the free surface: "})
+    annotate(out, "bands")   # units and long_name of every variable, z too, from the schema table
     keep = ("Omega_o", "R_i", "R_s", "R_o", "wedge_angle_deg", "scene", "method", "window_start", "window_end")
     out.attrs.update({k: ds.attrs[k] for k in keep if k in ds.attrs})
     out.attrs.update(fit_function="v_phi/(r Omega_o) = A + B erf((r - R_c)/W), eq. (2)",

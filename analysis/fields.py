@@ -57,7 +57,7 @@ from . import continuum as law
 from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, WEIGHTINGS, Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
-from .schema import (FIELD_VARS, MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
+from .schema import (MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
                      MASK_ZERO_STRAIN_RATE, STRAIN_RATE_DEFINITION, annotate)
 
 SURFACE_DEFINITION = ("per r column: bulk nu_b = median of nu over cells with nu >= max(nu)/2; surface height = "
@@ -301,9 +301,7 @@ class ContinuumFields:
             data[name + "_se"] = (dims, res["se"][name])
         data["mask"] = (("r", "z"), res["mask"].astype(np.int8))
         ds = xr.Dataset(data, coords={"r": grid.r, "z": grid.z})
-        ds["r"].attrs.update(units="m", long_name="radial distance from the cell axis (cell centre)")
-        ds["z"].attrs.update(units="m", long_name="height above the bottom (cell centre)")
-        annotate(ds, FIELD_VARS)
+        annotate(ds, "fields")   # units and long_name of every variable, r and z too, from the schema table
         ds["mask"].attrs.update(MASK_ATTRS)
         geom = res["geom"]
         ds.attrs.update({

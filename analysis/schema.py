@@ -1,63 +1,105 @@
-"""Schema tables of the analysis outputs: name -> (units, long_name), UDUNITS strings.
+"""Schema tables of the analysis files fields, bands and scaling: rows of the one table of simcore.ncio.
 
-Contract: every data variable that ``analysis`` writes is a row of one of these
-tables; ``annotate`` sets ``units`` and ``long_name`` from the table at write
-time (standard errors ``<name>_se`` inherit the units of ``<name>``).
+Contract: the one schema table of ringshear's NetCDF files is ``simcore.ncio.FILE_KINDS`` (one
+:class:`~simcore.ncio.FileKind` per stage, rows :class:`~simcore.ncio.Var`: name, dims, dtype,
+units, long_name). simcore registers the engine's kinds (packing, shear); this module registers
+``fields``, ``bands`` and ``scaling`` on import, and every module that writes or reads them imports it.
+The accuracy study registers its kind in ``analysis.accuracy.variables``. A kind is registered by the
+module that writes it (not all here) so that a rule's code hash holds only the rows of its own files:
+a new stage's rows do not rerun the fields of every scene.
+
+``annotate(ds, stage)`` sets ``units`` and ``long_name`` of every variable of ``ds`` from its kind's
+table and raises for a name without a row; ``write_dataset_atomic`` does it again at write time.
+
+To add a file kind (say ``ensemble``): in the module that writes it, build its rows and call
+``register(FileKind("ensemble", title, path, writer, rows))`` at import (``with_se`` adds the
+``_se`` rows), write with ``write_dataset_atomic(ds, path, provenance_attrs("ensemble", ...))``,
+add the module to ``docs/make_outputs.py``'s ``MODULES`` and regenerate docs/outputs.md.
 """
 from __future__ import annotations
 
+from simcore.ncio import FileKind, Var, annotate, register, standard_error_of
+
 from .cg import SYM6_NAMES, TENS9_NAMES
+
+__all__ = ["annotate", "with_se", "FIELDS", "BANDS", "SCALING", "BAND_PARAMS", "STRAIN_RATE_DEFINITION",
+           "MASK_ATTRS", "MASK_FEW_PARTICLES", "MASK_P_NONPOSITIVE", "MASK_ZERO_STRAIN_RATE",
+           "MASK_P_FULL_NONPOSITIVE"]
 
 STRAIN_RATE_DEFINITION = ("tensor norm, eq. (3): gamma_dot = 0.5*sqrt((dv_phi/dr - v_phi/r)^2 + (dv_phi/dz)^2) "
                           "= (r/2)|grad omega|; the engineering shear rate is 2*gamma_dot")
 
-FIELD_VARS: dict[str, tuple[str, str]] = {
-    "volume": ("m3", "volume of the toroidal cell inside the wedge, Theta (r_hi^2 - r_lo^2)/2 dz"),
-    "n_particles": ("1", "mean number of mobile particles per cell and snapshot (sum of kernel weights)"),
-    "rho": ("kg m-3", "mass density of mobile particles"),
-    "nu": ("1", "volume fraction nu = sum_p w_p V_p / V, w_p the kernel weight (bins: see global attribute "
+
+def with_se(*rows: Var) -> list[Var]:
+    """Each row followed by the row of its standard error ``<name>_se``."""
+    return [r for row in rows for r in (row, standard_error_of(row))]
+
+
+# ----------------------------------------------------------------------------- fields
+
+RZ = ("r", "z")
+
+
+def _field(name, units, long_name, needs="", dims=RZ) -> Var:
+    return Var(name, dims, "f8", units, long_name, needs)
+
+
+_FIELD_ROWS = [
+    ("n_particles", "1", "mean number of mobile particles per cell and snapshot (sum of kernel weights)"),
+    ("rho", "kg m-3", "mass density of mobile particles"),
+    ("nu", "1", "volume fraction nu = sum_p w_p V_p / V, w_p the kernel weight (bins: see global attribute "
                 "weighting)"),
-    "C": ("1", "coordination number, contacts with other particles (mobile or glued) per mobile particle"),
-    "C_walls": ("1", "coordination number including contacts with the smooth walls"),
-    "trF": ("1", "trace of the fabric tensor F = (1/V) sum_p V_p sum_c n (x) n"),
-    "g2": ("1", "g2 = trF / (nu C), C from particle contacts only"),
-    "g2_walls": ("1", "g2 = trF / (nu C_walls), C including wall contacts"),
-    "v_r": ("m s-1", "mass-weighted mean radial velocity"),
-    "v_phi": ("m s-1", "mass-weighted mean azimuthal velocity"),
-    "v_z": ("m s-1", "mass-weighted mean vertical velocity"),
-    "omega": ("rad s-1", "angular velocity, mass-weighted mean of v_phi/r over particles"),
-    "spin_r": ("rad s-1", "number-weighted mean particle spin, radial component"),
-    "spin_phi": ("rad s-1", "number-weighted mean particle spin, azimuthal component"),
-    "spin_z": ("rad s-1", "number-weighted mean particle spin, vertical component"),
-    "gamma_dot": ("s-1", "strain rate, " + STRAIN_RATE_DEFINITION),
-    "d1": ("s-1", "d1 = 0.5 (dv_phi/dr - v_phi/r) = (r/2) domega/dr"),
-    "d2": ("s-1", "d2 = 0.5 dv_phi/dz = (r/2) domega/dz"),
-    "theta": ("rad", "shear-plane normal angle theta = arccos(d1/gamma_dot), normal (cos theta, 0, sin theta)"),
-    "p": ("Pa", "pressure tr(sigma)/3 from normal contact forces (paper), compressive positive"),
-    "tau": ("Pa", "shear stress |tau| = sqrt(sigma_rphi^2 + sigma_zphi^2), eq. (5), normal forces"),
-    "tau_over_p": ("1", "shear stress intensity |tau|/p, normal forces"),
-    "I": ("1", "inertial number I = gamma_dot d0 sqrt(rho_s/p), eq. (6), normal forces"),
-    "viscosity": ("Pa s", "shear 'viscosity' |tau|/gamma_dot, normal forces"),
-    "p_full": ("Pa", "pressure tr(sigma)/3 from normal + tangential forces"),
-    "tau_full": ("Pa", "shear stress |tau| from the symmetric part of the full stress"),
-    "tau_over_p_full": ("1", "shear stress intensity |tau|/p, full stress"),
-    "I_full": ("1", "inertial number with the full-stress pressure"),
-    "viscosity_full": ("Pa s", "shear 'viscosity' |tau|/gamma_dot, full stress"),
-    "surface_height": ("m", "free-surface height: where nu falls to half its bulk value (see attrs)"),
-    "v_phi_surface": ("m s-1", "v_phi in the top-most cell with nu >= half the bulk value"),
-    "omega_surface": ("rad s-1", "omega in the top-most cell with nu >= half the bulk value"),
-    "mask": ("1", "bit flags of undefined values (see flag_masks / flag_meanings)"),
-}
-for _c in SYM6_NAMES:
-    FIELD_VARS[f"F_{_c}"] = ("1", f"fabric tensor, cylindrical component {_c}")
-    FIELD_VARS[f"sigma_{_c}"] = ("Pa", f"contact stress from normal forces (eq. 4, paper), component {_c}, "
-                                       "compressive positive; point or line (branch-vector) integration, see "
-                                       "global attribute stress_integration")
-    FIELD_VARS[f"sigma_kin_{_c}"] = ("Pa", f"kinetic stress sum m v'v' / V, component {_c}")
-for _c in TENS9_NAMES:
-    FIELD_VARS[f"sigma_full_{_c}"] = ("Pa", f"contact stress from normal + tangential forces, f_a l_b "
-                                            f"component {_c}, compressive positive; always the point "
-                                            "approximation (tangential springs are not in the positions)")
+    ("C", "1", "coordination number, contacts with other particles (mobile or glued) per mobile particle"),
+    ("C_walls", "1", "coordination number including contacts with the smooth walls"),
+    ("trF", "1", "trace of the fabric tensor F = (1/V) sum_p V_p sum_c n (x) n"),
+    ("g2", "1", "g2 = trF / (nu C), C from particle contacts only"),
+    ("g2_walls", "1", "g2 = trF / (nu C_walls), C including wall contacts"),
+    ("v_r", "m s-1", "mass-weighted mean radial velocity"),
+    ("v_phi", "m s-1", "mass-weighted mean azimuthal velocity"),
+    ("v_z", "m s-1", "mass-weighted mean vertical velocity"),
+    ("omega", "rad s-1", "angular velocity, mass-weighted mean of v_phi/r over particles"),
+    ("spin_r", "rad s-1", "number-weighted mean particle spin, radial component", "rotation"),
+    ("spin_phi", "rad s-1", "number-weighted mean particle spin, azimuthal component", "rotation"),
+    ("spin_z", "rad s-1", "number-weighted mean particle spin, vertical component", "rotation"),
+    ("gamma_dot", "s-1", "strain rate, " + STRAIN_RATE_DEFINITION),
+    ("d1", "s-1", "d1 = 0.5 (dv_phi/dr - v_phi/r) = (r/2) domega/dr"),
+    ("d2", "s-1", "d2 = 0.5 dv_phi/dz = (r/2) domega/dz"),
+    ("theta", "rad", "shear-plane normal angle theta = arccos(d1/gamma_dot), normal (cos theta, 0, sin theta)"),
+    ("p", "Pa", "pressure tr(sigma)/3 from normal contact forces (paper), compressive positive"),
+    ("tau", "Pa", "shear stress |tau| = sqrt(sigma_rphi^2 + sigma_zphi^2), eq. (5), normal forces"),
+    ("tau_over_p", "1", "shear stress intensity |tau|/p, normal forces"),
+    ("I", "1", "inertial number I = gamma_dot d0 sqrt(rho_s/p), eq. (6), normal forces"),
+    ("viscosity", "Pa s", "shear 'viscosity' |tau|/gamma_dot, normal forces"),
+    ("p_full", "Pa", "pressure tr(sigma)/3 from normal + tangential forces", "friction"),
+    ("tau_full", "Pa", "shear stress |tau| from the symmetric part of the full stress", "friction"),
+    ("tau_over_p_full", "1", "shear stress intensity |tau|/p, full stress", "friction"),
+    ("I_full", "1", "inertial number with the full-stress pressure", "friction"),
+    ("viscosity_full", "Pa s", "shear 'viscosity' |tau|/gamma_dot, full stress", "friction"),
+]
+_field_vars = [_field(*row) for row in _FIELD_ROWS]
+_field_vars += [_field(f"F_{c}", "1", f"fabric tensor, cylindrical component {c}") for c in SYM6_NAMES]
+_field_vars += [_field(f"sigma_{c}", "Pa", f"contact stress from normal forces (eq. 4, paper), component {c}, "
+                       "compressive positive; point or line (branch-vector) integration, see global attribute "
+                       "stress_integration") for c in SYM6_NAMES]
+_field_vars += [_field(f"sigma_kin_{c}", "Pa", f"kinetic stress sum m v'v' / V, component {c}") for c in SYM6_NAMES]
+_field_vars += [_field(f"sigma_full_{c}", "Pa", f"contact stress from normal + tangential forces, f_a l_b "
+                       f"component {c}, compressive positive; always the point approximation (tangential "
+                       "springs are not in the positions)", "friction") for c in TENS9_NAMES]
+_field_vars += [
+    _field("surface_height", "m", "free-surface height: where nu falls to half its bulk value (see attrs)",
+           dims=("r",)),
+    _field("v_phi_surface", "m s-1", "v_phi in the top-most cell with nu >= half the bulk value", dims=("r",)),
+    _field("omega_surface", "rad s-1", "omega in the top-most cell with nu >= half the bulk value", dims=("r",)),
+]
+
+FIELDS = register(FileKind(
+    "fields", "coarse-grained continuum fields on the (r, z) grid, averaged over the window; each field "
+    "with its block-jackknife standard error", "results/{scene}/fields.nc", "analysis.fields.compute_fields",
+    (Var("r", ("r",), "f8", "m", "radial distance from the cell axis (cell centre)"),
+     Var("z", ("z",), "f8", "m", "height above the bottom (cell centre)"),
+     _field("volume", "m3", "volume of the toroidal cell inside the wedge, Theta (r_hi^2 - r_lo^2)/2 dz"),
+     *with_se(*_field_vars),
+     Var("mask", RZ, "i1", "1", "bit flags of undefined values (see flag_masks / flag_meanings)"))))
 
 MASK_FEW_PARTICLES, MASK_P_NONPOSITIVE, MASK_ZERO_STRAIN_RATE, MASK_P_FULL_NONPOSITIVE = 1, 2, 4, 8
 MASK_ATTRS = {
@@ -66,65 +108,97 @@ MASK_ATTRS = {
                      "zero_strain_rate_theta_viscosity_NaN p_full_nonpositive_full_ratios_NaN",
 }
 
+# ----------------------------------------------------------------------------- bands
+
 BAND_PARAMS = ("A", "B", "R_c", "W")
-BAND_VARS: dict[str, tuple[str, str]] = {
-    "A": ("1", "offset A of v_phi/(r Omega_o) = A + B erf((r - R_c)/W), eq. (2)"),
-    "B": ("1", "amplitude B of eq. (2)"),
-    "R_c": ("m", "shear-band centre R_c of eq. (2)"),
-    "W": ("m", "shear-band width W of eq. (2)"),
-    "chi2_red": ("1", "reduced chi-square of the weighted fit"),
-    "n_points": ("1", "number of finite radial points used in the fit"),
-    "converged": ("1", "1 if the least-squares fit converged with a finite covariance"),
-    "usable": ("1", "1 if converged and not rejected (band inside the cell, not flat, not at a bound)"),
-    "reason": ("1", "why the fit failed or was rejected; empty if usable"),
-}
-
-SCALING_VARS: dict[str, tuple[str, str]] = {
-    "R_c": ("m", "surface shear-band centre"),
-    "W": ("m", "surface shear-band width"),
-    "shift": ("1", "(R_s - R_c)/R_s"),
-    "shift_law": ("1", "experimental law (H/R_s)^(5/2)"),
-    "relative_deviation": ("1", "((R_s - R_c) - R_s (H/R_s)^(5/2)) / (R_s (H/R_s)^(5/2))"),
-    "H_over_R_s": ("1", "fill height over split radius"),
-    "surface_usable": ("1", "1 if the surface erf fit of this height was usable"),
-    "used": ("1", "1 if the height enters the fits"),
-    "reason": ("1", "why the height was excluded; empty if used"),
-    "beta": ("1", "exponent beta of (R_s - R_c)/R_s = (H/R_s)^beta (prefactor 1); experiment 5/2"),
-    "beta_ci_low": ("1", "lower end of the 95 % confidence interval of beta (Student t, n-1 dof)"),
-    "beta_ci_high": ("1", "upper end of the 95 % confidence interval of beta"),
-    "beta_free": ("1", "exponent of (R_s - R_c)/R_s = a (H/R_s)^beta with a free prefactor a"),
-    "prefactor_free": ("1", "prefactor a of the free-prefactor fit"),
-    "alpha": ("1", "exponent alpha of W = c H^alpha"),
-    "alpha_ci_low": ("1", "lower end of the 95 % confidence interval of alpha (Student t, n-2 dof)"),
-    "alpha_ci_high": ("1", "upper end of the 95 % confidence interval of alpha"),
-    "W_prefactor": ("m", "W at H = 1 m of the power law W = c H^alpha"),
-    "agreement": ("1", "1 - mean over used heights of |relative_deviation| (see attrs)"),
-    "n_used": ("1", "number of heights used in the fits"),
-    "fit_ok": ("1", "1 if at least 2 heights were usable and the fits were done"),
-    "fit_reason": ("1", "why the fits were not done or are incomplete; empty if complete"),
-}
+_BAND_ROWS = [   # name, dtype, units, long_name; per height (dim z) and once at the free surface (surface_)
+    ("A", "f8", "1", "offset A of v_phi/(r Omega_o) = A + B erf((r - R_c)/W), eq. (2)"),
+    ("B", "f8", "1", "amplitude B of eq. (2)"),
+    ("R_c", "f8", "m", "shear-band centre R_c of eq. (2)"),
+    ("W", "f8", "m", "shear-band width W of eq. (2)"),
+    ("chi2_red", "f8", "1", "reduced chi-square of the weighted fit"),
+    ("n_points", "i4", "1", "number of finite radial points used in the fit"),
+    ("converged", "i1", "1", "1 if the least-squares fit converged with a finite covariance"),
+    ("usable", "i1", "1", "1 if converged and not rejected (band inside the cell, not flat, not at a bound)"),
+    ("reason", "U", "1", "why the fit failed or was rejected; empty if usable"),
+]
+SURFACE_PHRASE = "at the free surface: "
 
 
-def annotate(ds, table: dict[str, tuple[str, str]], prefixes: dict[str, str] | None = None):
-    """Set units/long_name of every data variable and coordinate of ``ds`` from ``table`` (in place).
+def _band_vars(prefix: str, dims: tuple) -> list[Var]:
+    phrase = SURFACE_PHRASE if prefix else ""
+    rows = [Var(prefix + n, dims, "i8" if (prefix and t == "i4") else t, u, phrase + long)
+            for n, t, u, long in _BAND_ROWS]
+    params = {prefix + p for p in BAND_PARAMS}
+    return [r for r in rows if r.name in params] + [standard_error_of(r) for r in rows if r.name in params] + \
+        [r for r in rows if r.name not in params]
 
-    ``<name>_se`` inherits the row of ``<name>``; ``prefixes`` maps a name prefix (e.g. 'surface_')
-    to a phrase put before the long_name of the row of the rest of the name.
-    """
-    prefixes = prefixes or {}
-    for name in list(ds.data_vars) + list(ds.coords):
-        base, se, phrase = name, False, ""
-        if base.endswith("_se") and base not in table:
-            base, se = base[:-3], True
-        for pre, text in prefixes.items():
-            if base.startswith(pre) and base not in table and base[len(pre):] in table:
-                base, phrase = base[len(pre):], text
-        if base in table:
-            units, long_name = table[base]
-            long_name = phrase + long_name
-            ds[name].attrs["units"] = units
-            ds[name].attrs["long_name"] = ("standard error of " + long_name) if se else long_name
-    missing = [n for n in ds.data_vars if "units" not in ds[n].attrs]
-    if missing:
-        raise KeyError(f"variables without a schema row (units/long_name): {missing}")
-    return ds
+
+BANDS = register(FileKind(
+    "bands", "erf fits of eq. (2) to v_phi/(r Omega_o) per height z and at the free surface",
+    "results/{scene}/bands.nc", "analysis.bands.compute_bands",
+    (Var("z", ("z",), "f8", "m", "height above the bottom (field cell centre)"),
+     *_band_vars("", ("z",)), *_band_vars("surface_", ()),
+     Var("surface_height_median", (), "f8", "m", SURFACE_PHRASE + "median over r of the free-surface height of "
+         "the fields"))))
+
+# ----------------------------------------------------------------------------- scaling
+
+
+def _h(name, units, long_name, dtype="f8") -> Var:
+    return Var(name, ("H",), dtype, units, long_name)
+
+
+def _s(name, units, long_name, dtype="f8") -> Var:
+    return Var(name, (), dtype, units, long_name)
+
+
+SCALING = register(FileKind(
+    "scaling", "surface R_c(H) and W(H) of one mu across fill heights, and the power-law fits",
+    "results/scaling/{group}.nc", "analysis.scaling.compute_scaling",
+    (_h("H", "m", "measured fill height, mean over seeds of the median free-surface height"),
+     _h("R_c", "m", "surface shear-band centre, mean over seeds"),
+     _h("R_c_se", "m", "error of the surface R_c used as weight: across-seed SE (within-run where one seed)"),
+     _h("W", "m", "surface shear-band width, mean over seeds"),
+     _h("W_se", "m", "error of the surface W used as weight: across-seed SE (within-run where one seed)"),
+     _h("shift", "1", "(R_s - R_c)/R_s"),
+     _h("shift_law", "1", "experimental law (H/R_s)^(5/2)"),
+     _h("relative_deviation", "1", "((R_s - R_c) - R_s (H/R_s)^(5/2)) / (R_s (H/R_s)^(5/2))"),
+     _h("H_over_R_s", "1", "fill height over split radius"),
+     _h("surface_usable", "1", "1 if the surface erf fit of this height was usable", "i1"),
+     _h("used", "1", "1 if the height enters the fits", "i1"),
+     _h("reason", "1", "why the height was excluded; empty if used", "U"),
+     *with_se(_s("beta", "1", "exponent beta of (R_s - R_c)/R_s = (H/R_s)^beta (prefactor 1); experiment 5/2")),
+     _s("beta_ci_low", "1", "lower end of the 95 % confidence interval of beta (± 1.96 SE)"),
+     _s("beta_ci_high", "1", "upper end of the 95 % confidence interval of beta"),
+     *with_se(_s("beta_free", "1", "exponent of (R_s - R_c)/R_s = a (H/R_s)^beta with a free prefactor a")),
+     _s("prefactor_free", "1", "prefactor a of the free-prefactor fit"),
+     *with_se(_s("alpha", "1", "exponent alpha of W = c H^alpha")),
+     _s("alpha_ci_low", "1", "lower end of the 95 % confidence interval of alpha (± 1.96 SE)"),
+     _s("alpha_ci_high", "1", "upper end of the 95 % confidence interval of alpha"),
+     _s("W_prefactor", "m", "W at H = 1 m of the power law W = c H^alpha"),
+     _s("agreement", "1", "1 - mean |relative_deviation| over the used heights whose expected shift exceeds 2 R_c_se "
+        "(see attrs)"),
+     _s("n_used", "1", "number of heights used in the fits", "i4"),
+     _s("fit_ok", "1", "1 if at least 2 heights were usable and the fits were done", "i1"),
+     _s("fit_reason", "1", "why the fits were not done or are incomplete; empty if complete", "U"),
+     # from the seed ensembles (analysis.scaling, issue 16): H is the measured fill height
+     _h("H_se", "m", "error of the measured H: across-seed SE (within-run SE where one seed)"),
+     _h("H_nominal", "m", "configured fill height filling.fill_height (the fits use the measured H)"),
+     _h("n_seeds", "1", "seeds with a usable surface fit at this height", "i4"),
+     _h("errors_across_seeds", "1", "1 if this height's errors are across-seed SEs (n >= 2), 0 if within-run", "i1"),
+     _h("R_c_sd", "m", "standard deviation over seeds of the surface R_c"),
+     _h("R_c_run_se", "m", "mean over seeds of the within-run SE of the surface R_c"),
+     _h("W_sd", "m", "standard deviation over seeds of the surface W"),
+     _h("shift_se", "1", "error of (R_s - R_c)/R_s, R_c_se/R_s"),
+     _h("agreement_resolved", "1", "1 if the expected shift R_s (H/R_s)^(5/2) exceeds 2 R_c_se: in the agreement",
+        "i1"),
+     _s("beta_chi2_red", "1", "reduced chi-square of the fit of beta (effective variance)"),
+     *with_se(_s("prefactor", "1", "prefactor a of (R_s - R_c)/R_s = a (H/R_s)^(5/2), exponent fixed; a = 1 is "
+                 "the law")),
+     _s("prefactor_ci_low", "1", "lower end of the 95 % confidence interval of the prefactor a"),
+     _s("prefactor_ci_high", "1", "upper end of the 95 % confidence interval of the prefactor a"),
+     _s("prefactor_chi2_red", "1", "reduced chi-square of the prefactor fit (effective variance)"),
+     _s("alpha_chi2_red", "1", "reduced chi-square of the fit of alpha (effective variance)"),
+     _s("n_agreement", "1", "heights in the agreement (expected shift > 2 R_c_se)", "i4"),
+     _s("agreement_all_heights", "1", "1 - mean over every used height of |relative_deviation| (unrestricted)"))))

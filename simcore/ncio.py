@@ -1,12 +1,32 @@
 """NetCDF files of ringshear: one schema table drives writing, reading and docs.
 
-Contract: every variable ringshear writes is a row of ``VARIABLES`` (name,
-dims, dtype, units, long_name). ``SnapshotWriter`` appends snapshots along an
-unlimited ``time`` dimension with netCDF4 (zlib), writing to ``PATH.part`` and
-renaming on ``close()``, so no half-written file ever carries the final name.
-``open_checked(path, stage)`` opens a file with xarray after checking its
-schema name and version, and raises :class:`NetCDFSchemaError` naming the file
-on a mismatch or a truncated/corrupt file.
+Contract: every variable of every ringshear file is a row (:class:`Var`: name,
+dims, dtype, units, long_name) of the table of its **file kind**
+(:class:`FileKind`, one per stage: ``packing``, ``shear``, ``fields``, ...),
+and every file kind is registered in :data:`FILE_KINDS`. This module holds the
+table type and registers the engine's kinds (``packing``, ``shear``: the
+snapshot variables :data:`VARIABLES`); ``analysis`` registers the kinds it
+writes into the same table with :func:`register` (``analysis.schema``:
+fields, bands, scaling; ``analysis.accuracy.variables``: accuracy), because
+simcore may not import analysis. Each kind is registered by the module that
+writes it, so a rule's code hash (its import closure) holds only the rows of
+the files it writes.
+
+- Writing: ``SnapshotWriter`` creates exactly the rows of its kind (those whose
+  ``needs`` effect is on) and refuses a record with a name outside them;
+  ``write_dataset_atomic`` sets ``units`` and ``long_name`` of every variable
+  and coordinate from the table at write time (:func:`annotate`) and raises
+  :class:`UnknownVariableError` (naming the variable and the file kind) for a
+  name not in the table, or dims / dtype kind other than the row's.
+- Reading: ``check_file(path, stage)`` / ``open_checked`` check the schema
+  name, version and completeness, and that every variable is a row of the
+  kind's table (when that kind is registered in this process).
+- Docs: ``docs/make_outputs.py`` renders :data:`FILE_KINDS` as docs/outputs.md.
+
+``SnapshotWriter`` appends snapshots along an unlimited ``time`` dimension with
+netCDF4 (zlib), writing to ``PATH.part`` and renaming on ``close()``, so no
+half-written file ever carries the final name. :class:`NetCDFSchemaError`
+names the file on a mismatch or a truncated/corrupt file.
 
 Coordinates: Cartesian x, y, z in m; the cell axis is z (up), the wedge spans
 azimuth phi in [0, wedge_angle). Tensor components are stored Cartesian; the
@@ -35,12 +55,91 @@ GLUED_MEANING = "0 mobile, 1 inner cylinder, 2 outer cylinder, 3 bottom r<R_s (s
 
 @dataclass(frozen=True)
 class Var:
+    """One row of the schema table: a variable (or coordinate) of a file kind.
+
+    ``dims`` are dimension names (``()``: a scalar); ``dtype`` a NumPy dtype string
+    (``f8``, ``i4``, ``i1``, ``U`` for text); ``units`` a UDUNITS string; ``needs``
+    the effect that must be on for the variable to exist (``""``: always). A
+    ``long_name`` with ``{key}`` fields is a template filled from the file's
+    ``settings`` (JSON) attribute at write time.
+    """
     name: str
     dims: tuple
     dtype: str
     units: str
     long_name: str
     needs: str = ""  # effect that must be on for the variable to exist ("" = always)
+
+
+def standard_error_of(var: Var, name: str | None = None) -> Var:
+    """The row of ``<name>_se``: same dims, dtype and units, long_name 'standard error of ...'."""
+    return Var(name or var.name + "_se", var.dims, var.dtype, var.units, "standard error of " + var.long_name,
+               var.needs)
+
+
+class UnknownVariableError(KeyError):
+    """A variable outside the schema table of its file kind (or with other dims / dtype than its row)."""
+
+    def __str__(self) -> str:  # KeyError would print the repr of the message
+        return str(self.args[0])
+
+
+@dataclass(frozen=True)
+class FileKind:
+    """The schema table of one file kind (``schema_name`` ``ringshear.<stage>``): its variables, in order.
+
+    ``path`` is where the workflow writes such files (for the docs), ``title`` one line saying what they
+    hold, ``writer`` the function that writes them.
+    """
+    stage: str
+    title: str
+    path: str
+    writer: str
+    variables: tuple[Var, ...]
+
+    def __post_init__(self):
+        names = [v.name for v in self.variables]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"file kind {self.stage!r}: variables {twice} have two rows")
+
+    @property
+    def schema_name(self) -> str:
+        return f"ringshear.{self.stage}"
+
+    @property
+    def names(self) -> list[str]:
+        return [v.name for v in self.variables]
+
+    def var(self, name: str) -> Var:
+        """The row of ``name``; :class:`UnknownVariableError` naming the variable and the file kind if none."""
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise UnknownVariableError(f"variable {name!r} is not in the schema table of file kind {self.stage!r} "
+                                   f"({self.schema_name}); add a row (simcore.ncio.Var) where the kind is "
+                                   "registered")
+
+
+#: stage -> FileKind, in registration order (the order of docs/outputs.md)
+FILE_KINDS: dict[str, FileKind] = {}
+
+
+def register(kind: FileKind) -> FileKind:
+    """Add a file kind to :data:`FILE_KINDS` (again with the same rows: no-op; with other rows: error)."""
+    old = FILE_KINDS.get(kind.stage)
+    if old is not None and old != kind:
+        raise ValueError(f"file kind {kind.stage!r} is registered twice with different rows")
+    FILE_KINDS[kind.stage] = kind
+    return kind
+
+
+def file_kind(stage: str) -> FileKind:
+    """The registered FileKind of ``stage``; UnknownVariableError listing the registered kinds if none."""
+    if stage not in FILE_KINDS:
+        raise UnknownVariableError(f"file kind {stage!r} has no schema table; registered: {', '.join(FILE_KINDS)} "
+                                   "(analysis kinds are registered by importing the module that writes them)")
+    return FILE_KINDS[stage]
 
 
 VARIABLES = {v.name: v for v in [
@@ -81,6 +180,12 @@ ENERGY_VARS = ["energy_time", "kinetic_energy", "potential_energy", "elastic_ene
                "dissipated_energy", "n_contacts"]
 STATIC_VARS = ["id", "radius", "mass", "glued"]
 DIM_SIZES = {"vec3": 3, "sym6": 6, "tens9": 9}
+
+
+for _stage, _title, _writer in (
+        ("packing", "settled packing before shearing: particles, one snapshot", "simcore.prepare.prepare_packing"),
+        ("shear", "shear run: particles per snapshot, energy records", "simcore.shear.run_shear")):
+    register(FileKind(_stage, _title, f"results/{{scene}}/{_stage}.nc", _writer, tuple(VARIABLES.values())))
 
 
 class NetCDFSchemaError(RuntimeError):
@@ -146,7 +251,7 @@ def provenance_attrs(stage: str, scene_json: str | None = None, inputs=(), confi
 
 
 def _create_var(ds: netCDF4.Dataset, name: str):
-    spec = VARIABLES[name]
+    spec = VARIABLES[name]   # a row of the packing / shear table
     var = ds.createVariable(name, spec.dtype, spec.dims, zlib=True, complevel=1)
     var.units = spec.units
     var.long_name = spec.long_name
@@ -162,6 +267,7 @@ class SnapshotWriter:
 
     def __init__(self, path, stage: str, static: dict, attrs: dict, effects_on: set, resume_from=None):
         self.path = Path(path)
+        self.stage = file_kind(stage).stage
         self.tmp = self.path.with_name(self.path.name + ".part")
         self.effects_on = set(effects_on)
         if resume_from is not None:
@@ -199,20 +305,21 @@ class SnapshotWriter:
     def n_energy(self) -> int:
         return len(self.ds.dimensions["energy_time"])
 
-    def truncate_to(self, t_max: float) -> None:
-        """Forget records after ``t_max`` (resume): netCDF cannot shrink, so we record the count."""
-        times = self.ds["time"][:] if self.n_snapshots else np.zeros(0)
-        keep = int(np.sum(times <= t_max + 1e-12))
-        if keep != self.n_snapshots:
-            raise NetCDFSchemaError(f"{self.tmp}: snapshots after the checkpoint time {t_max} s; cannot resume")
+    def _check_record(self, record: dict, names: list[str]) -> None:
+        unknown = sorted(set(record) - set(names))
+        if unknown:
+            raise UnknownVariableError(f"{self.tmp}: record variables {unknown} are not in the schema table of "
+                                       f"file kind {self.stage!r} (allowed: {', '.join(names)})")
 
     def append_snapshot(self, record: dict) -> None:
+        self._check_record(record, SNAPSHOT_VARS)
         i = self.n_snapshots
         for name in SNAPSHOT_VARS:
             if self.wanted(name):
                 self.ds[name][i] = record[name]
 
     def append_energy(self, record: dict) -> None:
+        self._check_record(record, ENERGY_VARS)
         i = self.n_energy
         for name in ENERGY_VARS:
             self.ds[name][i] = record[name]
@@ -237,13 +344,51 @@ class SnapshotWriter:
             self.tmp.unlink()
 
 
+def _settings_of(ds) -> dict:
+    try:
+        out = json.loads(ds.attrs.get("settings", "{}"))
+    except (TypeError, ValueError):
+        return {}
+    return out if isinstance(out, dict) else {}
+
+
+def annotate(ds, stage: str, settings: dict | None = None):
+    """Set ``units`` and ``long_name`` of every data variable and coordinate of ``ds`` from the table of
+    ``stage`` (in place; returns ``ds``).
+
+    Raises :class:`UnknownVariableError` naming the variable and the file kind for a name without a row, or
+    dims / dtype kind other than its row's. Template long names are filled from ``settings`` (default: the
+    dataset's ``settings`` JSON attribute).
+    """
+    kind = file_kind(stage)
+    fill = _settings_of(ds) if settings is None else settings
+    for name in list(ds.data_vars) + list(ds.coords):
+        spec = kind.var(name)
+        var = ds[name]
+        if tuple(var.dims) != tuple(spec.dims):
+            raise UnknownVariableError(f"variable {name!r} of file kind {stage!r}: dims {tuple(var.dims)}; "
+                                       f"the schema table says {tuple(spec.dims)}")
+        if var.dtype.kind != np.dtype(spec.dtype).kind:
+            raise UnknownVariableError(f"variable {name!r} of file kind {stage!r}: dtype {var.dtype}; "
+                                       f"the schema table says {spec.dtype}")
+        long_name = spec.long_name.format(**fill) if "{" in spec.long_name else spec.long_name
+        var.attrs.update(units=spec.units, long_name=long_name)
+    return ds
+
+
 def write_dataset_atomic(ds, path, attrs: dict) -> Path:
-    """Write an xarray Dataset to ``path`` via a temporary name; attributes set here, at write time."""
+    """Write an xarray Dataset to ``path`` via a temporary name; attributes set here, at write time.
+
+    The file kind is the stage of ``attrs['schema_name']`` (``ringshear.<stage>``): every variable's
+    units and long_name come from its table (:func:`annotate`), a variable outside it is an error.
+    """
     path = Path(path)
     tmp = path.with_name(path.name + ".part")
     ds = ds.copy()
     ds.attrs.update(attrs)
     ds.attrs["complete"] = 1
+    stage = str(attrs.get("schema_name", "")).removeprefix("ringshear.")
+    annotate(ds, stage)
     encoding = {name: {"zlib": True, "complevel": 1} for name in ds.data_vars}
     try:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
@@ -255,13 +400,15 @@ def write_dataset_atomic(ds, path, attrs: dict) -> Path:
 
 
 def check_file(path, stage: str) -> dict:
-    """Check that ``path`` is a complete ringshear file of ``stage``; return its global attributes."""
+    """Check that ``path`` is a complete ringshear file of ``stage`` whose variables are all rows of the
+    kind's table (where the kind is registered); return its global attributes."""
     path = Path(path)
     if not path.is_file():
         raise NetCDFSchemaError(f"{path}: file not found")
     try:
         with netCDF4.Dataset(path, "r") as ds:
             attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
+            names = list(ds.variables)
     except OSError as exc:
         raise NetCDFSchemaError(f"{path}: not a readable NetCDF file (truncated or corrupt?): {exc}", path,
                                 corrupt=True) from exc
@@ -274,6 +421,11 @@ def check_file(path, stage: str) -> dict:
     if int(attrs.get("complete", 0)) != 1:
         raise NetCDFSchemaError(f"{path}: file is incomplete (the run that wrote it did not finish)", path,
                                 corrupt=True)
+    if stage in FILE_KINDS:
+        unknown = [n for n in names if n not in FILE_KINDS[stage].names]
+        if unknown:
+            raise NetCDFSchemaError(f"{path}: variables {unknown} are not in the schema table of file kind "
+                                    f"{stage!r} (schema_version {SCHEMA_VERSION})")
     return attrs
 
 

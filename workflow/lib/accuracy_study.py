@@ -50,7 +50,10 @@ Contract (nothing here imports Snakemake; simcore is imported lazily):
   reference shear run; so changing a value of one knob adds only that point's
   chain and analysis-only knobs add no simulation job.
 - ``study_spec(config)`` is everything the collecting rule needs (files,
-  cost parts, settings) as one JSON-able dict.
+  cost parts, settings): the typed seam ``analysis.accuracy.StudySpec`` of
+  frozen ``StudyPoint`` records, as its JSON-able dict (one params string of
+  the rule; ``StudySpec.from_json`` reads it back). The knobs (tags, units,
+  long names, analysis-only) are ``analysis.accuracy.KNOBS``, defined there once.
 """
 from __future__ import annotations
 
@@ -61,23 +64,14 @@ import re
 from dataclasses import dataclass
 
 import ringshear_workflow as rw
+from analysis.accuracy.point import COMBINATION, KNOBS, REFERENCE_KNOB, StudyPoint, StudySpec
 
 PREFIX = "acc_"
 REFERENCE = "acc_ref"
-#: knob -> (name tag, unit, long name, analysis only)
-KNOBS: dict[str, tuple[str, str, str, bool]] = {
-    "dt_fraction": ("dt", "1", "time step as t_c,min / n", False),
-    "f_o": ("fo", "s-1", "rotation rate of the outer cylinder (strain kept)", False),
-    "wedge_angle_deg": ("wedge", "degree", "opening angle of the periodic wedge", False),
-    "k_n": ("kn", "N m-1", "normal stiffness (dt/t_c and restitution kept)", False),
-    "t_start": ("tstart", "s", "shearing time before averaging (window length kept)", True),
-    "window_snapshots": ("win", "1", "snapshots in the averaging window", True),
-    "bin_size": ("bin", "m", "coarse-graining cell size dr = dz", True),
-}
 COMBO_TAG = "combo"
 #: names of combinations (config accuracy_cost.combinations)
 COMBO_NAME_RE = r"[a-z0-9]+"
-POINT_RE = (PREFIX + r"(?:ref|(?:" + "|".join(t for t, *_ in KNOBS.values()) + r")" + rw.NUMBER_RE
+POINT_RE = (PREFIX + r"(?:ref|(?:" + "|".join(k.tag for k in KNOBS.values()) + r")" + rw.NUMBER_RE
             + "|" + COMBO_TAG + COMBO_NAME_RE + ")")
 #: R_i is raised to this factor times the smallest R_i that the wedge's periodic images allow
 WEDGE_R_I_MARGIN = 1.05
@@ -96,7 +90,7 @@ OUTPUTS = {
 @dataclass(frozen=True)
 class Point:
     name: str
-    knob: str          # the knob, "reference" for acc_ref, "combination" for acc_combo<name>
+    knob: str          # the knob, REFERENCE_KNOB for acc_ref, COMBINATION for acc_combo<name>
     value: float       # the knob's value (reference and combinations: nan)
     analysis_only: bool
     settings: tuple[tuple[str, float], ...] = ()   # (knob, value) pairs applied to the reference, in ORDER
@@ -114,7 +108,7 @@ def section(config: dict) -> dict:
 
 
 def point_name(knob: str, value: float) -> str:
-    return f"{PREFIX}{KNOBS[knob][0]}{rw.format_number(value)}"
+    return f"{PREFIX}{KNOBS[knob].tag}{rw.format_number(value)}"
 
 
 def combination_name(name: str) -> str:
@@ -141,14 +135,14 @@ def combination_settings(config: dict) -> dict[str, tuple[tuple[str, float], ...
 
 def describe_settings(settings) -> str:
     """Compact text of (knob, value) pairs in the point-name tags: 'win20 fo0.2 wedge15 dt11'."""
-    return " ".join(f"{KNOBS[k][0]}{rw.format_number(v)}" for k, v in settings)
+    return " ".join(f"{KNOBS[k].tag}{rw.format_number(v)}" for k, v in settings)
 
 
 def points(config: dict) -> dict[str, Point]:
     """Point name -> Point: the reference first, the knobs in KNOBS order (values in config order),
     then the combinations in config order."""
     sec = section(config)
-    out = {REFERENCE: Point(REFERENCE, "reference", math.nan, False)}
+    out = {REFERENCE: Point(REFERENCE, REFERENCE_KNOB, math.nan, False)}
     for knob in sec.get("knobs", {}):
         if knob not in KNOBS:
             raise rw.ConfigError(f"config accuracy_cost.knobs.{knob}: allowed: {', '.join(KNOBS)}")
@@ -158,10 +152,10 @@ def points(config: dict) -> dict[str, Point]:
             if name in out:
                 raise rw.ConfigError(f"config accuracy_cost.knobs.{knob}: value {v!r} gives point {name} twice; "
                                      "allowed: distinct values")
-            out[name] = Point(name, knob, float(v), KNOBS[knob][3], ((knob, float(v)),))
+            out[name] = Point(name, knob, float(v), KNOBS[knob].analysis_only, ((knob, float(v)),))
     for combo, settings in combination_settings(config).items():
         name = combination_name(combo)
-        out[name] = Point(name, "combination", math.nan, all(KNOBS[k][3] for k, _ in settings), settings)
+        out[name] = Point(name, COMBINATION, math.nan, all(KNOBS[k].analysis_only for k, _ in settings), settings)
     return out
 
 
@@ -371,7 +365,7 @@ def full_scene(config: dict, name: str):
 
 def scene_json(config: dict, name: str, stage: str) -> str:
     """Canonical JSON of the scene a job of ``stage`` ('prepare' or 'shear') of point ``name`` runs."""
-    full = rw._drop_none(json.loads(full_scene(config, name).to_json()))
+    full = rw.drop_none(json.loads(full_scene(config, name).to_json()))
     if stage == "prepare":
         full = {k: v for k, v in full.items() if k in rw.PREPARE_SECTIONS}
         full["name"] = packing_point(config, name)
@@ -444,28 +438,31 @@ def cost_parts(config: dict, name: str) -> list[tuple[str, float]]:
             (benchmark(name, "fields"), 1.0), (benchmark(name, "bands"), 1.0)]
 
 
-def study_spec(config: dict) -> dict:
-    """Everything the collecting rule needs, JSON-able (passed as ONE params string)."""
-    sec = section(config)
-    rows = []
-    for name, p in points(config).items():
-        scene = full_scene(config, name)
-        from simcore.scene import shortest_contact_time
+def study_point(config: dict, name: str) -> StudyPoint:
+    """The analysis's record of one point: its knob, files, cost parts and time step."""
+    from simcore.scene import shortest_contact_time
 
-        sp = shear_point(config, name)
-        rows.append({
-            "name": name, "knob": p.knob, "value": p.value, "analysis_only": p.analysis_only,
-            "unit": KNOBS[p.knob][1] if p.knob in KNOBS else "",
-            "fields": path(name, "fields"), "bands": path(name, "bands"), "shear": path(sp, "shear"),
-            "t_max": simulated_time(config, name), "share": cost_parts(config, name)[1][1],
-            "cost_parts": cost_parts(config, name), "dt": scene.numerics.dt,
-            "dt_over_tc": scene.numerics.dt / shortest_contact_time(scene),
-            "R_i": scene.geometry.R_i,
-            "settings": describe_settings(p.settings) if p.knob == "combination" else "",
-            "combination": [[k, v] for k, v in p.settings] if p.knob == "combination" else [],
-        })
-    return {"reference": REFERENCE, "points": rows, "compare": dict(sorted(sec.get("compare", {}).items())),
-            "knob_long_names": {k: v[2] for k, v in KNOBS.items()}}
+    p, scene = _point(config, name), full_scene(config, name)
+    sp, parts = shear_point(config, name), cost_parts(config, name)
+    combo = p.knob == COMBINATION
+    return StudyPoint(
+        name=name, knob=p.knob, value=p.value, analysis_only=p.analysis_only,
+        unit=KNOBS[p.knob].unit if p.knob in KNOBS else "",
+        fields=path(name, "fields"), bands=path(name, "bands"), shear=path(sp, "shear"),
+        t_max=simulated_time(config, name), share=parts[1][1], cost_parts=tuple(parts), dt=scene.numerics.dt,
+        dt_over_tc=scene.numerics.dt / shortest_contact_time(scene), R_i=scene.geometry.R_i,
+        settings=describe_settings(p.settings) if combo else "", combination=p.settings if combo else ())
+
+
+def study(config: dict) -> StudySpec:
+    """The typed study the collecting rule hands the analysis (analysis.accuracy.StudySpec)."""
+    return StudySpec(REFERENCE, tuple(study_point(config, name) for name in points(config)),
+                     dict(sorted(section(config).get("compare", {}).items())))
+
+
+def study_spec(config: dict) -> dict:
+    """Everything the collecting rule needs, JSON-able (passed as ONE params string): ``study(config)`` as a dict."""
+    return study(config).to_dict()
 
 
 def targets(config: dict) -> list[str]:

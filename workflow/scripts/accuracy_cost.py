@@ -1,15 +1,13 @@
 """Snakemake script of rule accuracy_cost: collect the study points into a NetCDF, a table, a figure, a paragraph."""
-import json
-
 import ringshear_workflow as rw
 
 
 def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
-        from analysis.accuracy import collect_study
+        from analysis.accuracy import StudySpec, collect_study
 
-        spec = json.loads(smk.params.spec)
-        log(f"accuracy-cost study of {len(spec['points'])} points (analysis {smk.params.code})")
+        spec = StudySpec.from_json(smk.params.spec)
+        log(f"accuracy-cost study of {len(spec.points)} points (analysis {smk.params.code})")
         text = collect_study(spec, dataset=smk.output.dataset, table=smk.output.table,
                              figure=smk.output.figure, paragraph=smk.output.paragraph,
                              combinations=smk.output.combinations,
