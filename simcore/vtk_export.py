@@ -9,8 +9,9 @@ Contract:
   ``spin`` (when the file has spins), ``glued``, ``contacts``
   (contacts_particle + contacts_wall) and ``displacement_rate`` = r dphi/dt
   (m s-1, from the neighbouring snapshots of the file, phi unwrapped across the
-  periodic seam of the wedge), plus ``STEM.pvd``, a ParaView collection of
-  the files with their simulated times (open it to get a time series).
+  periodic seam of the wedge step by step: simcore.azimuth), plus ``STEM.pvd``,
+  a ParaView collection of the files with their simulated times (open it to get
+  a time series).
 * ``export_fields(path, out_dir, revolve=0)`` writes, for a ``ringshear.fields``
   file, ``STEM_fields.vts``: a VTK structured grid (``vtkStructuredGrid``) whose
   points are the bin centres of the (r, z) grid, dimensions (n_r, n_z, n_phi),
@@ -36,7 +37,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
-from simcore import ncio
+from simcore import azimuth, ncio
 
 PARTICLE_STAGES = ("shear", "packing")
 
@@ -103,20 +104,17 @@ def select_snapshots(times: np.ndarray, every: int | None = None, wanted=None, p
 def displacement_rate(pos: np.ndarray, times: np.ndarray, i: int, wedge: float) -> np.ndarray:
     """r dphi/dt (m s-1) at snapshot ``i`` from its neighbours (central, one-sided at the ends).
 
-    ``pos`` is the (time, particle, 3) position variable (read lazily). The
-    azimuth difference is wrapped into (-wedge/2, wedge/2]: a particle that
-    crossed the periodic seam of the wedge re-enters on the other side.
+    ``pos`` is the (time, particle, 3) position variable (read lazily). dphi is the sum of the
+    increments between consecutive snapshots, each unwrapped across the periodic seam of the wedge
+    (simcore.azimuth.displacement_rate): one difference from i-1 to i+1 would alias where a particle
+    turns by more than half the wedge in two snapshot intervals.
     """
     n = times.size
     if n < 2:
         return np.full(pos.shape[1], np.nan)
     a, b = (i - 1, i + 1) if 0 < i < n - 1 else ((0, 1) if i == 0 else (n - 2, n - 1))
-    pa, pb = np.asarray(pos[a], dtype=float), np.asarray(pos[b], dtype=float)
-    dphi = np.arctan2(pb[:, 1], pb[:, 0]) - np.arctan2(pa[:, 1], pa[:, 0])
-    dphi -= wedge * np.round(dphi / wedge)
-    pi = np.asarray(pos[i], dtype=float)
-    r = np.hypot(pi[:, 0], pi[:, 1])
-    return r * dphi / float(times[b] - times[a])
+    window = np.stack([np.asarray(pos[k], dtype=float) for k in range(a, b + 1)])
+    return azimuth.displacement_rate(window, times[a:b + 1], wedge, at=i - a)
 
 
 def write_pvd(path: Path, entries) -> None:
