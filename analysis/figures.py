@@ -27,6 +27,8 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
+from simcore.azimuth import displacement_rate  # noqa: E402
+
 from .paper_measures import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
                      band_friction, fit_through_origin, mu_of, open_output, paper_scale, rate_scale,
                      reference_scenes, scene_of, window_mask)
@@ -120,9 +122,10 @@ def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t:
 
     Returns (positions at the later snapshot (n, 3), radii (n,), r dphi/dt (n,), dt used in s). dphi is the
     sum of the increments between consecutive snapshots, each unwrapped across the periodic seam of the
-    wedge (angle Theta from the scene) into [-Theta/2, Theta/2): exact as long as no particle turns by
-    Theta/2 between two snapshots (a single difference over delta_t would alias when Omega_o delta_t is
-    near Theta). None when the file holds fewer than two snapshots.
+    wedge (angle Theta from the scene) into [-Theta/2, Theta/2) (simcore.azimuth, the one rule also used
+    by the VTK export): exact as long as no particle turns by Theta/2 between two snapshots (a single
+    difference over delta_t would alias when Omega_o delta_t is near Theta). None when the file holds
+    fewer than two snapshots.
     """
     ds = open_output(snapshots, "shear")
     times = ds["time"].values
@@ -136,13 +139,8 @@ def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t:
     mobile = ds["glued"].values == 0
     wedge = math.radians(float(scene_of(ds).get("geometry", {}).get("wedge_angle_deg", 360.0)))
     pos = ds["position"].values[i0:i1 + 1][:, mobile]
-    phi = np.arctan2(pos[..., 1], pos[..., 0])
-    steps = np.mod(np.diff(phi, axis=0) + wedge / 2, wedge) - wedge / 2
-    dphi = steps.sum(axis=0)
-    p1 = pos[-1]
-    dt = float(times[i1] - times[i0])
-    r = np.hypot(p1[:, 0], p1[:, 1])
-    return p1, ds["radius"].values[mobile], r * dphi / dt, dt
+    rate = displacement_rate(pos, times[i0:i1 + 1], wedge, at=-1)
+    return pos[-1], ds["radius"].values[mobile], rate, float(times[i1] - times[i0])
 
 
 def _discs(ax, x, y, radius, colors):
