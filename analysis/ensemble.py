@@ -187,7 +187,7 @@ def stat(ens: xr.Dataset, name: str) -> Stat:
         return Stat(NAN, NAN, 0, NAN, NAN, False)
     get = lambda suffix: float(ens[f"{name}_{suffix}"])  # noqa: E731
     n = int(ens[f"{name}_n"])
-    across = n >= 2 and np.isfinite(get("se"))
+    across = bool(n >= 2 and np.isfinite(get("se")))
     return Stat(get("mean"), get("se") if across else get("run_se"), n, get("sd"), get("run_se"), across)
 
 
@@ -294,6 +294,10 @@ def ensemble_dataset(bands, fields) -> xr.Dataset:
                                                            np.int8))
     bound = data["gamma_dot_c_bound_per_seed"][1]
     data["gamma_dot_c_bound_any"] = ((), np.int8(np.nansum(bound) > 0))
+    for seed, b, f in zip(seeds, bands, fields, strict=True):
+        if f is not None and not (b.sizes["z"] == f.sizes["z"] and np.allclose(b["z"].values, f["z"].values)):
+            raise ValueError(f"ensemble: seed {seed}: the bands' heights z ({b.sizes['z']}) are not its fields' cell "
+                             f"centres ({f.sizes['z']}); the bands must be fitted to these fields")
     # profiles over z (the bands' z are the fields' cell centres): valid where that seed's fit at z is usable
     z = np.union1d(_union(bands, "z"), _union(fields, "z"))
     prof = _stack(bands, ["R_c", "W", "A", "B", "R_c_se", "W_se", "A_se", "B_se", "usable"], {"z": z})
@@ -304,10 +308,9 @@ def ensemble_dataset(bands, fields) -> xr.Dataset:
     coords = {"seed": np.array(seeds, np.int32), "z": z}
     if any(f is not None for f in fields):
         coords["r"] = _union(fields, "r")
-        grid = _stack(fields, list(ENSEMBLE_FIELDS) + [f + "_se" for f in ENSEMBLE_FIELDS],
-                      {"r": coords["r"], "z": z})
         for f in ENSEMBLE_FIELDS:
-            dims = ("r",) if f in ("surface_height", "v_phi_surface") else ("r", "z")
+            dims = FIELDS.var(f).dims
+            grid = _stack(fields, [f, f + "_se"], {k: coords[k] for k in dims})
             st = seed_statistics(grid[f], grid[f + "_se"])
             for key in ("mean", "se", "n", "run_se"):
                 data[f"field_{f}_{key}"] = (dims, st[key])

@@ -1,10 +1,11 @@
-"""Small hand-made fields / bands / scaling datasets with known values, for the figure and report tests."""
+"""Small hand-made fields / bands / ensemble / scaling datasets with known values, for the figure and report tests."""
 import json
 import math
 
 import numpy as np
 import xarray as xr
 
+from analysis.ensemble import ensemble_dataset
 from analysis.scaling import fit_scaling
 from analysis.synthetic import make_scene_dict
 from analysis.bands import erf_profile
@@ -12,7 +13,14 @@ from analysis.bands import erf_profile
 FIELD_NAMES = ("nu", "C", "trF", "gamma_dot", "p", "tau", "tau_over_p", "I", "viscosity", "v_phi", "omega")
 
 
-def make_fields(mu=0.4, *, tau_over_p=0.3, g2=1.1, fill_height=0.037, nr=30, nz=14, all_nan=False, seed=0):
+def _scene_json(mu, fill_height, packing_seed):
+    scene = make_scene_dict(mu=mu, fill_height=fill_height)
+    scene["filling"]["seed"] = int(packing_seed)
+    return json.dumps(scene)
+
+
+def make_fields(mu=0.4, *, tau_over_p=0.3, g2=1.1, fill_height=0.037, nr=30, nz=14, all_nan=False, seed=0,
+                packing_seed=1, surface_height=None):
     """Fields on the paper's cell (R_o = 0.110 m, f_o = 0.01 s-1): nu, C varying, trF = g2 nu C exactly,
     p = 100 + 5000 (H - z) Pa, |tau| = tau_over_p p, gamma_dot peaked at r = 0.07 m, v_phi an erf band."""
     rng = np.random.default_rng(seed)
@@ -36,42 +44,57 @@ def make_fields(mu=0.4, *, tau_over_p=0.3, g2=1.1, fill_height=0.037, nr=30, nz=
         arr = np.full(R.shape, np.nan) if all_nan else arr
         data[name] = (("r", "z"), arr)
         data[name + "_se"] = (("r", "z"), np.full(R.shape, np.nan) if all_nan else 0.01 * np.abs(arr) + 1e-4)
-    h = np.full(nr, np.nan if all_nan else fill_height)
+    h = np.full(nr, np.nan if all_nan else (fill_height if surface_height is None else surface_height))
     data["surface_height"] = (("r",), h)
     data["v_phi_surface"] = (("r",), np.full(nr, np.nan) if all_nan else v_phi[:, -1])
     data["v_phi_surface_se"] = (("r",), np.full(nr, np.nan) if all_nan else 1e-4 + 0 * r)
     ds = xr.Dataset(data, coords={"r": r, "z": z})
     g = scene["geometry"]
     ds.attrs.update(Omega_o=omega_o, R_i=g["R_i"], R_s=g["R_s"], R_o=g["R_o"], wedge_angle_deg=90.0,
-                    d0=2e-3, material_density=2000.0, scene=json.dumps(scene))
+                    d0=2e-3, material_density=2000.0, scene=_scene_json(mu, fill_height, packing_seed))
     return ds
 
 
-def make_bands(mu=0.4, *, R_c=0.07, W=0.012, A=0.51, B=0.49, fill_height=0.037, nz=5, all_nan=False):
+def make_bands(mu=0.4, *, R_c=0.07, W=0.012, A=0.51, B=0.49, fill_height=0.037, nz=5, all_nan=False,
+               packing_seed=1, se_fraction=0.01, height_measured=None, z=None):
     """A ringshear.bands-like dataset with known surface and per-height parameters."""
     nan = math.nan
     v = (lambda x: nan) if all_nan else (lambda x: x)
     ok = 0 if all_nan else 1
-    z = np.linspace(2e-3, fill_height - 2e-3, nz)
+    z = np.linspace(2e-3, fill_height - 2e-3, nz) if z is None else np.asarray(z)
+    nz = z.size
     data = {}
     for name, val in (("A", A), ("B", B), ("R_c", R_c), ("W", W)):
         data[name] = (("z",), np.full(nz, v(val)))
-        data[name + "_se"] = (("z",), np.full(nz, v(0.01 * val)))
+        data[name + "_se"] = (("z",), np.full(nz, v(se_fraction * val)))
         data["surface_" + name] = ((), v(val))
-        data["surface_" + name + "_se"] = ((), v(0.01 * val))
+        data["surface_" + name + "_se"] = ((), v(se_fraction * val))
     data.update(usable=(("z",), np.full(nz, ok, np.int8)), converged=(("z",), np.full(nz, ok, np.int8)),
                 reason=(("z",), np.array([""] * nz)), surface_usable=((), np.int8(ok)),
                 surface_converged=((), np.int8(ok)), surface_reason=((), "" if ok else "no finite points"),
-                surface_height_median=((), v(fill_height)))
+                surface_height_median=((), v(fill_height if height_measured is None else height_measured)))
     ds = xr.Dataset(data, coords={"z": z})
     ds.attrs.update(R_i=0.0147, R_s=0.085, R_o=0.110, Omega_o=2 * math.pi * 0.01, fill_height=fill_height, mu=mu,
-                    scene=json.dumps(make_scene_dict(mu=mu, fill_height=fill_height)))
+                    scene=_scene_json(mu, fill_height, packing_seed))
     return ds
 
 
-def make_scaling(mu=0.4, beta=2.5, heights=(0.02, 0.03, 0.04, 0.06), all_nan=False):
-    """Scaling from bands that follow (R_s - R_c)/R_s = (H/R_s)^beta exactly; W = 0.3 H."""
+def make_ensemble(mu=0.4, *, seeds=(1, 2, 3), R_c=0.07, R_c_spread=0.0, fields=True, fill_height=0.037,
+                  height_measured=None, all_nan=False, fields_kw=None, **bands_kw):
+    """An ensemble of ``len(seeds)`` synthetic runs: seed k has surface R_c = R_c + R_c_spread (k - mean)
+    (known mean R_c and sample sd R_c_spread sqrt(sum (k - mean)^2/(n-1))), the same fields otherwise."""
+    offsets = np.arange(len(seeds)) - (len(seeds) - 1) / 2
+    flds = [make_fields(mu, fill_height=fill_height, packing_seed=s, all_nan=all_nan, seed=s,
+                        surface_height=height_measured, **(fields_kw or {})) if fields else None for s in seeds]
+    bands = [make_bands(mu, R_c=R_c + R_c_spread * o, fill_height=fill_height, packing_seed=s, all_nan=all_nan,
+                        height_measured=height_measured, z=None if f is None else f["z"].values, **bands_kw)
+             for s, o, f in zip(seeds, offsets, flds, strict=True)]
+    return ensemble_dataset(bands, flds)
+
+
+def make_scaling(mu=0.4, beta=2.5, heights=(0.02, 0.03, 0.04, 0.06), all_nan=False, seeds=(1,)):
+    """Scaling from ensembles whose surface R_c follow (R_s - R_c)/R_s = (H/R_s)^beta exactly; W = 0.3 H."""
     R_s = 0.085
-    bands = [make_bands(mu, R_c=R_s * (1 - (h / R_s) ** beta), W=0.3 * h, fill_height=h, all_nan=all_nan)
-             for h in heights]
-    return fit_scaling(bands)
+    ens = [make_ensemble(mu, seeds=seeds, R_c=R_s * (1 - (h / R_s) ** beta), W=0.3 * h, fill_height=h,
+                         fields=False, all_nan=all_nan) for h in heights]
+    return fit_scaling(ens)
