@@ -13,12 +13,13 @@ from pathlib import Path
 import numpy as np
 
 
+from .products import STAGE_RULES
 from .verdicts import fmt_number
 
 # ----------------------------------------------------------------------------- stage timings
 
 #: the workflow's stages in DAG order (rule names; benchmark files results/benchmarks/<rule>/<job>.tsv)
-STAGE_ORDER = ("prepare", "shear", "fields", "bands", "scaling", "figures", "report")
+STAGE_ORDER = STAGE_RULES
 
 
 def read_benchmark(path) -> dict | None:

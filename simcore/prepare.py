@@ -107,13 +107,18 @@ def _rsa_surface(rng, sample, area, coverage, scene, max_tries_factor=30):
     return np.array(pts).reshape(-1, 3), np.array(rad)
 
 
+def glued_wall_top(scene: Scene, height: float) -> float:
+    """Height up to which the cylinder walls are covered with glued particles, m: 1.3 H + 2 a_max."""
+    return 1.3 * height + 2 * scene.material.radius_max
+
+
 def glued_particles(scene: Scene, rng, height: float):
     """Glued wall particles: positions (n, 3), radii (n,), groups (n,) (see module docstring)."""
     g = scene.geometry
     theta = g.wedge_angle
     cov = scene.filling.wall_coverage
     out_p, out_a, out_g = [], [], []
-    z_top = 1.3 * height + 2 * scene.material.radius_max
+    z_top = glued_wall_top(scene, height)
 
     def cylinder(R):
         def sample(n):

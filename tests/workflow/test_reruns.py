@@ -19,8 +19,11 @@ from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
 pytestmark = pytest.mark.workflow
 
 SMOKE = load_yaml(ROOT / "config" / "smoke.yaml")
-N_H, N_MU = len(SMOKE["grid"]["fill_height"]), len(SMOKE["grid"]["mu"])
-N = N_H * N_MU
+# the smoke grid: one block of every (H, mu) with seed 1, one block with seed 2 at one (H, mu)
+BASE, EXTRA = SMOKE["grid"]
+N_H, N_MU = len(BASE["fill_height"]), len(BASE["mu"])
+N_ENS = N_H * N_MU  # ensembles (H, mu)
+N = N_ENS + 1  # scenes: one seed each, and the extra seed
 CONFIG_ARGS = ("--configfile", "config/test.yaml", "--replace-workflow-config", "--cores", "1")
 
 
@@ -32,14 +35,16 @@ def dry(project):
     return job_counts(snakemake(project, "-n", *CONFIG_ARGS))
 
 
-def chain(n_scenes, n_groups, sims=True, prepare=True):
-    """Expected job counts of n_scenes rerun scenes touching n_groups scaling groups."""
+def chain(n_scenes, n_ensembles, n_groups, sims=True, prepare=True):
+    """Expected job counts of n_scenes rerun scenes feeding n_ensembles ensembles in n_groups scaling groups."""
     out = {}
-    if sims:
+    if sims and n_scenes:
         if prepare:
             out["prepare"] = n_scenes
         out["shear"] = n_scenes
-    out |= {"fields": n_scenes, "bands": n_scenes, "scaling": n_groups, "figures": 1, "report": 1, "all": 1}
+    if n_scenes:
+        out |= {"fields": n_scenes, "bands": n_scenes}
+    out |= {"ensemble": n_ensembles, "scaling": n_groups, "figures": 1, "report": 1, "all": 1}
     return out
 
 
@@ -62,8 +67,7 @@ def test_full_dag_job_counts(project):
     cfg = copy.deepcopy(SMOKE)
     cfg["run_until"] = "report"
     write_config(project, cfg)
-    n_groups = len(rw.groups(rw.validate_config(cfg, SCHEMA)))
-    assert dry(project) == chain(N, n_groups)
+    assert dry(project) == chain(N, N_ENS, N_MU)
     cfg["run_until"] = "shear"
     write_config(project, cfg)
     assert dry(project) == {"prepare": N, "shear": N, "all": 1}
@@ -80,53 +84,75 @@ def test_touch_without_change_reruns_nothing(finished):
 
 def test_shear_value_of_one_scene_reruns_its_chain_but_not_its_packing(finished):
     project, cfg = finished
-    name = rw.scene_name(SMOKE["grid"]["fill_height"][0], SMOKE["grid"]["mu"][-1])
+    name = rw.scene_name(BASE["fill_height"][0], BASE["mu"][-1], 1)
     cfg["scene_overrides"] = {name: {"shear": {"duration": 0.3}}}
     write_config(project, cfg)
-    assert dry(project) == chain(1, 1, prepare=False)
+    assert dry(project) == chain(1, 1, 1, prepare=False)
 
 
 def test_material_value_of_one_scene_reruns_its_whole_chain(finished):
     project, cfg = finished
-    name = rw.scene_name(SMOKE["grid"]["fill_height"][-1], SMOKE["grid"]["mu"][0])
+    name = rw.scene_name(BASE["fill_height"][-1], BASE["mu"][0], 1)
     cfg["scene_overrides"] = {name: {"material": {"k_n": 120.0}}}
     write_config(project, cfg)
-    assert dry(project) == chain(1, 1)
+    assert dry(project) == chain(1, 1, 1)
+
+
+def test_ensemble_override_reruns_every_seed_of_it(finished):
+    project, cfg = finished
+    ensemble = rw.ensemble_name(EXTRA["fill_height"][0], EXTRA["mu"][0])  # the one with two seeds
+    cfg["scene_overrides"] = {ensemble: {"shear": {"duration": 0.3}}}
+    write_config(project, cfg)
+    assert dry(project) == chain(2, 1, 1, prepare=False)
+
+
+def test_added_seed_runs_its_chain_and_the_aggregates_it_feeds(finished):
+    project, cfg = finished
+    cfg["grid"][1]["seeds"] = EXTRA["seeds"] + [3]
+    write_config(project, cfg)
+    assert dry(project) == chain(1, 1, 1)
+
+
+def test_removed_seed_reruns_only_the_aggregates(finished):
+    project, cfg = finished
+    cfg["grid"] = [BASE]
+    write_config(project, cfg)
+    assert dry(project) == chain(0, 1, 1)
 
 
 def test_scene_default_reruns_every_chain(finished):
     project, cfg = finished
     cfg["scene_defaults"]["preparation"]["max_time"] = 0.4
     write_config(project, cfg)
-    assert dry(project) == chain(N, N_MU)
+    assert dry(project) == chain(N, N_ENS, N_MU)
 
 
 def test_new_fill_height_runs_only_the_new_chains(finished):
     project, cfg = finished
-    cfg["grid"]["fill_height"] = SMOKE["grid"]["fill_height"] + [0.011]
+    cfg["grid"][0]["fill_height"] = BASE["fill_height"] + [0.011]
     write_config(project, cfg)
-    assert dry(project) == chain(N_MU, N_MU)  # one new scene per mu; every group gains a member
+    assert dry(project) == chain(N_MU, N_MU, N_MU)  # one new scene per mu; every group gains a member
 
 
 def test_new_mu_runs_only_the_new_chains(finished):
     project, cfg = finished
-    cfg["grid"]["mu"] = SMOKE["grid"]["mu"] + [0.2]
+    cfg["grid"][0]["mu"] = BASE["mu"] + [0.2]
     write_config(project, cfg)
-    assert dry(project) == chain(N_H, 1)  # N_H new scenes, one new group
+    assert dry(project) == chain(N_H, N_H, 1)  # N_H new scenes, one new group
 
 
 def test_analysis_setting_reruns_analysis_only(finished):
     project, cfg = finished
     cfg["analysis"]["dr"] = 0.004
     write_config(project, cfg)
-    assert dry(project) == chain(N, N_MU, sims=False)
+    assert dry(project) == chain(N, N_ENS, N_MU, sims=False)
 
 
 def test_band_setting_reruns_fits_only(finished):
     project, cfg = finished
     cfg["analysis"]["bands"] = {"flat_threshold": 0.2}
     write_config(project, cfg)
-    expected = chain(N, N_MU, sims=False)
+    expected = chain(N, N_ENS, N_MU, sims=False)
     del expected["fields"]
     assert dry(project) == expected
 
@@ -149,14 +175,14 @@ def test_simcore_edit_reruns_simulations(finished):
     project, _ = finished
     path = project / "simcore" / "scene.py"
     path.write_text(path.read_text() + "\n# an edit\n")
-    assert dry(project) == chain(N, N_MU)
+    assert dry(project) == chain(N, N_ENS, N_MU)
 
 
 def test_simcore_schema_edit_reruns_simulations(finished):
     project, _ = finished
     path = project / "simcore" / "scene.schema.yaml"
     path.write_text(path.read_text() + "\n# an edit\n")
-    assert dry(project) == chain(N, N_MU)
+    assert dry(project) == chain(N, N_ENS, N_MU)
 
 
 def test_script_edit_reruns_its_rule_and_touch_does_not(finished):
@@ -165,7 +191,7 @@ def test_script_edit_reruns_its_rule_and_touch_does_not(finished):
     path.touch()
     assert dry(project) == {}
     path.write_text(path.read_text() + "\n# an edit\n")
-    expected = chain(N, N_MU, sims=False)
+    expected = chain(N, N_ENS, N_MU, sims=False)
     del expected["fields"]
     assert dry(project) == expected
 
@@ -174,12 +200,12 @@ def test_analysis_edit_reruns_analysis_only(finished):
     project, _ = finished
     path = project / "analysis" / "cg.py"  # imported by every analysis stage
     path.write_text(path.read_text() + "\n# an edit\n")
-    assert dry(project) == chain(N, N_MU, sims=False)
+    assert dry(project) == chain(N, N_ENS, N_MU, sims=False)
 
 
 def test_edit_of_a_module_no_rule_imports_reruns_nothing(finished):
     project, _ = finished
     (project / "analysis" / "new_module.py").write_text("X = 1\n")
-    path = project / "analysis" / "accuracy.py"  # only the accuracy study imports it
+    path = project / "analysis" / "accuracy" / "__init__.py"  # only the accuracy study imports it
     path.write_text(path.read_text() + "\n# an edit\n")
     assert dry(project) == {}
