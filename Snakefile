@@ -29,7 +29,7 @@ rw.set_job_environment(ROOT)
 
 
 wildcard_constraints:
-    scene=rw.SCENE_RE,
+    run=rw.RUN_RE,
     ensemble=rw.ENSEMBLE_RE,
     group=rw.GROUP_RE,
 

@@ -10,7 +10,7 @@ Subcommands (``ringshear --help``, ``ringshear CMD --help``):
   (``simcore.scene.load_scene``: schema and cross-field rules, the shear
   run's interval rule included). A workflow config (top-level keys such as
   ``grid``, ``scene_defaults``, ``analysis``) is recognised and pointed to the
-  workflow's own check, ``./run.sh validate --configfile FILE``: the engine
+  workflow's own check, ``python -m ringshear_workflow validate FILE``: the engine
   knows nothing of the workflow. An empty file, or one that is neither, is
   refused with what was expected.
 * ``info FILE.nc``: stage, schema, completeness, scene, provenance,
@@ -55,14 +55,6 @@ def _say(*parts) -> None:
 def _packing_default(out: Path) -> Path:
     stem = out.name[:-3] if out.name.endswith(".nc") else out.name
     return out.with_name(stem + ".packing.nc")
-
-
-def run_interval_errors(scene) -> list[str]:
-    """Deprecated, kept until the workflow stops calling it: ``load_scene`` applies the interval rule
-    itself (``simcore.scene.interval_errors``), so a loaded scene has none and this returns []."""
-    from simcore.scene import interval_errors
-
-    return interval_errors(scene)
 
 
 class Interrupted(CLIError):
@@ -249,7 +241,7 @@ def run_summary(path) -> list[str]:
 WORKFLOW_CONFIG_KEYS = ("grid", "scene_defaults", "scene_overrides", "analysis", "threads", "run_until",
                         "accuracy_cost")
 #: the command that validates a workflow config (the workflow's ``validate`` target)
-CONFIG_VALIDATE_COMMAND = "./run.sh validate --configfile {path}"
+CONFIG_VALIDATE_COMMAND = "python -m ringshear_workflow validate {path}"
 
 
 def _expected(scene_keys) -> str:

@@ -248,7 +248,7 @@ def test_validate_points_a_workflow_config_to_the_workflows_own_check(tmp_path):
     for name, data in (("cfg.yaml", cfg), ("nogrid.yaml", nogrid)):
         path = write_scene(tmp_path / name, data)
         res = ringshear("validate", path, cwd=tmp_path)
-        assert_refused(res, f"{path}: a workflow config", f"./run.sh validate --configfile {path}")
+        assert_refused(res, f"{path}: a workflow config", f"python -m ringshear_workflow validate {path}")
         assert "unexpected" not in res.stderr and "Additional properties" not in res.stderr, res.stderr
 
 

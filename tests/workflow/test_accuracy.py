@@ -12,7 +12,7 @@ import math
 import pytest
 import yaml
 
-import accuracy_study as acc
+from ringshear_workflow import study as acc
 import ringshear_workflow as rw
 from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
 
@@ -78,7 +78,7 @@ def test_knob_scenes():
     assert json.loads(acc.scene_json(cfg, "acc_fo2", "shear"))["name"] == "acc_fo2"
     spec = acc.study_spec(cfg)
     win = next(r for r in spec["points"] if r["name"] == "acc_win4")
-    assert win["shear"] == "results/accuracy/acc_ref/shear.nc" and win["share"] == pytest.approx(0.14 / 0.2)
+    assert win["shear"] == "results/acc_ref/shear.nc" and win["share"] == pytest.approx(0.14 / 0.2)
 
 
 def test_schema_closed_and_ranges():
@@ -185,7 +185,7 @@ def test_combination_with_a_shorter_window_cuts_its_run(combo_cfg):
     fs = acc.field_settings(combo_cfg, "acc_comboana")
     assert fs["dr"] == fs["dz"] == 0.004 and fs["t_end"] == pytest.approx(0.06 + 4 * 0.02)
     row = next(r for r in acc.study_spec(combo_cfg)["points"] if r["name"] == "acc_comboana")
-    assert row["shear"] == "results/accuracy/acc_ref/shear.nc" and row["share"] == pytest.approx(0.14 / 0.2)
+    assert row["shear"] == "results/acc_ref/shear.nc" and row["share"] == pytest.approx(0.14 / 0.2)
 
 
 @pytest.mark.parametrize("combos, match", [
@@ -210,7 +210,7 @@ def test_combination_errors_name_the_key(combos, match):
 def test_dry_run_job_counts(project):
     write_config(project, SMOKE)
     # 3 packings (ref, dt10, kn50), 4 shear runs (+ fo2), 6 analysed points
-    assert dry(project) == {"acc_prepare": 3, "acc_shear": 4, "acc_fields": 6, "acc_bands": 6, "accuracy_cost": 1}
+    assert dry(project) == {"prepare": 3, "shear": 4, "fields": 6, "bands": 6, "accuracy_cost": 1}
 
 
 def test_dry_run_combinations(project):
@@ -218,7 +218,7 @@ def test_dry_run_combinations(project):
     cfg["accuracy_cost"]["combinations"] = {"win": COMBOS["win"], "ana": COMBOS["ana"]}
     write_config(project, cfg)
     # + one shear run (acc_combowin, from the reference packing); acc_comboana analyses the reference's run
-    assert dry(project) == {"acc_prepare": 3, "acc_shear": 5, "acc_fields": 8, "acc_bands": 8, "accuracy_cost": 1}
+    assert dry(project) == {"prepare": 3, "shear": 5, "fields": 8, "bands": 8, "accuracy_cost": 1}
 
 
 @pytest.fixture
@@ -238,10 +238,10 @@ def finished(project):
 
 
 @pytest.mark.parametrize("knob, values, expected", [
-    ("dt_fraction", [10, 8], {"acc_prepare": 1, "acc_shear": 1, "acc_fields": 1, "acc_bands": 1}),
-    ("f_o", [2.0, 4.0], {"acc_shear": 1, "acc_fields": 1, "acc_bands": 1}),
-    ("window_snapshots", [4, 5], {"acc_fields": 1, "acc_bands": 1}),
-    ("bin_size", [0.004, 0.005], {"acc_fields": 1, "acc_bands": 1}),
+    ("dt_fraction", [10, 8], {"prepare": 1, "shear": 1, "fields": 1, "bands": 1}),
+    ("f_o", [2.0, 4.0], {"shear": 1, "fields": 1, "bands": 1}),
+    ("window_snapshots", [4, 5], {"fields": 1, "bands": 1}),
+    ("bin_size", [0.004, 0.005], {"fields": 1, "bands": 1}),
 ])
 def test_one_more_value_adds_only_its_chain(finished, knob, values, expected):
     cfg = copy.deepcopy(SMOKE)

@@ -45,7 +45,7 @@ def test_profile_keys():
 
 def test_resources_follow_the_scene(monkeypatch):
     monkeypatch.delenv(rw.MAX_RUNTIME_ENV, raising=False)
-    small, big = "H0.005_mu0", "H0.008_mu0"
+    small, big = "H0.005_mu0_s1", "H0.008_mu0_s1"
     s_small, s_big = rw._resource_scene(SMOKE, small), rw._resource_scene(SMOKE, big)
     from simcore.prepare import mobile_count
 
@@ -144,7 +144,7 @@ def _cancel_shear_once(project: Path, scene: str, done: threading.Event, record:
 @pytest.mark.workflow
 @pytest.mark.skipif(bool(_slurm_missing()), reason=_slurm_missing() or "SLURM available")
 def test_smoke_scene_through_slurm_resumes_after_scancel(tmp_path):
-    scene = "H0.005_mu0"
+    scene = "H0.005_mu0_s1"
     project = _prepare_copy(tmp_path / "slurm")
     done, record = threading.Event(), {}
     killer = threading.Thread(target=_cancel_shear_once, args=(project, scene, done, record), daemon=True)

@@ -1,4 +1,5 @@
-# Analysis stages: fields (coarse-graining) and bands (fits) per scene (one seed), the ensemble
+# Analysis stages: fields (coarse-graining) and bands (fits) per run (a grid scene of one seed, or a
+# study point; rw.runs), the ensemble
 # statistics across the seeds of each (H, mu), scaling per mu from the ensembles.
 # Only each rule's own analysis settings (one canonical JSON string) and the content
 # hash of analysis/ + its script flow in here.
@@ -7,15 +8,15 @@
 
 rule fields:
     input:
-        snapshots="results/{scene}/shear.nc",
+        snapshots=lambda wc: rw.shear_run_of(config, wc.run),
     output:
-        fields="results/{scene}/fields.nc",
+        fields="results/{run}/fields.nc",
     log:
-        "logs/fields/{scene}.log",
+        "logs/fields/{run}.log",
     benchmark:
-        "results/benchmarks/fields/{scene}.tsv"
+        "results/benchmarks/fields/{run}.tsv"
     params:
-        settings=rw.canonical_json(rw.field_settings(config)),
+        settings=lambda wc: rw.canonical_json(rw.run_field_settings(config, wc.run)),
         code=rw.rule_code_hash(ROOT, "analysis.fields", "fields.py"),
     threads: config["threads"]["analysis"]
     conda:
@@ -26,13 +27,13 @@ rule fields:
 
 rule bands:
     input:
-        fields="results/{scene}/fields.nc",
+        fields="results/{run}/fields.nc",
     output:
-        bands="results/{scene}/bands.nc",
+        bands="results/{run}/bands.nc",
     log:
-        "logs/bands/{scene}.log",
+        "logs/bands/{run}.log",
     benchmark:
-        "results/benchmarks/bands/{scene}.tsv"
+        "results/benchmarks/bands/{run}.tsv"
     params:
         settings=rw.canonical_json(rw.band_settings(config)),
         code=rw.rule_code_hash(ROOT, "analysis.bands", "bands.py"),

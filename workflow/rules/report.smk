@@ -51,10 +51,10 @@ rule report:
         # after it. Nothing is lost: a job that rewrites its benchmark rewrites its outputs too, and those
         # reach this rule's inputs (prepare -> shear -> fields -> ...; figures -> figures PNGs).
         benchmarks=[
-            *expand(rules.prepare.benchmark, scene=rw.scene_names(config)),
-            *expand(rules.shear.benchmark, scene=rw.scene_names(config)),
-            *expand(rules.fields.benchmark, scene=rw.scene_names(config)),
-            *expand(rules.bands.benchmark, scene=rw.scene_names(config)),
+            *expand(rules.prepare.benchmark, run=rw.scene_names(config)),
+            *expand(rules.shear.benchmark, run=rw.scene_names(config)),
+            *expand(rules.fields.benchmark, run=rw.scene_names(config)),
+            *expand(rules.bands.benchmark, run=rw.scene_names(config)),
             *expand(rules.ensemble.benchmark, ensemble=rw.ensemble_names(config)),
             *expand(rules.scaling.benchmark, group=list(rw.groups(config))),
             rules.figures.benchmark,

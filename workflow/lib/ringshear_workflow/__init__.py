@@ -15,7 +15,9 @@ order they build on each other:
 - ``code``: content hashes of the source a rule depends on (``params.code``);
 - ``targets``: the product paths and the files of ``rule all``;
 - ``jobs``: the job scripts' environment, log and threads;
-- ``resources``: memory and runtime of the simulation jobs on a cluster.
+- ``resources``: memory and runtime of the simulation jobs on a cluster;
+- ``study`` (+ ``study_knobs``): the accuracy-cost study's points, scenes and files;
+- ``runs``: a run (a grid scene or a study point) as the per-run rules see it.
 
 ``import ringshear_workflow as rw`` gives the public names of all of them.
 ``python -m ringshear_workflow validate CONFIG...`` validates config files.
@@ -46,6 +48,10 @@ from .scenes import (  # noqa: F401
     drop_none, field_settings, full_scene, job_scene, scaling_settings, scene_dict, scene_json, stage_scene_json,
 )
 from .targets import ensemble_path, figure_paths, scaling_path, scene_path, targets  # noqa: F401
+from .runs import (  # noqa: F401
+    RUN_RE, is_study_point, packing_of, run_field_settings, run_mem_mb, run_runtime_minutes, run_scene_json,
+    shear_run_of,
+)
 
 from .resources import _resource_scene  # noqa: F401  (the cluster tests size jobs of a grid scene with it)
 

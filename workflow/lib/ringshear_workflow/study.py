@@ -1,4 +1,4 @@
-"""The accuracy-cost study (issue 7): study points, their scenes and the files they need.
+"""The accuracy-cost study's planning: study points, their scenes and the files they need.
 
 Contract (nothing here imports Snakemake; simcore is imported lazily):
 
@@ -42,7 +42,7 @@ Contract (nothing here imports Snakemake; simcore is imported lazily):
   reference's run); a one-knob point is the combination of its one knob.
 - ``scene_json(config, point, stage)`` is the canonical JSON of a point's
   validated scene, the same string ``ringshear_workflow.scene_json`` gives a
-  grid scene, so the SAME workflow/scripts/prepare.py and shear.py run it.
+  grid scene, so the SAME rules and scripts run it (results/<point>/, see ``runs``).
 - ``packing_point`` / ``shear_point`` say whose packing and shear run a point
   uses: a point whose prepare sections (the name aside) equal those of an
   earlier point reuses that packing (the reference's for f_o; combinations with
@@ -57,25 +57,27 @@ Contract (nothing here imports Snakemake; simcore is imported lazily):
 """
 from __future__ import annotations
 
-import copy
 import json
 import math
 import re
 from dataclasses import dataclass
 
-import ringshear_workflow as rw
+from .errors import ConfigError
+from .names import NUMBER_RE, format_number
+from .scenes import PREPARE_SECTIONS, canonical_json, deep_merge, drop_none, field_settings as grid_field_settings
+from .study_knobs import (  # noqa: F401  (the study's public names)
+    APPLY, ORDER, REFERENCE, WEDGE_R_I_MARGIN, Setup, _load, _probe, _with_dt, apply_bin_size, apply_dt_fraction,
+    apply_f_o, apply_k_n, apply_t_start, apply_wedge_angle_deg, apply_window_snapshots, finish, snapped_dt,
+)
 from analysis.accuracy.point import COMBINATION, KNOBS, REFERENCE_KNOB, StudyPoint, StudySpec
 
 PREFIX = "acc_"
-REFERENCE = "acc_ref"
 COMBO_TAG = "combo"
 #: names of combinations (config accuracy_cost.combinations)
 COMBO_NAME_RE = r"[a-z0-9]+"
-POINT_RE = (PREFIX + r"(?:ref|(?:" + "|".join(k.tag for k in KNOBS.values()) + r")" + rw.NUMBER_RE
+POINT_RE = (PREFIX + r"(?:ref|(?:" + "|".join(k.tag for k in KNOBS.values()) + r")" + NUMBER_RE
             + "|" + COMBO_TAG + COMBO_NAME_RE + ")")
-#: R_i is raised to this factor times the smallest R_i that the wedge's periodic images allow
-WEDGE_R_I_MARGIN = 1.05
-#: files of one point under results/accuracy/<point>/
+#: files of one point under results/<point>/
 STAGE_FILES = {"prepare": "packing.nc", "shear": "shear.nc", "fields": "fields.nc", "bands": "bands.nc"}
 OUTPUTS = {
     "dataset": "results/accuracy/accuracy.nc",
@@ -102,13 +104,13 @@ def enabled(config: dict) -> bool:
 
 def section(config: dict) -> dict:
     if not enabled(config):
-        raise rw.ConfigError("config accuracy_cost: missing; allowed: a mapping with reference and knobs "
+        raise ConfigError("config accuracy_cost: missing; allowed: a mapping with reference and knobs "
                              "(config/accuracy.yaml)")
     return config["accuracy_cost"]
 
 
 def point_name(knob: str, value: float) -> str:
-    return f"{PREFIX}{KNOBS[knob].tag}{rw.format_number(value)}"
+    return f"{PREFIX}{KNOBS[knob].tag}{format_number(value)}"
 
 
 def combination_name(name: str) -> str:
@@ -121,21 +123,21 @@ def combination_settings(config: dict) -> dict[str, tuple[tuple[str, float], ...
     for name, knobs in section(config).get("combinations", {}).items():
         where = f"config accuracy_cost.combinations.{name}"
         if not re.fullmatch(COMBO_NAME_RE, str(name)):
-            raise rw.ConfigError(f"{where}: name {name!r}: allowed: lower-case letters and digits ([a-z0-9]+)")
+            raise ConfigError(f"{where}: name {name!r}: allowed: lower-case letters and digits ([a-z0-9]+)")
         if not isinstance(knobs, dict) or not knobs:
-            raise rw.ConfigError(f"{where}: {knobs!r}: allowed: a mapping knob -> value, at least one knob")
+            raise ConfigError(f"{where}: {knobs!r}: allowed: a mapping knob -> value, at least one knob")
         for knob, v in knobs.items():
             if knob not in KNOBS:
-                raise rw.ConfigError(f"{where}.{knob}: allowed: {', '.join(KNOBS)}")
+                raise ConfigError(f"{where}.{knob}: allowed: {', '.join(KNOBS)}")
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise rw.ConfigError(f"{where}.{knob} = {v!r}: allowed: a number")
+                raise ConfigError(f"{where}.{knob} = {v!r}: allowed: a number")
         out[str(name)] = tuple((k, float(knobs[k])) for k in ORDER if k in knobs)
     return out
 
 
 def describe_settings(settings) -> str:
     """Compact text of (knob, value) pairs in the point-name tags: 'win20 fo0.2 wedge15 dt11'."""
-    return " ".join(f"{KNOBS[k].tag}{rw.format_number(v)}" for k, v in settings)
+    return " ".join(f"{KNOBS[k].tag}{format_number(v)}" for k, v in settings)
 
 
 def points(config: dict) -> dict[str, Point]:
@@ -145,12 +147,12 @@ def points(config: dict) -> dict[str, Point]:
     out = {REFERENCE: Point(REFERENCE, REFERENCE_KNOB, math.nan, False)}
     for knob in sec.get("knobs", {}):
         if knob not in KNOBS:
-            raise rw.ConfigError(f"config accuracy_cost.knobs.{knob}: allowed: {', '.join(KNOBS)}")
+            raise ConfigError(f"config accuracy_cost.knobs.{knob}: allowed: {', '.join(KNOBS)}")
     for knob in KNOBS:
         for v in sec.get("knobs", {}).get(knob, []):
             name = point_name(knob, v)
             if name in out:
-                raise rw.ConfigError(f"config accuracy_cost.knobs.{knob}: value {v!r} gives point {name} twice; "
+                raise ConfigError(f"config accuracy_cost.knobs.{knob}: value {v!r} gives point {name} twice; "
                                      "allowed: distinct values")
             out[name] = Point(name, knob, float(v), KNOBS[knob].analysis_only, ((knob, float(v)),))
     for combo, settings in combination_settings(config).items():
@@ -166,7 +168,7 @@ def point_names(config: dict) -> list[str]:
 def _point(config: dict, name: str) -> Point:
     pts = points(config)
     if name not in pts:
-        raise rw.ConfigError(f"accuracy point {name!r}: not in the study; allowed: {', '.join(pts)}")
+        raise ConfigError(f"accuracy point {name!r}: not in the study; allowed: {', '.join(pts)}")
     return pts[name]
 
 
@@ -176,42 +178,9 @@ def _point(config: dict, name: str) -> Point:
 def reference_partial(config: dict) -> dict:
     """The reference's partial scene (without dt): scene_defaults + reference.scene + (name, H, mu)."""
     ref = section(config)["reference"]
-    scene = rw.deep_merge(config.get("scene_defaults", {}), ref.get("scene", {}))
-    return rw.deep_merge(scene, {"name": REFERENCE, "filling": {"fill_height": ref["fill_height"]},
+    scene = deep_merge(config.get("scene_defaults", {}), ref.get("scene", {}))
+    return deep_merge(scene, {"name": REFERENCE, "filling": {"fill_height": ref["fill_height"]},
                                  "material": {"mu": ref["mu"]}})
-
-
-_SCENES: dict[str, object] = {}
-
-
-def _load(partial: dict):
-    """simcore.scene.load_scene, memoised by the partial's canonical JSON (Scenes are frozen)."""
-    from simcore.scene import load_scene
-
-    key = rw.canonical_json(partial)
-    if key not in _SCENES:
-        _SCENES[key] = load_scene(copy.deepcopy(partial))
-    return _SCENES[key]
-
-
-def snapped_dt(partial: dict, fraction: float) -> float:
-    """dt = t_c,min / fraction, rounded down so that shear.energy_interval is a whole number of steps."""
-    from simcore.scene import shortest_contact_time
-
-    probe = rw.deep_merge(partial, {"numerics": {"allow_unstable_dt": True}})
-    scene = _load(probe)
-    target = shortest_contact_time(scene) / fraction
-    interval = scene.shear.energy_interval
-    return interval / math.ceil(interval / target - 1e-9)
-
-
-def _with_dt(partial: dict, fraction: float) -> dict:
-    """``partial`` with dt = t_c,min / fraction; allow_unstable_dt set only when fraction is coarser than the limit."""
-    out = rw.deep_merge(partial, {"numerics": {"dt": snapped_dt(partial, fraction)}})
-    limit = _load(rw.deep_merge(out, {"numerics": {"allow_unstable_dt": True}})).numerics.dt_max_fraction
-    if 1.0 / fraction > limit * (1 + 1e-9):
-        out["numerics"]["allow_unstable_dt"] = True
-    return out
 
 
 def reference_window(config: dict) -> tuple[float, float]:
@@ -220,127 +189,13 @@ def reference_window(config: dict) -> tuple[float, float]:
     return float(a["t_start"]), float(a["t_end"])
 
 
-@dataclass(frozen=True)
-class Setup:
-    """A point's settings while its knobs are applied: the partial scene (without dt) and the analysis.
-
-    ``window`` is the averaging window (t_start, t_end) in s of the point's own run,
-    ``snapshot_interval`` its snapshot interval, s; ``time_scale`` = f_o,ref / f_o (1 at the
-    reference rate); ``window_changed`` says a window knob shortened or moved the window;
-    ``bin_size`` is the coarse-graining cell (None: the analysis config's); ``dt_fraction`` is
-    the n of dt = t_c,min / n applied by :func:`finish` after all knobs.
-    """
-    partial: dict
-    window: tuple[float, float]
-    snapshot_interval: float
-    time_scale: float
-    window_changed: bool
-    bin_size: float | None
-    dt_fraction: float
-
-
-def _replace(setup: Setup, **changes) -> Setup:
-    return Setup(**{**setup.__dict__, **changes})
-
-
 def reference_setup(config: dict) -> Setup:
     """The reference's Setup: its partial scene, the analysis window, dt_fraction of the reference."""
     base = reference_partial(config)
-    sh = _load(_with_dt(base, float(section(config)["reference"]["dt_fraction"]))).shear
+    sh = _probe(_with_dt(base, float(section(config)["reference"]["dt_fraction"]))).shear
     return Setup(partial=base, window=reference_window(config), snapshot_interval=sh.snapshot_interval,
                  time_scale=1.0, window_changed=False, bin_size=None,
                  dt_fraction=float(section(config)["reference"]["dt_fraction"]))
-
-
-# One function per knob: (Setup, value) -> Setup. A combination applies them in ORDER; the window
-# knobs come first and speak in the reference's time (t_start = 0.5 s means the strain the
-# reference reaches at 0.5 s), f_o then rescales every time of the run and the window alike.
-
-
-def apply_t_start(setup: Setup, v: float) -> Setup:
-    """The window starts at v (s, reference time) and keeps its number of snapshots."""
-    t0, t1 = setup.window
-    return _replace(setup, window=(v, v + (t1 - t0)), window_changed=True)
-
-
-def apply_window_snapshots(setup: Setup, v: float) -> Setup:
-    """The window is v snapshot intervals long from its start."""
-    t0, _ = setup.window
-    return _replace(setup, window=(t0, t0 + v * setup.snapshot_interval), window_changed=True)
-
-
-def apply_f_o(setup: Setup, v: float) -> Setup:
-    """Rotation rate v; duration, snapshot/energy/checkpoint intervals and the window scale with f_o / v."""
-    sh = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}})).shear
-    s = sh.f_o / v
-    part = rw.deep_merge(setup.partial, {"shear": {
-        "f_o": v, "duration": sh.duration * s, "snapshot_interval": sh.snapshot_interval * s,
-        "energy_interval": sh.energy_interval * s, "checkpoint_interval": sh.checkpoint_interval * s}})
-    t0, t1 = setup.window
-    return _replace(setup, partial=part, window=(t0 * s, t1 * s), snapshot_interval=setup.snapshot_interval * s,
-                    time_scale=setup.time_scale * s)
-
-
-def apply_wedge_angle_deg(setup: Setup, v: float) -> Setup:
-    """Opening angle v; R_i raised to WEDGE_R_I_MARGIN x the smallest R_i the periodic images allow."""
-    scene = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}}))
-    g, m, nu = scene.geometry, scene.material, scene.numerics
-    cutoff = 2.0 * m.radius_max * (1.0 + nu.skin)
-    r_i = g.R_i
-    if round(360.0 / v) > 1:
-        r_i = max(g.R_i, WEDGE_R_I_MARGIN * cutoff / math.sin(math.radians(v) / 2.0))
-    return _replace(setup, partial=rw.deep_merge(setup.partial, {"geometry": {"wedge_angle_deg": v,
-                                                                                "R_i": round(r_i, 6)}}))
-
-
-def apply_k_n(setup: Setup, v: float) -> Setup:
-    """Normal stiffness v; k_t scales with k_n, gamma_n and gamma_t with sqrt(k_n) (restitution kept)."""
-    m = _load(rw.deep_merge(setup.partial, {"numerics": {"allow_unstable_dt": True}})).material
-    f = v / m.k_n
-    return _replace(setup, partial=rw.deep_merge(setup.partial, {"material": {
-        "k_n": v, "k_t": m.k_t * f, "gamma_n": m.gamma_n * math.sqrt(f), "gamma_t": m.gamma_t * math.sqrt(f)}}))
-
-
-def apply_bin_size(setup: Setup, v: float) -> Setup:
-    """Coarse-graining cell dr = dz = v (m)."""
-    return _replace(setup, bin_size=v)
-
-
-def apply_dt_fraction(setup: Setup, v: float) -> Setup:
-    """dt = t_c,min / v, applied last (by finish)."""
-    return _replace(setup, dt_fraction=v)
-
-
-APPLY = {"t_start": apply_t_start, "window_snapshots": apply_window_snapshots, "f_o": apply_f_o,
-         "wedge_angle_deg": apply_wedge_angle_deg, "k_n": apply_k_n, "bin_size": apply_bin_size,
-         "dt_fraction": apply_dt_fraction}
-#: the fixed order in which a point's knobs are applied (then finish: duration cut, dt)
-ORDER = tuple(APPLY)
-
-
-def finish(setup: Setup, name: str, analysis_only: bool) -> dict:
-    """The point's partial scene with dt: the shear run cut at the window's end, dt snapped.
-
-    A simulation point whose window a knob shortened runs only to the window's end
-    (``shear.duration = t_end``), so a shorter window saves simulation (a window past
-    the run's end is left for :func:`validate` to refuse). dt =
-    t_c,min / dt_fraction snapped so the energy interval is a whole number of steps;
-    where the dt snapped at the reference rate also divides this point's (f_o-scaled)
-    energy interval it is kept, so an f_o change alone shares its packing.
-    """
-    part = rw.deep_merge(setup.partial, {"name": REFERENCE if analysis_only else name})
-    if setup.window_changed and not analysis_only:
-        duration = _load(rw.deep_merge(part, {"numerics": {"allow_unstable_dt": True}})).shear.duration
-        if setup.window[1] < duration - 1e-9:   # only ever shortened: a window past the run is an error
-            part = rw.deep_merge(part, {"shear": {"duration": round(setup.window[1], 9)}})
-    if setup.time_scale != 1.0:
-        sh = _load(rw.deep_merge(part, {"numerics": {"allow_unstable_dt": True}})).shear
-        unscaled = rw.deep_merge(part, {"shear": {"energy_interval": sh.energy_interval / setup.time_scale}})
-        numerics = _with_dt(unscaled, setup.dt_fraction)["numerics"]
-        steps = sh.energy_interval / numerics["dt"]
-        if abs(steps - round(steps)) < 1e-6 and round(steps) >= 1:
-            return rw.deep_merge(part, {"numerics": numerics})
-    return _with_dt(part, setup.dt_fraction)
 
 
 def setup_of(config: dict, settings) -> Setup:
@@ -365,18 +220,18 @@ def full_scene(config: dict, name: str):
 
 def scene_json(config: dict, name: str, stage: str) -> str:
     """Canonical JSON of the scene a job of ``stage`` ('prepare' or 'shear') of point ``name`` runs."""
-    full = rw.drop_none(json.loads(full_scene(config, name).to_json()))
+    full = drop_none(json.loads(full_scene(config, name).to_json()))
     if stage == "prepare":
-        full = {k: v for k, v in full.items() if k in rw.PREPARE_SECTIONS}
+        full = {k: v for k, v in full.items() if k in PREPARE_SECTIONS}
         full["name"] = packing_point(config, name)
     elif stage != "shear":
         raise ValueError(f"stage {stage!r}: allowed: 'prepare', 'shear'")
-    return rw.canonical_json(full)
+    return canonical_json(full)
 
 
 def _prepare_key(config: dict, name: str) -> str:
     full = json.loads(full_scene(config, name).to_json())
-    return rw.canonical_json({k: v for k, v in full.items() if k in rw.PREPARE_SECTIONS and k != "name"})
+    return canonical_json({k: v for k, v in full.items() if k in PREPARE_SECTIONS and k != "name"})
 
 
 def shear_point(config: dict, name: str) -> str:
@@ -398,11 +253,14 @@ def packing_point(config: dict, name: str) -> str:
 
 
 def path(point: str, stage: str) -> str:
-    return f"results/accuracy/{point}/{STAGE_FILES[stage]}"
+    """A point's file of ``stage`` ('prepare', 'shear', 'fields', 'bands'): results/<point>/<file>, made by the
+    same rules as a grid scene's (workflow/rules/simulate.smk, analyse.smk)."""
+    return f"results/{point}/{STAGE_FILES[stage]}"
 
 
 def benchmark(point: str, stage: str) -> str:
-    return f"results/benchmarks/acc_{stage}/{point}.tsv"
+    """The benchmark file of a point's ``stage`` job (the rules' benchmark: results/benchmarks/<rule>/<point>.tsv)."""
+    return f"results/benchmarks/{stage}/{point}.tsv"
 
 
 # ----------------------------------------------------------------------------- analysis settings
@@ -411,7 +269,7 @@ def benchmark(point: str, stage: str) -> str:
 def field_settings(config: dict, name: str) -> dict:
     """Keyword arguments of analysis.fields.FieldSettings of one point."""
     setup = setup_of(config, _point(config, name).settings)
-    out = rw.field_settings(config)
+    out = grid_field_settings(config)
     out["t_start"], out["t_end"] = (round(t, 9) for t in setup.window)
     if setup.bin_size is not None:
         out.update(dr=setup.bin_size, dz=setup.bin_size)
@@ -479,13 +337,13 @@ def validate(config: dict) -> None:
     t0, t1 = reference_window(config)
     try:
         names = point_names(config)
-    except rw.ConfigError as exc:
-        raise rw.ConfigError(str(exc)) from exc
+    except ConfigError as exc:
+        raise ConfigError(str(exc)) from exc
     for name in names:
         try:
             scene = full_scene(config, name)
             fs = field_settings(config, name)
-        except (SceneError, rw.ConfigError) as exc:
+        except (SceneError, ConfigError) as exc:
             errors.append(f"config accuracy_cost point {name}: {exc}")
             continue
         sh = scene.shear
@@ -498,19 +356,4 @@ def validate(config: dict) -> None:
             errors.append(f"config accuracy_cost point {name}: averaging window ends at {fs['t_end']} s; allowed: "
                           f"<= shear.duration = {simulated_time(config, run)} s of the run it analyses ({run})")
     if errors:
-        raise rw.ConfigError("\n".join(errors))
-
-
-# ----------------------------------------------------------------------------- cluster resources
-
-
-def job_mem_mb(config: dict, name: str) -> int:
-    n = rw.estimated_particles(full_scene(config, name))
-    mb = (rw.RESOURCE_BASE_MB + rw.RESOURCE_BYTES_PER_PARTICLE * n / 2**20) * rw.RESOURCE_MEM_SAFETY
-    return int(-(-mb // 100) * 100)
-
-
-def job_runtime_minutes(config: dict, name: str, stage: str, threads: int) -> int:
-    steps = rw.particle_steps(full_scene(config, name), stage)
-    minutes = steps / (rw.THROUGHPUT_PER_THREAD * max(1, int(threads))) * rw.RUNTIME_SAFETY / 60.0
-    return max(1, min(int(-(-minutes // 1)) + rw.RUNTIME_STARTUP_MINUTES, rw.max_runtime_minutes()))
+        raise ConfigError("\n".join(errors))
