@@ -13,8 +13,9 @@ report use (``ENSEMBLE_SCALARS`` and the profiles ``ENSEMBLE_PROFILES`` of
 
 over the seeds whose value is valid (finite; band parameters only from usable
 fits). The rows of the file kind ``ensemble`` (simcore.ncio's one table) are
-generated here from those three tables and the statistics kept of each. The fields the figures read (``ENSEMBLE_FIELDS``) are averaged cell by
-cell: ``field_<f>_mean``, ``field_<f>_se`` (across seeds), ``field_<f>_n``,
+generated here from those three tables and the statistics kept of each. The
+fields the figures read (``ENSEMBLE_FIELDS``) are averaged cell by cell:
+``field_<f>_mean``, ``field_<f>_se`` (across seeds), ``field_<f>_n``,
 ``field_<f>_run_se``, on the union of the seeds' (r, z) grids.
 ``fields_view`` / ``bands_view`` turn an ensemble back into a fields-like and
 a bands-like dataset (means, with the across-seed SE as ``_se``, the

@@ -6,8 +6,10 @@ path or None). Each writes ``<stem>.png``, ``<stem>.pdf`` and the caption
 ``<stem>.rst`` (for ``snakemake --report``) and returns those three paths. A
 missing mu is left out and named in the caption; a panel without finite data
 is drawn empty, labelled, with a note. Nothing is drawn that was not passed in.
-``make_figures(fields, bands, scaling, out)`` is the entry of the workflow's
-``figures`` rule (figure names of ``ringshear_workflow.FIGURES``).
+``make_figures(ensembles, scaling, snapshots, out)`` is the entry of the
+workflow's ``figures`` rule (figure names of ``analysis.products.FIGURES``):
+Figs. 2–6 are drawn from the seed ensembles' fields averaged cell by cell over
+the seeds, and their captions say so; Fig. 1 shows the first seed's run.
 
 Strain-rate thresholds (0.02, 0.08 s-1 and the classes of Fig. 3) and the
 displacement classes of Fig. 1 are the paper's, scaled by the run's driving
@@ -29,6 +31,8 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 
 from simcore.azimuth import displacement_rate  # noqa: E402
 
+from . import ensemble as E  # noqa: E402
+from .products import FIGURE_NAMES  # noqa: E402
 from .paper_measures import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
                      band_friction, fit_through_origin, mu_of, open_output, paper_scale, rate_scale,
                      reference_scenes, scene_of, window_mask)
@@ -76,6 +80,20 @@ def _missing_text(present, expected=PAPER_MU) -> str:
     gone = [m for m in expected if m not in present]
     return (" Not drawn, no ringshear output passed in: " + ", ".join(f"μ = {m:g}" for m in gone) + ".") \
         if gone else ""
+
+
+def _ensemble_note(*groups) -> str:
+    """' Drawn from the fields averaged cell by cell over n seeds ...' for datasets that are ensemble views."""
+    counts = {}
+    for group in groups:
+        for mu, ds in group.items():
+            if ds is not None and "ensemble_n_seeds" in ds.attrs:
+                counts[mu] = (int(ds.attrs["ensemble_n_seeds"]), ds.attrs.get("seeds", ""))
+    if not counts:
+        return ""
+    parts = [f"μ = {mu:g}: {n} seed{'s' if n != 1 else ''} {seeds}" for mu, (n, seeds) in sorted(counts.items())]
+    return (" Drawn from the fields (and fits) averaged cell by cell over the seeds of the reference (H, μ), "
+            "each cell the mean over the seeds that have it: " + "; ".join(parts) + ".")
 
 
 def _empty(ax, note="no finite data"):
@@ -150,7 +168,7 @@ def _discs(ax, x, y, radius, colors):
 
 
 def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = None,
-         scale_classes: bool = True) -> list[Path]:
+         scale_classes: bool = True, note: str = "") -> list[Path]:
     """Fig. 1: top (x, y) and front (r, z, thin slab through the wedge's mid-plane) views, particles coloured
     by |r dphi| per second in the paper's four classes (<= 0.5, <= 2, <= 4, > 4 mm s-1), those times
     Omega_o R_o / (2 pi 0.01 s-1 0.110 m) if ``scale_classes``. ``slab``: thickness in m (default 3 mean
@@ -208,7 +226,7 @@ def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = No
                    "paper's four classes (0.5, 2, 4 mm s-1" + (", scaled by the wall speed Ω_o R_o relative to "
                                                                 "the paper's" if scale_classes else "")
                    + "). dφ is unwrapped across the periodic seam of the wedge. " + "; ".join(notes) + "."
-                   + _missing_text(runs))
+                   + _missing_text(runs) + (" " + note if note else ""))
         return _save(fig, stem, caption)
 
 
@@ -260,7 +278,7 @@ def fig2(fields_by_mu, stem) -> list[Path]:
                    "dashed identity, "
                    "solid trF = g2 νC fitted by least squares through the origin. Right, pressure p against trF, "
                    "filled symbols γ̇ > 0.08 s-1 (times f_o/0.01 s-1). " + "; ".join(notes) + "."
-                   + _missing_text(fields))
+                   + _missing_text(fields) + _ensemble_note(fields))
         return _save(fig, stem, caption)
 
 
@@ -313,7 +331,7 @@ def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
                    "γ̇ ≥ γ̇_i (larger symbols, larger γ̇; the paper's classes are in an inset, these are 0.005–0.08 "
                    "s-1 times f_o/0.01 s-1). Solid: centre R_c(z), dashed: R_c ± W of eq. (2) at the heights "
                    "with a usable fit; dotted: the slit R_s. " + "; ".join(notes) + "."
-                   + _missing_text(set(fields) | set(bands)))
+                   + _missing_text(set(fields) | set(bands)) + _ensemble_note(fields, bands))
         return _save(fig, stem, caption)
 
 
@@ -358,7 +376,7 @@ def fig4(fields_by_mu, stem) -> list[Path]:
         caption = ("Fig. 4 (paper): shear stress |τ| (eq. 5, normal forces) against pressure p; symbols by "
                    "strain-rate class as in Fig. 3; solid line |τ| = μ_eff p, least squares through the origin "
                    "over the band cells γ̇ > 0.02 s-1 (times f_o/0.01 s-1); paper μ_eff = 0.14 and 0.33. "
-                   + "; ".join(notes) + "." + _missing_text(fields))
+                   + "; ".join(notes) + "." + _missing_text(fields) + _ensemble_note(fields))
         return _save(fig, stem, caption)
 
 
@@ -392,7 +410,7 @@ def fig5(fields_by_mu, stem) -> list[Path]:
                 _empty(ax)
         caption = ("Fig. 5 (paper): shear-stress intensity |τ|/p against pressure p (left) and inertial number "
                    "I = γ̇ d0 sqrt(ρ/p), eq. (6) (right); filled symbols: band cells. " + "; ".join(notes) + "."
-                   + _missing_text(fields))
+                   + _missing_text(fields) + _ensemble_note(fields))
         return _save(fig, stem, caption)
 
 
@@ -428,7 +446,7 @@ def fig6(fields_by_mu, stem) -> list[Path]:
             ax.legend(fontsize=6)
         caption = ("Fig. 6 (paper): shear 'viscosity' |τ|/γ̇ against I; dashed and dotted: slopes −1 and −2 "
                    "through the median point; thin lines join cells at the same r. Paper: |τ|/γ̇ ∝ I^-1 and ∝ p."
-                   + _missing_text(fields))
+                   + _missing_text(fields) + _ensemble_note(fields))
         return _save(fig, stem, caption)
 
 
@@ -451,12 +469,13 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
             R_c_se, W_se = s["R_c_se"].values, s["W_se"].values
             used = s["used"].values.astype(bool)
             c = _color(mu)
+            H_se = s["H_se"].values if "H_se" in s else np.zeros_like(H)
             for ax, y, e in ((a, R_c, R_c_se), (b, W, W_se)):
                 ok = np.isfinite(y)
                 drawn |= bool(ok.any())
                 u, x = ok & used, ok & ~used
-                ax.errorbar(H[u], y[u], yerr=np.nan_to_num(e[u]), fmt="o", color=c, ms=4, capsize=2,
-                            label=f"μ = {mu:g}")
+                ax.errorbar(H[u], y[u], yerr=np.nan_to_num(e[u]), xerr=np.nan_to_num(H_se[u]), fmt="o", color=c,
+                            ms=4, capsize=2, label=f"μ = {mu:g}")
                 if x.any():
                     ax.plot(H[x], y[x], "x", color=c, ms=6, label=f"μ = {mu:g}, excluded")
             R_s = float(s.attrs.get("R_s", math.nan))
@@ -468,9 +487,12 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
             if np.isfinite(alpha) and np.isfinite(cW) and used.any():
                 hs = np.linspace(H[used].min(), H[used].max(), 50)
                 b.plot(hs, cW * hs ** alpha, "-", color=c, lw=0.8, label=f"W ∝ H^{alpha:.2f}")
-            notes.append(f"μ = {mu:g}: β = {float(s['beta']):.3g} [{float(s['beta_ci_low']):.3g}, "
-                         f"{float(s['beta_ci_high']):.3g}], α = {alpha:.3g}, agreement = {float(s['agreement']):.3g}, "
-                         f"{int(used.sum())} of {used.size} heights used")
+            get = lambda k, s=s: float(s[k]) if k in s else math.nan  # noqa: E731
+            notes.append(f"μ = {mu:g}: β = {get('beta'):.3g} [{get('beta_ci_low'):.3g}, {get('beta_ci_high'):.3g}], "
+                         f"α = {alpha:.3g}, prefactor a = {get('prefactor'):.3g} [{get('prefactor_ci_low'):.3g}, "
+                         f"{get('prefactor_ci_high'):.3g}], agreement = {get('agreement'):.3g} over "
+                         f"{int(s['n_agreement']) if 'n_agreement' in s else 0} resolved heights, "
+                         f"{int(used.sum())} of {used.size} heights used; errors: {s.attrs.get('error_source', 'n/a')}")
             for h, why in zip(H[~used], s["reason"].values[~used], strict=True):
                 notes.append(f"μ = {mu:g}, H = {h:.4g} m excluded: {why}")
         if drawn:
@@ -480,7 +502,9 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
             _empty(a)
             _empty(b)
         caption = ("Scaling (paper section 3, experiment of Fenistein & van Hecke): surface shear-band centre R_c "
-                   "and width W against fill height H from the erf fits of eq. (2); black: the experimental law "
+                   "and width W, means over the seeds of each height, against the measured fill height H (mean over "
+                   "the seeds of the median free-surface height) from the erf fits of eq. (2); error bars: SE "
+                   "across seeds (within-run where one seed); black: the experimental law "
                    "(R_s − R_c)/R_s = (H/R_s)^(5/2); crosses: heights excluded from the fits. " + "; ".join(notes)
                    + "." + _missing_text(scal))
         return _save(fig, stem, caption)
@@ -488,30 +512,33 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
 
 # ----------------------------------------------------------------------------- workflow entry
 
-#: the workflow's figure names (ringshear_workflow.FIGURES), after the paper's numbering
-WORKFLOW_FIGURES = ("fig1_snapshots", "fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio",
-                    "fig6_viscosity", "fig7_scaling")
+#: the workflow's figure names, after the paper's numbering (the one table: analysis.products.FIGURES)
+WORKFLOW_FIGURES = FIGURE_NAMES
 
 
-def make_figures(fields: dict, bands: dict, scaling: dict, snapshots: dict, out_dir) -> dict[str, list[Path]]:
+def make_figures(ensembles: dict, scaling: dict, snapshots: dict, out_dir) -> dict[str, list[Path]]:
     """Entry of the workflow's ``figures`` rule: draw every figure of WORKFLOW_FIGURES into ``out_dir``.
 
-    ``fields``/``bands``/``snapshots``: scene -> path; ``scaling``: group ('mu<value>') -> path. Figs. 1–6
-    use each mu's reference scene (``report.reference_scenes``: fill height closest to 0.037 m × R_o/0.110).
-    Returns figure name -> [png, pdf, rst].
+    ``ensembles``: (H, mu) id ('H0.02_mu0.4') -> ringshear.ensemble path (or Dataset); ``snapshots``: the same
+    id -> the FIRST seed's shear.nc (Fig. 1 shows one run); ``scaling``: group ('mu<value>') -> path.
+    Figs. 2–6 draw each mu's reference ensemble (``reference_scenes``: fill height closest to 0.037 m ×
+    R_o/0.110) from its fields averaged cell by cell over the seeds (``ensemble.fields_view``), Fig. 3's
+    R_c(z), W(z) from the mean fits (``ensemble.bands_view``). Returns figure name -> [png, pdf, rst].
     """
-    f = {k: open_output(v, "fields") for k, v in fields.items()}
-    b = {k: open_output(v, "bands") for k, v in bands.items()}
-    refs = reference_scenes(f, b)
-    f_mu = {mu: f.get(name) for mu, name in refs.items()}
-    b_mu = {mu: b.get(name) for mu, name in refs.items()}
+    ens = {k: open_output(v, "ensemble") for k, v in ensembles.items()}
+    refs = reference_scenes(ens, {})
+    f_mu = {mu: E.fields_view(ens[name]) for mu, name in refs.items()}
+    b_mu = {mu: E.bands_view(ens[name]) for mu, name in refs.items()}
     snap_mu = {mu: snapshots.get(name) for mu, name in refs.items() if snapshots.get(name) is not None}
+    first = {mu: int(np.atleast_1d(ens[name]["seed"].values)[0]) for mu, name in refs.items()}
     s_mu = {}
     for group, path in scaling.items():
         ds = open_output(path, "scaling")
         mu = mu_of(ds)
         s_mu[mu if np.isfinite(mu) else float(str(group).removeprefix("mu"))] = ds
-    draw = {"fig1_snapshots": lambda stem: fig1(snap_mu, stem),
+    seeds = "; ".join(f"μ = {mu:g}: seed {s}" for mu, s in sorted(first.items()) if mu in snap_mu)
+    draw = {"fig1_snapshots": lambda stem: fig1(snap_mu, stem, note=f"One run per μ, the first seed ({seeds})."
+                                                 if seeds else ""),
             "fig2_fabric": lambda stem: fig2(f_mu, stem),
             "fig3_strain_rate": lambda stem: fig3(f_mu, b_mu, stem),
             "fig4_stress": lambda stem: fig4(f_mu, stem),

@@ -18,7 +18,6 @@ simulation result that was not passed in.
 from __future__ import annotations
 
 import html
-import json
 import math
 import re
 from pathlib import Path
@@ -159,7 +158,8 @@ def _scaling_rows(scaling, paper, add) -> None:
     across = bool(int(scaling["errors_across_seeds"].min())) if "errors_across_seeds" in scaling and n_H else False
     src = f"n = {n_seeds}" + ("" if across else f": {WITHIN_RUN_NOTE}")
     beta, lo, hi = get("beta"), get("beta_ci_low"), get("beta_ci_high")
-    inside = ("5/2 inside the 95 % CI" if lo <= BETA_EXPERIMENT <= hi else "5/2 outside the 95 % CI")         if np.isfinite(lo) and np.isfinite(hi) else "CI n/a"
+    inside = ("5/2 inside the 95 % CI" if lo <= BETA_EXPERIMENT <= hi else "5/2 outside the 95 % CI") \
+        if np.isfinite(lo) and np.isfinite(hi) else "CI n/a"
     add("beta", f"β of (R_s−R_c)/R_s = (H/R_s)^β, measured H ({n_used} of {n_H} heights)", "5/2 (experiment)",
         f"{fmt_number(beta)} [95 % CI {fmt_number(lo)}, {fmt_number(hi)}] ({src})",
         inside if np.isfinite(beta) else "not measured", beta, get("beta_se"), paper["beta"], n_seeds)

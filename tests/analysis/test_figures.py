@@ -7,7 +7,7 @@ import pytest
 from analysis import figures as F
 from analysis.synthetic import erf_velocity, make_scene_dict, make_synthetic_snapshots
 
-from .figure_data import make_bands, make_fields, make_scaling
+from .figure_data import make_bands, make_ensemble, make_fields, make_scaling
 
 
 def _check(paths):
@@ -77,16 +77,19 @@ def test_fig1_single_snapshot(tmp_path):
 
 
 def test_make_figures_draws_every_workflow_figure(tmp_path, both):
-    fields, bands, scaling = both
-    scenes = {"H0.037_mu0": 0.0, "H0.039_mu0.4": 0.4}
+    _, _, scaling = both
+    ens = {"H0.037_mu0": make_ensemble(0.0, seeds=(1, 2), fields_kw={"tau_over_p": 0.14}),
+           "H0.037_mu0.4": make_ensemble(0.4, seeds=(1, 2))}
     snaps = {"H0.037_mu0": make_synthetic_snapshots(100, 3)}  # mu = 0.4 has no snapshots: fig1 says so
-    done = F.make_figures({s: fields[m] for s, m in scenes.items()}, {s: bands[m] for s, m in scenes.items()},
-                          {f"mu{m:g}": scaling[m] for m in (0.0, 0.4)}, snaps, tmp_path / "figs")
+    done = F.make_figures(ens, {f"mu{m:g}": scaling[m] for m in (0.0, 0.4)}, snaps, tmp_path / "figs")
     assert tuple(done) == F.WORKFLOW_FIGURES
     for name, paths in done.items():
         assert [p.suffix for p in paths] == [".png", ".pdf", ".rst"], name
         assert all(p.stat().st_size > 0 for p in paths)
     assert "μ = 0.4: no run passed in" in (tmp_path / "figs" / "fig1_snapshots.rst").read_text()
+    for name in ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity"):
+        cap = (tmp_path / "figs" / f"{name}.rst").read_text()
+        assert "averaged cell by cell over the seeds" in cap and "μ = 0.4: 2 seeds [1, 2]" in cap, name
     # captions are reStructuredText for snakemake --report: |tau| must not read as a substitution
     import re
 

@@ -7,7 +7,9 @@ import pytest
 from analysis import report as R
 from analysis import paper_measures as M, timings as T, verdicts as V
 
-from .figure_data import make_bands, make_fields, make_scaling
+from analysis.ensemble import ensemble_dataset
+
+from .figure_data import make_bands, make_ensemble, make_fields, make_scaling
 
 
 def test_band_friction_tau_over_p_0_3_gives_psi_17_46_degrees():
@@ -99,7 +101,7 @@ def test_all_nan_inputs_give_nan_not_errors():
     assert math.isnan(R.band_friction(f).psi_deg)
     assert R.paper_window_stats(f).n_cells == 0
     assert math.isnan(R.band_shape(b).A)
-    rows = R.report_rows(0.4, f, b, make_scaling(all_nan=True))
+    rows = R.report_rows(0.4, make_ensemble(all_nan=True, seeds=(1,)), make_scaling(all_nan=True))
     assert any("not measured" in row[3] for row in rows)
     assert all(row[5] == "not measured" for row in rows)      # no verdict without a number
     assert math.isnan(R.plateau_onset(f).gamma_dot_c)
@@ -112,28 +114,32 @@ def test_reduced_scale_notes_and_daggers():
     assert set(kinds) == {"geometry", "N", "duration", "rate"}
     assert R.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
     assert R.not_comparable("H", {"geometry"}) and not R.not_comparable("g2", {"geometry"})
-    rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {"geometry": {"R_o": 0.04}})
-    assert all(row[5].endswith("†") for row in rows if row[0].startswith("H measured"))
+    ens = make_ensemble(seeds=(1,))
+    rows = R.report_rows(0.4, ens, make_scaling(), {"geometry": {"R_o": 0.04}})
+    assert all(row[5].endswith("†") for row in rows if row[0].startswith(("H measured", "agreement (a)")))
     assert not any(row[5].endswith("†") for row in rows if row[0].startswith("g2"))
-    rows = R.report_rows(0.4, make_fields(), None, None, {"f_o": 0.1})
-    assert all(row[5].endswith("†") == row[0].startswith(("γ̇_c", "exponent of")) for row in rows)
+    rows = R.report_rows(0.4, ens, None, {"f_o": 0.1})
+    assert all(row[5].endswith("†") == row[0].startswith(("γ̇_c", "exponent of |τ|/γ̇", "slope of")) for row in rows)
 
 
 def test_scaling_rows_beta_and_agreement():
-    rows = {row[0].split(" (")[0]: row for row in R.report_rows(0.4, None, None, make_scaling(beta=2.5))}
-    beta_row = next(v for k, v in rows.items() if k.startswith("β"))
+    rows = R.report_rows(0.4, None, make_scaling(beta=2.5, seeds=(1, 2, 3)))
+    beta_row = next(row for row in rows if row[0].startswith("β"))
     assert beta_row[2].startswith("2.5") and "inside" in beta_row[3] and beta_row[5] == "agrees"
-    assert rows["agreement with"][2] == "100 %" if "agreement with" in rows else True
+    a_row = next(row for row in rows if row[0].startswith("agreement (a)"))
+    assert a_row[2].startswith("1 [95 % CI") and "(n = 3)" in a_row[2] and a_row[5] == "agrees"
+    b_row = next(row for row in rows if row[0].startswith("agreement (b)"))
+    assert b_row[2].startswith("100 %") and "H = 20, 30, 40 mm" in b_row[0]
 
 
 def test_write_report_markdown_and_html(tmp_path):
-    fields = {"H0.037_mu0": make_fields(0.0, tau_over_p=0.14), "H0.039_mu0.4": make_fields(0.4, tau_over_p=0.3)}
-    bands = {"H0.037_mu0": make_bands(0.0, W=0.014, R_c=0.072), "H0.039_mu0.4": make_bands(0.4)}
+    ens = {"H0.037_mu0": make_ensemble(0.0, W=0.014, R_c=0.072, fields_kw={"tau_over_p": 0.14}, seeds=(1, 2)),
+           "H0.037_mu0.4": make_ensemble(0.4, fields_kw={"tau_over_p": 0.3}, seeds=(1, 2))}
     scaling = {0.0: make_scaling(0.0, beta=2.2), 0.4: make_scaling(0.4)}
     fig = tmp_path / "fig2.png"
     fig.write_bytes(b"png")
     fig.with_suffix(".rst").write_text("caption of fig 2")
-    md, html = R.write_report(tmp_path / "report.md", fields, bands, scaling, [fig],
+    md, html = R.write_report(tmp_path / "report.md", ens, scaling, [fig],
                               {"geometry": {"R_i": 0.0147, "R_s": 0.085, "R_o": 0.110}, "N": 34518,
                                "duration": 60.0, "f_o": 0.01, "dt": 1e-5, "wedge_angle_deg": 90})
     text = md.read_text()
@@ -143,13 +149,16 @@ def test_write_report_markdown_and_html(tmp_path):
     assert "| band with friction narrower (surface W) | yes |" in text
     assert text.splitlines()[0] == "# ringshear: reproduction of Luding, “The effect of friction on wide shear bands”"
     g2_row = next(line for line in text.splitlines() if line.startswith("| g2 = trF/(νC)"))
-    assert g2_row.startswith("| g2 = trF/(νC), fit through 0 | ≈ 1.1 | 1.1 ± ") and g2_row.endswith(
-        "| ± 10 % | agrees |")
+    assert g2_row.startswith("| g2 = trF/(νC), fit through 0 | ≈ 1.1 | 1.1 ± ") and "(n = 2) |" in g2_row
+    assert g2_row.endswith("| ± 10 % | agrees |")
+    assert "**Seeds per (H, μ): 2** (packing seeds 1, 2)" in text
+    shift = next(line for line in text.splitlines() if line.startswith("| 0.037 | 72 ± "))
+    assert "| -2 ± " in shift and shift.endswith("| 2, 2 |")                   # friction shift of R_c at each H
     assert "<table>" in html.read_text()
 
 
 def test_write_report_missing_mu(tmp_path):
-    md, _ = R.write_report(tmp_path / "r.md", {"H0.039_mu0.4": make_fields(0.4)}, {}, {}, [], None)
+    md, _ = R.write_report(tmp_path / "r.md", {"H0.039_mu0.4": make_ensemble(0.4, seeds=(1,))}, {}, [], None)
     assert "No ringshear output for μ = 0" in md.read_text()
 
 
@@ -207,8 +216,8 @@ def test_verdict_rule(tol, value, se, paper, expected):
 
 
 def test_every_row_key_has_a_tolerance():
-    rows = R.report_rows(0.4, make_fields(), make_bands(), make_scaling(), {})
-    assert len(rows) == 16 and all(row[4] for row in rows)
+    rows = R.report_rows(0.4, make_ensemble(seeds=(1,)), make_scaling(), {})
+    assert len(rows) == 18 and all(row[4] for row in rows)
     assert V.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and V.TOLERANCES["agreement"].text() == "± 10 points"
 
 
@@ -229,3 +238,48 @@ def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
                                                                                         200.0)
     assert math.isnan(t.cpu_s)                                # one job without a CPU record: no sum
     assert T._duration(1598.3) == "26 min 38 s" and T._duration(7300) == "2 h 01 min"
+
+
+def test_joint_viscosity_fit_recovers_the_I_exponent_at_fixed_p():
+    """Cells with ln p and ln I correlated (r = -0.65) and |tau|/gamma_dot = k I^-0.85 p^0.5 (noise 0.05): the joint
+    fit recovers -0.85 within its SE, the one-variable slope against ln I absorbs 0.5 x (-0.65) and is biased."""
+    rng = np.random.default_rng(3)
+    ds = make_fields(nr=30, nz=14)
+    shape = ds["p"].shape
+    lp = rng.standard_normal(shape)
+    li = -3.0 - 0.65 * lp + math.sqrt(1 - 0.65 ** 2) * rng.standard_normal(shape)
+    ds["p"] = (("r", "z"), 500.0 * np.exp(lp))
+    ds["I"] = (("r", "z"), np.exp(li))
+    ds["gamma_dot"] = ds["gamma_dot"] * 0 + 0.05
+    visc = 2.0 * ds["I"].values ** -0.85 * ds["p"].values ** 0.5 * np.exp(0.05 * rng.standard_normal(shape))
+    ds["tau"] = (("r", "z"), visc * 0.05)
+    vj = R.viscosity_joint(ds, 0.02)
+    assert vj.n_cells == shape[0] * shape[1] and vj.corr_logI_logp == pytest.approx(-0.65, abs=0.06)
+    assert abs(vj.I_exponent + 0.85) < 3 * vj.I_exponent_se and vj.I_exponent_se < 0.01
+    assert abs(vj.p_exponent - 0.5) < 3 * vj.p_exponent_se
+    slope, _, _ = R.viscosity_exponent(ds, 0.02)
+    assert slope == pytest.approx(-0.85 + 0.5 * -0.65, abs=0.08) and abs(slope + 0.85) > 0.2   # cov/var = -0.65
+
+
+def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
+    """|τ|/p of three seeds around the paper's 0.33 (tolerance ± 0.033): a spread of 0.002 agrees; a spread of
+    0.04 gives an across-seed SE of 0.023, 2 SE > 0.033, inconclusive, and the row is listed with the seeds that
+    would resolve it, n' = ceil(3 (2 SE / 0.033)^2)."""
+    def rows(spread, unresolved=None):
+        fields = [make_fields(0.4, tau_over_p=0.33 + spread * k, packing_seed=s) for k, s in ((-1, 1), (0, 2), (1, 3))]
+        bands = [make_bands(0.4, packing_seed=s, z=fields[0]["z"].values) for s in (1, 2, 3)]
+        ens = ensemble_dataset(bands, fields)
+        out = [row for row in R.report_rows(0.4, ens, None, {}, unresolved) if row[0].startswith("|τ|/p in the band")]
+        return out[0], ens
+
+    row, _ = rows(0.002)
+    assert row[5] == "agrees" and "(n = 3)" in row[2]
+    unresolved = []
+    row, ens = rows(0.04, unresolved)
+    se = float(ens["tau_over_p_se"])
+    assert se == pytest.approx(0.04 / math.sqrt(3), rel=1e-6) and row[5] == "inconclusive"
+    (item,) = [u for u in unresolved if u[1].startswith("|τ|/p")]
+    assert item[2] == 3 and item[3] == math.ceil(3 * (2 * se / (0.1 * 0.33)) ** 2)
+    single = [r for r in R.report_rows(0.4, make_ensemble(seeds=(1,), fields_kw={"tau_over_p": 0.33}), None, {})
+              if r[0].startswith("|τ|/p in the band")]
+    assert "within-run SE, understates the scatter" in single[0][2]

@@ -12,8 +12,10 @@ from analysis import figures as F
 from analysis import report as R
 from analysis import timings as T
 
-from .fixture_data import (FIXTURE, MANIFEST, REFERENCE, SCENES, bands_paths, benchmark_paths, fields_paths, load,
-                           scaling_by_mu, scaling_paths, snapshot_paths)
+from analysis.ensemble import ensemble_dataset
+
+from .fixture_data import (FIXTURE, MANIFEST, REFERENCE, SCENES, bands_paths, benchmark_paths, ensemble_paths,
+                           fields_paths, load, scaling_by_mu, scaling_paths, snapshot_paths)
 
 VERDICTS = {"agrees", "disagrees", "inconclusive", "not measured"}
 
@@ -73,7 +75,7 @@ def test_reference_scenes_of_the_fixture_are_its_tallest_scenes():
 # ----------------------------------------------------------------------------- figures
 
 def test_every_figure_builds_from_the_fixture(tmp_path, ref_fields):
-    done = F.make_figures(fields_paths(), bands_paths(), scaling_paths(), snapshot_paths(), tmp_path)
+    done = F.make_figures(ensemble_paths(), scaling_paths(), snapshot_paths(), tmp_path)
     assert tuple(done) == F.WORKFLOW_FIGURES
     caps = {}
     for name, paths in done.items():
@@ -90,7 +92,10 @@ def test_every_figure_builds_from_the_fixture(tmp_path, ref_fields):
         ws = R.paper_window_stats(f)
         assert f"μ = {mu:g}: {ws.n_cells} cells, window ×{ws.scale:.3g}, g2 = {ws.g2:.3f}" in caps["fig2_fabric"]
         assert f"μ = {mu:g}: {R.mobile_count(f)} mobile particles" in caps["fig1_snapshots"]
+    for name in ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity"):
+        assert "averaged cell by cell over the seeds" in caps[name] and "1 seed [1]" in caps[name], name
     for mu, s in ((float(g.removeprefix("mu")), load(p, "scaling")) for g, p in scaling_paths().items()):
+        assert f"prefactor a = {float(s['prefactor']):.3g} [" in caps["fig7_scaling"]
         assert f"μ = {mu:g}: β = {float(s['beta']):.3g} [" in caps["fig7_scaling"]
 
 
@@ -100,8 +105,8 @@ def test_every_figure_builds_from_the_fixture(tmp_path, ref_fields):
 def report_text(tmp_path_factory):
     out = tmp_path_factory.mktemp("report") / "report.md"
     first = load(next(iter(fields_paths().values())), "fields")
-    md, html = R.write_report(out, fields_paths(), bands_paths(), scaling_by_mu(), [],
-                              R.config_summary_from(first), benchmarks=benchmark_paths())
+    md, html = R.write_report(out, ensemble_paths(), scaling_by_mu(), [], R.config_summary_from(first),
+                              benchmarks=benchmark_paths())
     return md.read_text(), html.read_text()
 
 
@@ -124,21 +129,22 @@ def _tables(text):
 def test_report_first_line_says_reduced_scale(report_text):
     md, _ = report_text
     assert md.splitlines()[0].startswith("# ringshear: reduced-scale reproduction")
-    assert "N mobile (reference scenes) | " + str(max(R.mobile_count(load(p, "fields"))
+    assert "**Seeds per (H, μ): 1**" in md
+    assert "N mobile (reference ensembles) | " + str(max(R.mobile_count(load(p, "fields"))
                                                       for p in fields_paths().values())) in md
 
 
 def test_report_table_has_tolerance_and_verdict_in_every_row(report_text):
     md, html = report_text
     rows = _tables(md)
-    assert len(rows) == 2 * 16 + 2
+    assert len(rows) == 2 * 18 + 2
     for row in rows:
         assert len(row) == 6, row
         assert row[4], row                                  # a tolerance in every row
         assert row[5].removesuffix(" †") in VERDICTS, row
     names = [row[0] for row in rows]
     for prefix in ("γ̇_c, onset of the \\|τ\\|/p plateau", "exponent of \\|τ\\|/γ̇ against p",
-                   "exponent of \\|τ\\|/γ̇ against I"):
+                   "exponent of \\|τ\\|/γ̇ against I at fixed p", "slope of \\|τ\\|/γ̇ against I alone"):
         hits = [row for row in rows if row[0].startswith(prefix)]
         assert len(hits) == 2, (prefix, names)              # one per mu
         assert all(row[5].removesuffix(" †") != "not measured" for row in hits)   # the fixture has a band
@@ -148,10 +154,13 @@ def test_report_table_has_tolerance_and_verdict_in_every_row(report_text):
 def test_report_numbers_are_the_fixture_s(report_text, ref_fields):
     md, _ = report_text
     for f in ref_fields.values():
+        thr = R.GAMMA_DOT_BAND * R.rate_scale(f)
+        vp, vp_se, n = R.viscosity_pressure_exponent(f, thr)
+        assert f"against p alone in the band | 1 (∝ p) | {vp:.3g} ± {vp_se:.2g} (n = 1: within-run SE" in md
+        vj = R.viscosity_joint(f, thr)
+        assert f"| {vj.I_exponent:.3g} ± {vj.I_exponent_se:.2g} (n = 1: within-run SE" in md
         po = R.plateau_onset(f)
-        assert f"run: {po.gamma_dot_c:.3g} s-1; plateau |τ|/p = {po.plateau:.3g}".replace("|", "\\|") in md
-        vp, vp_se, n = R.viscosity_pressure_exponent(f, R.GAMMA_DOT_BAND * R.rate_scale(f))
-        assert f"against p in the band ({n} cells) | 1 (∝ p) | {vp:.3g} ± {vp_se:.2g} |" in md
+        assert f"plateau |τ|/p = {po.plateau:.3g})".replace("|", "\\|") in md
 
 
 def test_report_header_has_the_wall_time_of_every_stage(report_text):
@@ -163,7 +172,7 @@ def test_report_header_has_the_wall_time_of_every_stage(report_text):
         stage = path.parent.name
         n, total, longest = expected.get(stage, (0, 0.0, 0.0))
         expected[stage] = (n + 1, total + float(row["s"]), max(longest, float(row["s"])))
-    assert set(expected) == {"prepare", "shear", "fields", "bands", "scaling", "figures"}
+    assert set(expected) == {"prepare", "shear", "fields", "bands", "scaling", "figures"}   # the fixture's run
     lines = {line.split("|")[1].strip(): line for line in md.splitlines() if line.startswith("| ")}
     for stage, (n, total, longest) in expected.items():
         cells = [c.strip() for c in lines[stage].split("|")[1:-1]]
@@ -181,7 +190,12 @@ def test_missing_benchmark_files_are_named_not_hidden(tmp_path):
 # ----------------------------------------------------------------------------- verdicts move with the values
 
 def _rows(mu, fields=None, bands=None, scaling=None):
-    return R.report_rows(mu, fields, bands, scaling, {})
+    """The report's rows of mu from a one-seed ensemble of the (moved) fields and bands of the reference scene."""
+    ens = None
+    if fields is not None or bands is not None:
+        b = bands if bands is not None else load(FIXTURE / REFERENCE[mu] / "bands.nc", "bands")
+        ens = ensemble_dataset([b], [fields])
+    return R.report_rows(mu, ens, scaling, {})
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.4])
@@ -209,8 +223,9 @@ def test_g2_verdict_changes_with_the_fabric(ref_fields):
     assert verdict_of(_rows(0.4, on), "g2") == "disagrees"
 
 
-@pytest.mark.parametrize("variable, prefix, target", [("p", "exponent of |τ|/γ̇ against p", 1.0),
-                                                      ("I", "exponent of |τ|/γ̇ against I", -1.0)])
+@pytest.mark.parametrize("variable, prefix, target", [("p", "exponent of |τ|/γ̇ against p alone", 1.0),
+                                                      ("I", "exponent of |τ|/γ̇ against I at fixed p", -1.0),
+                                                      ("I", "slope of |τ|/γ̇ against I alone", -1.0)])
 def test_viscosity_exponent_verdicts_change_with_the_slope(ref_fields, variable, prefix, target):
     """The fixture's own scatter (SE ~ 0.1) leaves these rows inconclusive at best; on the fixture's cells with
     |τ|/γ̇ made an exact power law of p (or I) the verdict agrees at the paper's exponent and disagrees 0.6 off."""
@@ -258,9 +273,13 @@ def test_band_shape_and_scaling_verdicts_change(ref_bands, scaling):
     s["beta"] = s["beta"] * 0 + 3.5
     assert verdict_of(_rows(0.0, scaling=s), "β of") == "disagrees"
     s["agreement"] = s["agreement"] * 0 + 0.85
-    assert verdict_of(_rows(0.0, scaling=s), "agreement with") == "agrees"
+    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "agrees"
     s["agreement"] = s["agreement"] * 0 + 0.5
-    assert verdict_of(_rows(0.0, scaling=s), "agreement with") == "disagrees"
+    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "disagrees"
+    s["prefactor"], s["prefactor_se"] = s["prefactor"] * 0 + 1.05, s["prefactor_se"] * 0 + 0.02
+    assert verdict_of(_rows(0.0, scaling=s), "agreement (a)") == "agrees"
+    s["prefactor_se"] = s["prefactor_se"] * 0 + 0.1                  # 2 SE reach past the edge of ± 0.2
+    assert verdict_of(_rows(0.0, scaling=s), "agreement (a)") == "inconclusive"
 
 
 def test_friction_findings_follow_the_widths_and_centres(ref_bands):
@@ -272,7 +291,8 @@ def test_friction_findings_follow_the_widths_and_centres(ref_bands):
         b4 = ref_bands[0.4].copy(deep=True)
         b4["surface_W"] = b4["surface_W"] * 0 + factor * w0
         b4["surface_R_c"] = b4["surface_R_c"] * 0 + r0 - (1 - factor) * 0.01
-        rows = R._qualitative_rows({0.0: ref_bands[0.0], 0.4: b4})
+        rows = R._qualitative_rows({0.0: ensemble_dataset([ref_bands[0.0]], [None]),
+                                    0.4: ensemble_dataset([b4], [None])})
         verdicts[factor] = [row[5] for row in rows]
         assert all(row[4] == "sign" for row in rows)
     assert verdicts == {0.7: ["agrees", "agrees"], 1.3: ["disagrees", "disagrees"]}
