@@ -8,7 +8,8 @@ Runs, with the code of one commit (``--commit``, default HEAD, exported with ``g
 uncommitted edits of the working tree stay out), every stage of the workflow for each scene of
 ``tests/data/fixture_config.yaml`` through the same library calls as the rules' scripts
 (``workflow/scripts/*.py``): ``simcore.prepare.prepare_packing`` → ``simcore.shear.run_shear`` →
-``analysis.fields.compute_fields`` → ``analysis.bands.compute_bands`` → ``analysis.scaling.compute_scaling``
+``analysis.fields.compute_fields`` → ``analysis.bands.compute_bands`` → ``analysis.ensemble.compute_ensemble``
+→ ``analysis.scaling.compute_scaling``
 (per mu), then ``analysis.figures.make_figures``, with the scenes,
 settings and config hashes of ``workflow/lib/ringshear_workflow.py``. Each stage is timed with
 Snakemake's own benchmark recorder (``snakemake.benchmark.benchmarked``) and written in the format of a
@@ -163,6 +164,7 @@ def main(argv=None) -> int:
     sys.path[:0] = [str(source), str(source / "workflow" / "lib")]
     import ringshear_workflow as rw
     from analysis.bands import compute_bands
+    from analysis.ensemble import compute_ensemble
     from analysis.fields import FieldSettings, compute_fields
     from analysis.figures import make_figures
     from analysis.report import reference_scenes
@@ -178,7 +180,8 @@ def main(argv=None) -> int:
     threads = rw.set_numba_threads(cfg["threads"]["simulation"])
     code = {rule: rw.rule_code_hash(source, module, f"{rule}.py") for rule, module in
             (("prepare", "simcore.prepare"), ("shear", "simcore.shear"), ("fields", "analysis.fields"),
-             ("bands", "analysis.bands"), ("scaling", "analysis.scaling"), ("figures", "analysis.figures"))}
+             ("bands", "analysis.bands"), ("ensemble", "analysis.ensemble"), ("scaling", "analysis.scaling"),
+             ("figures", "analysis.figures"))}
     field_json = rw.canonical_json(rw.field_settings(cfg))
     band_json = rw.canonical_json(rw.band_settings(cfg))
     scaling_json = rw.canonical_json(rw.scaling_settings(cfg))
@@ -196,15 +199,21 @@ def main(argv=None) -> int:
                    FieldSettings(**json.loads(field_json)), config_hash=rw.digest(field_json, code["fields"]))
         stages.run("bands", name, compute_bands, d / "fields.nc", d / "bands.nc", **json.loads(band_json),
                    config_hash=rw.digest(band_json, code["bands"]))
+    ensembles = rw.ensembles(cfg)
+    (res / "ensemble").mkdir(exist_ok=True)
+    for ens, members in ensembles.items():
+        stages.run("ensemble", ens, compute_ensemble, [res / m / "bands.nc" for m in members],
+                   [res / m / "fields.nc" for m in members], res / "ensemble" / f"{ens}.nc",
+                   config_hash=rw.digest(code["ensemble"]))
     groups = rw.groups(cfg)
     for group, members in groups.items():
         (res / "scaling").mkdir(exist_ok=True)
-        stages.run("scaling", group, compute_scaling, [res / m / "bands.nc" for m in members],
+        stages.run("scaling", group, compute_scaling, [res / "ensemble" / f"{e}.nc" for e in members],
                    res / "scaling" / f"{group}.nc", **json.loads(scaling_json),
                    config_hash=rw.digest(scaling_json, code["scaling"]))
-    stages.run("figures", "figures", make_figures, {n: res / n / "fields.nc" for n in names},
-               {n: res / n / "bands.nc" for n in names}, {g: res / "scaling" / f"{g}.nc" for g in groups},
-               {n: res / n / "shear.nc" for n in names}, work / "figures")
+    stages.run("figures", "figures", make_figures, {e: res / "ensemble" / f"{e}.nc" for e in ensembles},
+               {g: res / "scaling" / f"{g}.nc" for g in groups},
+               {e: res / rw.first_scene(cfg, e) / "shear.nc" for e in ensembles}, work / "figures")
 
     # ------------------------------------------------------------------ the fixture
     out = args.out
