@@ -2,7 +2,7 @@
 
 Contract: ``rebuild_contacts(pos, radius, glued, geometry, k_n)`` returns a
 :class:`ContactSet` with every contact of the linear normal spring that the
-engine's ``measure()`` sees (``simcore/kernel_template.py``), found again from
+engine's ``measure()`` sees (``simcore/kernels/measurement.py``), found again from
 the centres and radii: a contact exists where the overlap δ = a_i + a_j − d > 0,
 and its normal elastic force is f_n = k_n δ (the engine's snapshot force; the
 damping part is not in a snapshot's moments either). Tangential springs are

@@ -1,6 +1,7 @@
 """Engine throughput benchmark: particle-steps per second of the shearing step.
 
-Usage:  .venv/bin/python benchmarks/bench_engine.py [--steps 2000] [--repeats 5] [--sizes]
+Usage:  .venv/bin/python benchmarks/bench_engine.py [--steps 2000] [--repeats 5] [--sizes] [--phases]
+        .venv/bin/python benchmarks/bench_engine.py --quick   (one case, for side-by-side checks)
 
 Prepares (once, cached under benchmarks/results/) a settled packing of the
 paper's size - 34 519 mobile particles in the quarter ring (the original
@@ -99,24 +100,22 @@ def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[fl
 
 def phase_times(scene, state, steps: int) -> dict:
     """Seconds per step of each phase of the step, called one by one from Python (1 thread)."""
-    from simcore import kernel_template as kt
+    from simcore.kernels import layout
 
     sim = Simulator(scene, state, threads=1)
-    k, st = sim.k, sim.state
-    dt = sim.P[kt.DT]
+    kernels = sim.kernels
+    dt = sim.P[layout.DT]
     t = {"kick_drift": 0.0, "glued": 0.0, "forces": 0.0, "reduce_kick": 0.0}
     for s in range(steps):
+        particles, buffers = sim.particles(), sim.buffers()
         t0 = time.perf_counter()
-        k._kick_drift(st.pos, st.vel, st.spin, sim.force, sim.torque, sim.inv_mass, sim.inv_inertia, st.n_mobile,
-                      sim.pos_built, sim.P, dt)
+        kernels.kick_drift(particles, sim.pos_built, sim.P, dt)
         t1 = time.perf_counter()
-        k.place_glued(st.pos, st.vel, st.spin, st.n_mobile, st.glued_ref, sim.glued_rot, st.glued_turns, sim.P,
-                      (s + 1) * dt, sim.pos_built)
+        kernels.place_glued(particles, sim.glued(), sim.pos_built, sim.P, (s + 1) * dt)
         t2 = time.perf_counter()
-        k.compute_forces(*sim._args_forces(sim.P))
+        sim.compute_forces(sim.P)
         t3 = time.perf_counter()
-        k._reduce_and_kick(st.vel, st.spin, sim.inv_mass, sim.inv_inertia, st.n_mobile, sim.fbuf, sim.tbuf,
-                           sim.force, sim.torque, sim.P, 0.5 * dt)
+        kernels.reduce_and_kick(particles, buffers, sim.P, 0.5 * dt)
         t4 = time.perf_counter()
         for key, a, b in (("kick_drift", t0, t1), ("glued", t1, t2), ("forces", t2, t3), ("reduce_kick", t3, t4)):
             t[key] += b - a
@@ -127,13 +126,21 @@ def phase_times(scene, state, steps: int) -> dict:
     return {key: v / steps for key, v in t.items()}
 
 
+def quick(steps: int, repeats: int) -> float:
+    """Median particle-steps/s on the settled 15-degree wedge (5 390 particles), mu = 0.4, 1 thread."""
+    state, _ = load_packing(packing(WEDGE_SCENE))
+    scene = load_scene({**WEDGE_SCENE, "material": {"mu": 0.4}})
+    rate, _ = throughput(scene, state, 1, steps, repeats)
+    return rate
+
+
 def compile_times() -> dict:
     """Seconds to build + first-call the mu = 0.4 kernels in a new process: cold cache, then warm."""
     code = ("import time; t=time.perf_counter(); import numpy as np\n"
             "from simcore.scene import load_scene\nfrom simcore.step import Simulator, State\n"
             "sc=load_scene({'effects':{'rough_walls':False}})\n"
-            "st=State.from_particles([[0.05,0.02,0.01],[0.05,0.0225,0.01]],1e-3,2000.0)\n"
-            "sim=Simulator(sc,st); sim.run(10); print(time.perf_counter()-t)")
+            "state=State.from_particles([[0.05,0.02,0.01],[0.05,0.0225,0.01]],1e-3,2000.0)\n"
+            "sim=Simulator(sc,state); sim.run(10); print(time.perf_counter()-t)")
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": tmp, "RINGSHEAR_KERNEL_DIR": tmp}
@@ -151,7 +158,16 @@ def main(argv=None) -> None:
     ap.add_argument("--sizes", action="store_true", help="also sweep N from ~5 000 to 64 000")
     ap.add_argument("--phases", action="store_true", help="time each phase of the step (mu = 0.4, 1 thread)")
     ap.add_argument("--json", type=Path, help="write the figures to this file as well")
+    ap.add_argument("--quick", action="store_true",
+                    help="only the 15-degree wedge packing (5 390 particles), mu = 0.4, 1 thread: one line, for "
+                         "side-by-side checks of a change (run it alternately with the commit before)")
     args = ap.parse_args(argv)
+    if args.quick:
+        load = os.getloadavg()[0]
+        rate = quick(args.steps, args.repeats)
+        print(f"quick: N = 5390, mu = 0.4, 1 thread: {rate:.4g} particle-steps/s (load average {load:.2f} -> "
+              f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores)")
+        return
 
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores", flush=True)
     state0, attrs = load_packing(packing(PAPER_SCENE))
@@ -180,15 +196,15 @@ def main(argv=None) -> None:
         wedge_state, _ = load_packing(packing(WEDGE_SCENE))
         wedge_deg = WEDGE_SCENE["geometry"]["wedge_angle_deg"]
         for copies in SIZE_COPIES:
-            st = replicated_state(wedge_state, copies, np.radians(wedge_deg))
+            copied = replicated_state(wedge_state, copies, np.radians(wedge_deg))
             geometry = {**WEDGE_SCENE["geometry"], "wedge_angle_deg": copies * wedge_deg}
             scene = load_scene({**WEDGE_SCENE, "geometry": geometry, "material": {"mu": 0.4}})
-            rate, info = throughput(scene, st, 1, args.steps, args.repeats)
-            sizes.append({"N": st.n, "wedge_deg": copies * wedge_deg, "rate": rate,
-                          "ns_per_particle_step": 1e9 / rate, "glued_share": (st.n - st.n_mobile) / st.n,
+            rate, info = throughput(scene, copied, 1, args.steps, args.repeats)
+            sizes.append({"N": copied.n, "wedge_deg": copies * wedge_deg, "rate": rate,
+                          "ns_per_particle_step": 1e9 / rate, "glued_share": (copied.n - copied.n_mobile) / copied.n,
                           "list_entries_per_particle": info["list_entries_per_particle"],
                           "contacts_per_particle": info["contacts_per_particle"], "rebuilds": info["rebuilds"]})
-            print(f"  N={st.n} ({copies} x {wedge_deg:g} deg): {rate:.3g} particle-steps/s", flush=True)
+            print(f"  N={copied.n} ({copies} x {wedge_deg:g} deg): {rate:.3g} particle-steps/s", flush=True)
     comp = compile_times()
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 

@@ -25,10 +25,14 @@ def normal_force(delta, delta_dot, k_n, gamma_n):
     """Linear spring-dashpot normal force magnitude, N (Luding 2008; paper section 2).
 
     f_n = k_n delta + gamma_n delta_dot, clamped at f_n >= 0: the dashpot may not
-    pull two separating particles together (no artificial cohesion). With the
-    clamp the restitution coefficient is the analytic exp(-gamma t_c / 2 m_r) of
-    the unclamped oscillator as long as the force stays positive until
-    separation (weak damping, as here).
+    pull two separating particles together (no artificial cohesion). With any
+    damping the unclamped force k_n delta + gamma_n delta_dot reaches zero while
+    the particles still overlap (separating, delta_dot < 0), so the clamp always
+    acts: the force ends at w t* = pi - atan(gamma_n w / (k_n - gamma_n b)) < pi
+    (b = gamma_n / 2 m_r, w = sqrt(k_n / m_r - b^2)), the particles then fly
+    apart freely, and the restitution is e = exp(-b t*) |cos(w t*) - (b/w) sin(w t*)|,
+    not the textbook exp(-b t_c) of the unclamped oscillator. For the weak
+    damping here the two differ by < 0.5 % (tests/simcore/test_contact_laws.py).
 
     delta: overlap, m (> 0). delta_dot: overlap rate, m s-1. k_n: N m-1. gamma_n: kg s-1.
     """
@@ -54,6 +58,21 @@ def project_spring(sx, sy, sz, nx, ny, nz):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def coulomb_limit(fx, fy, fz, limit):
+    """Coulomb's limit on a tangential force: |f_t| <= limit = mu f_n (N; paper section 2).
+
+    A force above the limit is scaled down to it, keeping its direction. Returns (f_x, f_y, f_z,
+    sliding), sliding True where the force was capped. The one spelling of the law: the step applies
+    it in ``tangential_force``, the snapshot's stress to the force of a stored spring.
+    """
+    f2 = fx * fx + fy * fy + fz * fz
+    if f2 > limit * limit:
+        scale = limit / math.sqrt(f2) if f2 > 0.0 else 0.0
+        return fx * scale, fy * scale, fz * scale, True
+    return fx, fy, fz, False
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def tangential_force(sx, sy, sz, vtx, vty, vtz, f_n, k_t, gamma_t, mu, dt):
     """Tangential spring-dashpot with Coulomb limit |f_t| <= mu f_n (paper section 2).
 
@@ -71,19 +90,9 @@ def tangential_force(sx, sy, sz, vtx, vty, vtz, f_n, k_t, gamma_t, mu, dt):
     fx = -k_t * sx - gamma_t * vtx
     fy = -k_t * sy - gamma_t * vty
     fz = -k_t * sz - gamma_t * vtz
-    f2 = fx * fx + fy * fy + fz * fz
-    limit = mu * f_n
-    if f2 > limit * limit:
-        if f2 > 0.0:
-            scale = limit / math.sqrt(f2)
-        else:
-            scale = 0.0
-        fx *= scale
-        fy *= scale
-        fz *= scale
-        if k_t > 0.0:
-            sx = -(fx + gamma_t * vtx) / k_t
-            sy = -(fy + gamma_t * vty) / k_t
-            sz = -(fz + gamma_t * vtz) / k_t
-        return fx, fy, fz, sx, sy, sz, True
-    return fx, fy, fz, sx, sy, sz, False
+    fx, fy, fz, sliding = coulomb_limit(fx, fy, fz, mu * f_n)
+    if sliding and k_t > 0.0:
+        sx = -(fx + gamma_t * vtx) / k_t
+        sy = -(fy + gamma_t * vty) / k_t
+        sz = -(fz + gamma_t * vtz) / k_t
+    return fx, fy, fz, sx, sy, sz, sliding

@@ -4,12 +4,15 @@ The cell axis is z; the wedge spans azimuth phi in [0, Theta). A point leaving
 through phi = Theta re-enters at phi = 0 rotated by -Theta (and vice versa);
 vectors attached to it (velocity, spin, tangential springs) rotate with it.
 Walls: inner cylinder r = R_i (particles outside), outer cylinder r = R_o
-(particles inside), bottom plane z = 0 split at R_s.
+(particles inside), bottom plane z = 0 split at R_s. Gravity points along -z.
 """
 import math
 
 import numpy as np
 from numba import njit
+
+#: gravitational acceleration, m s-2, along -z (the paper's value; the one definition in ringshear)
+GRAVITY_ACCELERATION = 9.81
 
 
 @njit(cache=True, inline="always")
@@ -18,25 +21,13 @@ def rotate_z(x, y, c, s):
     return c * x - s * y, s * x + c * y
 
 
-@njit(cache=True)
-def wrap_turns(x, y, theta):
-    """Number of wedge angles k such that rotating (x, y) by -k theta brings phi into [0, theta)."""
-    phi = math.atan2(y, x)
-    if phi < 0.0:
-        phi += 2.0 * math.pi
-    k = int(math.floor(phi / theta))
-    # points at phi slightly below 2 pi belong to the last wedge copy: k = -1 is nearer
-    n_wedges = int(round(2.0 * math.pi / theta))
-    if k >= n_wedges:
-        k = n_wedges - 1
-    if k > n_wedges // 2:
-        k -= n_wedges
-    return k
-
-
-def rotated_about_z(vectors: np.ndarray, angle: float) -> np.ndarray:
-    """A copy of vectors (n, 3) rotated about the z axis by angle (rad); NumPy, for whole arrays."""
-    c, s = math.cos(angle), math.sin(angle)
+def rotated_about_z(vectors: np.ndarray, angle) -> np.ndarray:
+    """A copy of vectors (n, 3) rotated about the z axis by angle (rad): one angle for all, or one per
+    vector (an array of n angles); NumPy, for whole arrays."""
+    if np.ndim(angle) == 0:
+        c, s = math.cos(angle), math.sin(angle)
+    else:
+        c, s = np.cos(angle), np.sin(angle)
     out = np.array(vectors, dtype=float, copy=True)
     out[:, 0] = c * vectors[:, 0] - s * vectors[:, 1]
     out[:, 1] = s * vectors[:, 0] + c * vectors[:, 1]

@@ -8,8 +8,8 @@ two glued particles (indices >= n_mobile) are left out. Rows are sorted by j.
 Cost O(N): each particle looks at the (2 REACH + 1)^3 cells around it (cell edge >=
 the largest possible cut-off 2 a_max + skin, divided by REACH), so any size ratio is handled.
 
-``transfer_history`` carries the tangential springs of pairs that persist from
-the old list to the new one (rotating the owner's frame if it was wrapped).
+``transfer_history`` carries the tangential springs of pairs (i, j, shift) that
+persist from the old list to the new one (rotating the owner's frame if it was wrapped).
 """
 import math
 
@@ -221,12 +221,15 @@ def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
 
 
 @njit(cache=True, parallel=True)
-def transfer_history(old_start, old_nbr, old_spring, new_start, new_nbr, owner_turns, theta):
-    """Springs of pairs (i, j) present in both lists move to the new list.
+def transfer_history(old_start, old_nbr, old_shift, old_spring, new_start, new_nbr, new_shift, owner_turns, theta):
+    """Springs of pairs (i, j, seam shift) present in both lists move to the new list.
 
-    A spring lives in the Cartesian frame of its owner i; ``owner_turns[i]`` is
-    the number of wedge angles by which i was rotated when it was wrapped
-    (rotation by -owner_turns theta), applied to its springs as well.
+    A pair is the same pair only with the same image of j: in a narrow wedge i can touch j directly
+    and through the seam, two entries with their own springs, so entries are matched by (j, shift),
+    never by j alone. Wrapping i by turns_i and j by turns_j wedge angles (rotations by -turns theta)
+    changes the shift of their pair from s to s + turns_j - turns_i; the match allows for that.
+    A spring lives in the Cartesian frame of its owner i, so it is rotated by -turns_i theta too.
+    Both lists' rows are sorted by (j, shift), so one merge per row finds every match.
     """
     n = new_start.shape[0] - 1
     new_spring = np.zeros((new_nbr.shape[0], 3))
@@ -239,9 +242,10 @@ def transfer_history(old_start, old_nbr, old_spring, new_start, new_nbr, owner_t
         c, s = math.cos(ang), math.sin(ang)
         for e in range(new_start[i], new_start[i + 1]):
             j = new_nbr[e]
-            while e_old < end_old and old_nbr[e_old] < j:
+            sh = new_shift[e] - owner_turns[j] + owner_turns[i]  # the shift this pair had in the old list
+            while e_old < end_old and (old_nbr[e_old] < j or (old_nbr[e_old] == j and old_shift[e_old] < sh)):
                 e_old += 1
-            if e_old < end_old and old_nbr[e_old] == j:
+            if e_old < end_old and old_nbr[e_old] == j and old_shift[e_old] == sh:
                 x, y = rotate_z(old_spring[e_old, 0], old_spring[e_old, 1], c, s)
                 new_spring[e, 0] = x
                 new_spring[e, 1] = y

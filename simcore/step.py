@@ -3,8 +3,8 @@
 Contract:
 - ``KernelSpec`` (frozen, hashable) = the scene's :class:`Effects` + how the
   geometry is closed (periodic wedge or full ring) + whether the energy
-  balance is tracked. ``make_kernels(spec)`` (cached) returns a module whose
-  jitted functions are specialised for it (see ``kernel_template``).
+  balance is tracked. ``make_kernels(spec)`` (cached) returns a package whose
+  jitted functions are specialised for it (see :mod:`simcore.kernels`).
 - ``State`` holds the arrays of one packing; arrays of effects that are off
   have length zero (a frictionless scene allocates no springs and no spins).
 - ``Simulator(scene, state, kernel_spec)`` advances the state: ``run(n_steps)``
@@ -26,18 +26,26 @@ from pathlib import Path
 
 import numpy as np
 
-from simcore import kernel_template
+import simcore.kernels
+from simcore import contact, geometry
+from simcore.geometry import GRAVITY_ACCELERATION, rotated_about_z
+from simcore.kernels import layout
+from simcore.kernels.layout import Buffers, Contacts, Glued, Particles
+from simcore.ncio import GLUED_BOTTOM_ROTATING, GLUED_OUTER
 from simcore.scene import Effects, Scene
 
-TEMPLATE_PATH = Path(kernel_template.__file__)
+#: the template package; its copies per spec also depend on these modules, whose jitted laws they inline
+TEMPLATE_DIR = Path(simcore.kernels.__file__).parent
+TEMPLATE_DEPENDS = (Path(contact.__file__), Path(geometry.__file__))
+#: the glued groups that turn with the outer cylinder and the rotating bottom
+ROTATING_GROUPS = (GLUED_OUTER, GLUED_BOTTOM_ROTATING)
 
 
 class Status(enum.IntEnum):
-    OK = kernel_template.OK
-    NEED_REBUILD = kernel_template.NEED_REBUILD
-    NONFINITE = kernel_template.NONFINITE
-    ESCAPED = kernel_template.ESCAPED
-    TOO_FAST = kernel_template.TOO_FAST
+    OK = layout.OK
+    NEED_REBUILD = layout.NEED_REBUILD
+    NONFINITE = layout.NONFINITE
+    ESCAPED = layout.ESCAPED
 
 
 class SimulationError(RuntimeError):
@@ -63,7 +71,7 @@ class KernelSpec:
     def constants(self) -> dict:
         e = self.effects
         return {"FRICTION": e.friction, "ROTATION": e.rotation, "NORMAL_DAMPING": e.normal_damping,
-                "TANGENTIAL_DAMPING": e.tangential_damping, "GRAVITY": e.gravity, "GLUED": e.rough_walls,
+                "TANGENTIAL_DAMPING": e.tangential_damping, "GRAVITY": e.gravity, "ROUGH_WALLS": e.rough_walls,
                 "ROTATING_WALLS": e.rotating_walls, "PERIODIC": self.periodic, "ENERGY": self.energy}
 
     @property
@@ -82,26 +90,44 @@ def kernel_dir() -> Path:
     return Path.home() / ".cache" / "ringshear" / "kernels"
 
 
+def kernel_sources(spec: KernelSpec) -> dict[str, str]:
+    """The files of the kernel package for ``spec``: the template's modules, effects.py rewritten."""
+    sources = {path.name: path.read_text() for path in sorted(TEMPLATE_DIR.glob("*.py"))}
+    effects = sources["effects.py"]
+    for name, value in spec.constants().items():
+        effects, count = re.subn(rf"^{name} = (True|False)$", f"{name} = {value}", effects, flags=re.M)
+        if count != 1:
+            raise RuntimeError(f"kernel template {TEMPLATE_DIR / 'effects.py'} has no unique constant {name}")
+    sources["effects.py"] = effects
+    return sources
+
+
 @functools.lru_cache(maxsize=None)
 def make_kernels(spec: KernelSpec):
-    """Module of kernels specialised for ``spec`` (compile-time effect constants)."""
-    if spec.constants() == KernelSpec(Effects()).constants():
-        return kernel_template
-    source = TEMPLATE_PATH.read_text()
-    for name, value in spec.constants().items():
-        source, count = re.subn(rf"^{name} = (True|False)$", f"{name} = {value}", source, flags=re.M)
-        if count != 1:
-            raise RuntimeError(f"kernel template has no unique constant {name}")
-    digest = hashlib.sha256(source.encode()).hexdigest()[:12]
-    folder = kernel_dir()
+    """Package of kernels specialised for ``spec`` (compile-time effect constants).
+
+    A copy of :mod:`simcore.kernels` in ``kernel_dir()``, named after the spec and a digest of its
+    files and of the modules whose laws they inline: an edit of any of them is a new package, so
+    numba's cache (which checks only each function's own file) never serves stale machine code.
+    Also for the all-on spec, for the same reason: the template itself is never run.
+    """
+    sources = kernel_sources(spec)
+    digest = hashlib.sha256()
+    for name, text in sorted(sources.items()):
+        digest.update(name.encode() + b"\0" + text.encode() + b"\0")
+    for path in TEMPLATE_DEPENDS:
+        digest.update(path.read_bytes())
+    name = f"ringshear_kernels_{spec.key}_{digest.hexdigest()[:12]}"
+    folder = kernel_dir() / name
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"ringshear_step_{spec.key}_{digest}.py"
-    if not path.exists() or path.read_text() != source:
-        tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-        tmp.write_text(source)
-        os.replace(tmp, path)
-    name = f"ringshear_step_{spec.key}_{digest}"
-    module_spec = importlib.util.spec_from_file_location(name, path)
+    for file_name, text in sources.items():
+        path = folder / file_name
+        if not path.exists() or path.read_text() != text:
+            tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+            tmp.write_text(text)
+            os.replace(tmp, path)
+    module_spec = importlib.util.spec_from_file_location(name, folder / "__init__.py",
+                                                         submodule_search_locations=[str(folder)])
     module = importlib.util.module_from_spec(module_spec)
     sys.modules[name] = module
     module_spec.loader.exec_module(module)
@@ -158,17 +184,19 @@ class State:
 
 def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None,
                 skin: float | None = None) -> np.ndarray:
-    kt = kernel_template
-    m, g, sh = scene.material, scene.geometry, scene.shear
-    P = np.zeros(kt.N_PARAMS)
-    P[kt.K_N], P[kt.GAMMA_N], P[kt.K_T], P[kt.GAMMA_T], P[kt.MU] = m.k_n, m.gamma_n, m.k_t, m.gamma_t, m.mu
-    P[kt.G] = 9.81
-    P[kt.R_I], P[kt.R_S], P[kt.R_O] = g.R_i, g.R_s, g.R_o
-    P[kt.OMEGA] = sh.omega_o
-    P[kt.THETA] = g.wedge_angle
-    P[kt.DT] = scene.numerics.dt if dt is None else dt
-    P[kt.REBUILD_DISP] = 0.4 * (scene.numerics.skin if skin is None else skin) * m.radius_max
-    P[kt.DAMP_SCALE] = damp_scale
+    """The kernels' parameter vector (slots of :mod:`simcore.kernels.layout`, SI units) for ``scene``."""
+    lay = layout
+    mat, geo, shear = scene.material, scene.geometry, scene.shear
+    P = np.zeros(lay.N_PARAMS)
+    P[lay.K_N], P[lay.GAMMA_N], P[lay.K_T], P[lay.GAMMA_T], P[lay.MU] = (mat.k_n, mat.gamma_n, mat.k_t, mat.gamma_t,
+                                                                          mat.mu)
+    P[lay.G] = GRAVITY_ACCELERATION
+    P[lay.R_I], P[lay.R_S], P[lay.R_O] = geo.R_i, geo.R_s, geo.R_o
+    P[lay.OMEGA] = shear.omega_o
+    P[lay.THETA] = geo.wedge_angle
+    P[lay.DT] = scene.numerics.dt if dt is None else dt
+    P[lay.REBUILD_DISP] = 0.4 * (scene.numerics.skin if skin is None else skin) * mat.radius_max
+    P[lay.DAMP_SCALE] = damp_scale
     return P
 
 
@@ -183,12 +211,12 @@ class Simulator:
         self.scene = scene
         self.state = state
         self.spec = spec or KernelSpec.for_scene(scene)
-        self.k = make_kernels(self.spec)
+        self.kernels = make_kernels(self.spec)
         self.threads = threads or scene.numerics.threads
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
         self.P = make_params(scene, damp_scale, dt, skin)
         if omega is not None:
-            self.P[kernel_template.OMEGA] = omega
+            self.P[layout.OMEGA] = omega
         self.skin = (scene.numerics.skin if skin is None else skin) * scene.material.radius_max
         n = state.n
         eff = self.spec.effects
@@ -202,7 +230,7 @@ class Simulator:
         if eff.rotation:
             self.inv_inertia[: state.n_mobile] = 1.0 / (0.4 * state.mass[: state.n_mobile]
                                                         * state.radius[: state.n_mobile] ** 2)
-        rot_groups = (2, 4) if eff.rotating_walls else ()
+        rot_groups = ROTATING_GROUPS if eff.rotating_walls else ()
         self.glued_rot = np.isin(state.glued[state.n_mobile:], rot_groups)
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n if eff.rotation else 0, 3))
@@ -211,7 +239,7 @@ class Simulator:
         rows = aligned_zeros((self.threads, n, 8 if eff.rotation else 4))
         self.fbuf = rows[:, :, 0:3]
         self.tbuf = rows[:, :, 3:6] if eff.rotation else np.zeros((self.threads, 0, 3))
-        self.acc = np.zeros((self.threads, kernel_template.N_ACC))
+        self.acc = np.zeros((self.threads, layout.N_ACC))
         self.energy = np.zeros(2)  # dissipated, wall work (J) since the start of this simulator
         self.start = np.zeros(n + 1, np.int64)
         self.nbr = np.zeros(0, np.int64)
@@ -230,60 +258,47 @@ class Simulator:
     # --- neighbour list ---------------------------------------------------------
     def _wrap(self) -> np.ndarray:
         """Bring every particle's azimuth into [0, theta); returns the turns applied per particle."""
-        st = self.state
-        turns = np.zeros(st.n, np.int64)
-        if not self.spec.periodic or st.n == 0:
+        state = self.state
+        turns = np.zeros(state.n, np.int64)
+        if not self.spec.periodic or state.n == 0:
             return turns
         theta = self.scene.geometry.wedge_angle
-        phi = np.mod(np.arctan2(st.pos[:, 1], st.pos[:, 0]), 2 * np.pi)
+        phi = np.mod(np.arctan2(state.pos[:, 1], state.pos[:, 0]), 2 * np.pi)
         n_wedges = round(2 * np.pi / theta)
         k = np.floor(phi / theta).astype(np.int64)
         k = np.where(k > n_wedges // 2, k - n_wedges, k)
-        k[st.n_mobile:][~self.glued_rot] = 0
+        k[state.n_mobile:][~self.glued_rot] = 0
         moved = np.nonzero(k)[0]
         if moved.size == 0:
             return turns
         turns[moved] = k[moved]
         ang = -k[moved] * theta
-        c, s = np.cos(ang), np.sin(ang)
-
-        def rot(a):
-            x, y = a[moved, 0].copy(), a[moved, 1].copy()
-            a[moved, 0] = c * x - s * y
-            a[moved, 1] = s * x + c * y
-
-        rot(st.pos)
-        rot(st.vel)
+        vectors = [state.pos, state.vel, self.force]
         if self.spec.effects.rotation:
-            rot(st.spin)
-            rot(self.force)
-            rot(self.torque)
-        else:
-            rot(self.force)
+            vectors += [state.spin, self.torque]
+        for a in vectors:
+            a[moved] = rotated_about_z(a[moved], ang)
         if self.spec.effects.friction:
-            mob = moved[moved < st.n_mobile]
-            if mob.size:
-                cm, sm = np.cos(-turns[mob] * theta), np.sin(-turns[mob] * theta)
+            mob = moved < state.n_mobile
+            if mob.any():
                 for w in range(3):
-                    x, y = self.wall_spring[mob, w, 0].copy(), self.wall_spring[mob, w, 1].copy()
-                    self.wall_spring[mob, w, 0] = cm * x - sm * y
-                    self.wall_spring[mob, w, 1] = sm * x + cm * y
-        glued_moved = moved[moved >= st.n_mobile] - st.n_mobile
-        st.glued_turns[glued_moved] += turns[moved[moved >= st.n_mobile]]
+                    self.wall_spring[moved[mob], w] = rotated_about_z(self.wall_spring[moved[mob], w], ang[mob])
+        glued_moved = moved[moved >= state.n_mobile] - state.n_mobile
+        state.glued_turns[glued_moved] += turns[moved[moved >= state.n_mobile]]
         return turns
 
     def rebuild(self) -> None:
         from simcore.neighbours import build_verlet, transfer_history
 
         turns = self._wrap()
-        st = self.state
-        start, nbr, shift = build_verlet(st.pos, st.radius, st.n_mobile, self.skin,
+        state = self.state
+        start, nbr, shift = build_verlet(state.pos, state.radius, state.n_mobile, self.skin,
                                          self.scene.geometry.wedge_angle, self.spec.periodic)
         if self.spec.effects.friction:
-            self.spring = transfer_history(self.start, self.nbr, self.spring, start, nbr, turns,
+            self.spring = transfer_history(self.start, self.nbr, self.shift, self.spring, start, nbr, shift, turns,
                                            self.scene.geometry.wedge_angle)
         self.start, self.nbr, self.shift = start, nbr, shift
-        self.pos_built = st.pos.copy()
+        self.pos_built = state.pos.copy()
         self.blocks = self._blocks()
         self.rebuilds += 1
 
@@ -298,63 +313,73 @@ class Simulator:
         return np.maximum.accumulate(blocks)
 
     # --- stepping -------------------------------------------------------------------
-    def _args_forces(self, P):
-        st = self.state
-        return (st.pos, st.vel, st.spin, st.radius, st.n_mobile, self.start, self.nbr, self.shift, self.spring,
-                self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc, P)
+    # the kernels' records (simcore.kernels.layout), made afresh per call: rebuilds, wrapping and restores
+    # replace the arrays they hold
+    def particles(self) -> Particles:
+        state = self.state
+        return Particles(state.pos, state.vel, state.spin, self.force, self.torque, state.radius, self.inv_mass,
+                         self.inv_inertia, state.n_mobile)
+
+    def glued(self) -> Glued:
+        return Glued(self.state.glued_ref, self.glued_rot, self.state.glued_turns)
+
+    def contacts(self) -> Contacts:
+        return Contacts(self.start, self.nbr, self.shift, self.spring, self.wall_spring, self.pos_built, self.blocks)
+
+    def buffers(self) -> Buffers:
+        return Buffers(self.fbuf, self.tbuf, self.acc)
+
+    def compute_forces(self, P: np.ndarray) -> None:
+        """The forces at the current positions into the thread buffers (see simcore.kernels.forces)."""
+        state = self.state
+        self.kernels.compute_forces(state.pos, state.vel, state.spin, state.radius, state.n_mobile, self.contacts(),
+                                    self.buffers(), P)
 
     def _initial_forces(self) -> None:
         P0 = self.P.copy()
-        P0[kernel_template.DT] = 0.0  # springs do not grow, nothing is dissipated
+        P0[layout.DT] = 0.0  # springs do not grow, nothing is dissipated
         if self.state.n_glued and self.spec.effects.rough_walls:
-            self.k.place_glued(self.state.pos, self.state.vel, self.state.spin, self.state.n_mobile,
-                               self.state.glued_ref, self.glued_rot, self.state.glued_turns, self.P,
-                               self.state.time, self.pos_built)
-        self.k.compute_forces(*self._args_forces(P0))
-        self.k._reduce_and_kick(self.state.vel, self.state.spin, self.inv_mass, self.inv_inertia,
-                                self.state.n_mobile, self.fbuf, self.tbuf, self.force, self.torque, P0, 0.0)
+            self.kernels.place_glued(self.particles(), self.glued(), self.pos_built, self.P, self.state.time)
+        self.compute_forces(P0)
+        self.kernels.reduce_and_kick(self.particles(), self.buffers(), P0, 0.0)
 
     def run(self, n_steps: int) -> None:
         """Advance exactly ``n_steps`` time steps (rebuilding the neighbour list when needed)."""
-        st = self.state
         done = 0
-        dt = self.P[kernel_template.DT]
+        dt = self.P[layout.DT]
         while done < n_steps:
-            status, steps, particle = self.k.advance(
-                st.pos, st.vel, st.spin, self.force, self.torque, st.radius, st.mass, self.inv_mass,
-                self.inv_inertia, st.n_mobile, st.glued_ref, self.glued_rot, st.glued_turns, self.start, self.nbr,
-                self.shift, self.spring, self.wall_spring, self.blocks, self.fbuf, self.tbuf, self.acc,
-                self.energy, self.pos_built, self.P, self.time_origin, self.step_count, n_steps - done, 50)
+            status, steps, particle = self.kernels.advance(
+                self.particles(), self.glued(), self.contacts(), self.buffers(), self.energy, self.P,
+                self.time_origin, self.step_count, n_steps - done, 50)
             done += steps
             self.step_count += steps
-            st.time = self.time_origin + self.step_count * dt
+            self.state.time = self.time_origin + self.step_count * dt
             if status == Status.NEED_REBUILD:
                 self.rebuild()
             elif status != Status.OK:
                 self._fail(Status(status), particle)
 
     def _fail(self, status: Status, particle: int) -> None:
-        st = self.state
+        state = self.state
         if particle < 0:
-            bad = np.nonzero(~np.isfinite(st.pos).all(axis=1) | ~np.isfinite(st.vel).all(axis=1))[0]
+            bad = np.nonzero(~np.isfinite(state.pos).all(axis=1) | ~np.isfinite(state.vel).all(axis=1))[0]
             particle = int(bad[0]) if bad.size else -1
         where = ""
         if particle >= 0:
-            x = st.pos[particle]
-            where = (f" particle {particle} (radius {st.radius[particle]:.4g} m) at x = {x.tolist()} m, "
-                     f"v = {st.vel[particle].tolist()} m s-1")
+            x = state.pos[particle]
+            where = (f" particle {particle} (radius {state.radius[particle]:.4g} m) at x = {x.tolist()} m, "
+                     f"v = {state.vel[particle].tolist()} m s-1")
         what = {Status.NONFINITE: "a non-finite position or velocity (NaN/inf)",
                 Status.ESCAPED: "a particle outside the cell"}.get(status, status.name)
-        raise SimulationError(f"simulation stopped at step {self.step_count} (t = {st.time:.6g} s): {what};{where}. "
+        raise SimulationError(f"simulation stopped at step {self.step_count} (t = {state.time:.6g} s): {what};{where}. "
                               "Usually the time step is too large for the stiffness, or overlaps were huge.",
                               step=self.step_count, particle=particle)
 
     # --- measurements -----------------------------------------------------------------
     def contact_state(self) -> tuple[float, float, int]:
         """(elastic energy J, largest overlap m, number of contacts) now: one pass over the contacts."""
-        st = self.state
-        e_el, ov_max, n_c = self.k.contact_state(st.pos, st.radius, st.n_mobile, self.start, self.nbr, self.shift,
-                                                 self.spring, self.wall_spring, self.P)
+        state = self.state
+        e_el, ov_max, n_c = self.kernels.contact_state(state.pos, state.radius, state.n_mobile, self.contacts(), self.P)
         return float(e_el), float(ov_max), int(n_c)
 
     @property
@@ -370,8 +395,11 @@ class Simulator:
         return self.contact_state()[2]
 
     def kinetic_potential(self) -> tuple[float, float]:
-        st = self.state
-        return self.k.kinetic_potential(st.vel, st.spin, st.pos, st.mass, st.radius, st.n_mobile, self.P)
+        """(kinetic, potential energy) of the mobile particles, J: a fixed-order sum (same state, same bits)."""
+        state = self.state
+        ke, pe = self.kernels.kinetic_potential(state.vel, state.spin, state.pos, state.mass, state.radius,
+                                                state.n_mobile, self.P)
+        return float(ke), float(pe)
 
     def energy_record(self) -> dict:
         ke, pe = self.kinetic_potential()
@@ -382,30 +410,30 @@ class Simulator:
 
     def snapshot_record(self) -> dict:
         """Per-particle state and contact reductions for one snapshot (see simcore.ncio)."""
-        st = self.state
-        n = st.n
+        state = self.state
+        n = state.n
         cp = np.zeros(n, np.int16)
         cw = np.zeros(n, np.int16)
         fabric = np.zeros((n, 6))
         mom_n = np.zeros((n, 6))
         mom_f = np.zeros((n if self.spec.effects.friction else 0, 9))
-        self.k.measure(st.pos, st.vel, st.spin, st.radius, st.n_mobile, self.start, self.nbr, self.shift,
-                       self.spring, self.wall_spring, self.P, cp, cw, fabric, mom_n, mom_f)
-        rec = {"time": st.time, "position": st.pos.copy(), "velocity": st.vel.copy(), "contacts_particle": cp,
+        self.kernels.measure(state.pos, state.radius, state.n_mobile, self.contacts(), self.P, cp, cw, fabric, mom_n,
+                             mom_f)
+        rec = {"time": state.time, "position": state.pos.copy(), "velocity": state.vel.copy(), "contacts_particle": cp,
                "contacts_wall": cw, "fabric": fabric, "stress_moment_normal": mom_n,
                "overlap_max": self.overlap_max}
         if self.spec.effects.rotation:
-            rec["spin"] = st.spin.copy()
+            rec["spin"] = state.spin.copy()
         if self.spec.effects.friction:
             rec["stress_moment"] = mom_f
         return rec
 
     # --- checkpoints ----------------------------------------------------------------------
     def checkpoint_arrays(self) -> dict:
-        st = self.state
-        return {"pos": st.pos, "vel": st.vel, "spin": st.spin, "radius": st.radius, "mass": st.mass,
-                "glued": st.glued, "n_mobile": np.array(st.n_mobile), "glued_ref": st.glued_ref,
-                "glued_turns": st.glued_turns, "time": np.array(st.time), "force": self.force,
+        state = self.state
+        return {"pos": state.pos, "vel": state.vel, "spin": state.spin, "radius": state.radius, "mass": state.mass,
+                "glued": state.glued, "n_mobile": np.array(state.n_mobile), "glued_ref": state.glued_ref,
+                "glued_turns": state.glued_turns, "time": np.array(state.time), "force": self.force,
                 "torque": self.torque, "energy": self.energy, "start": self.start, "nbr": self.nbr,
                 "shift": self.shift, "spring": self.spring, "wall_spring": self.wall_spring,
                 "pos_built": self.pos_built, "step_count": np.array(self.step_count),
@@ -413,10 +441,10 @@ class Simulator:
                 "rebuilds": np.array(self.rebuilds)}
 
     def restore(self, arrays: dict) -> None:
-        st = self.state
+        state = self.state
         for name in ("pos", "vel", "spin", "glued_ref", "glued_turns"):
-            setattr(st, name, np.array(arrays[name]))
-        st.time = float(arrays["time"])
+            setattr(state, name, np.array(arrays[name]))
+        state.time = float(arrays["time"])
         self.force, self.torque, self.energy = (np.array(arrays[k]) for k in ("force", "torque", "energy"))
         self.start, self.nbr, self.shift = (np.array(arrays[k]) for k in ("start", "nbr", "shift"))
         self.spring, self.wall_spring = np.array(arrays["spring"]), np.array(arrays["wall_spring"])

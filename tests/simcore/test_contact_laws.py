@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from simcore.geometry import GRAVITY_ACCELERATION as G
 from simcore.scene import contact_time, particle_mass, restitution
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene, tangential
 
@@ -107,7 +108,7 @@ def test_particle_at_rest_on_bottom_has_overlap_mg_over_k():
     sim.run(40000)  # 0.2 s, many damping times
     m = particle_mass(A, 2000.0)
     overlap = A - sim.state.pos[0, 2]
-    assert overlap == pytest.approx(m * 9.81 / K, rel=1e-2)
+    assert overlap == pytest.approx(m * G / K, rel=1e-2)
     assert abs(sim.state.vel[0, 2]) < 1e-6
 
 
@@ -116,7 +117,7 @@ def test_sliding_sphere_ends_rolling_at_five_sevenths():
     phi = 0.7
     v0 = 0.02
     m = particle_mass(A, 2000.0)
-    z0 = A - m * 9.81 / K
+    z0 = A - m * G / K
     sim = make_sim(sc, [at_azimuth(0.05, phi, z0)], A, vel=[v0 * tangential(phi)])
     sim.run(20000)  # 0.1 s; sliding lasts 2 v0 / (7 mu g) = 1.5 ms
     v = np.linalg.norm(sim.state.vel[0, :2])
@@ -135,7 +136,7 @@ def test_coulomb_limit_holds_at_every_step_of_an_oblique_wall_impact(mu):
     touched = 0
     for _ in range(3000):
         sim.run(1)
-        f_wall = sim.force[0] + np.array([0, 0, m * 9.81])  # force minus gravity = wall force
+        f_wall = sim.force[0] + np.array([0, 0, m * G])  # force minus gravity = wall force
         fn, ft = f_wall[2], np.linalg.norm(f_wall[:2])
         if fn > 0:
             touched += 1
@@ -167,7 +168,7 @@ def test_coulomb_limit_pair_oblique_impact():
 def test_particle_with_more_contacts_than_a_batch_gets_every_force():
     """A big sphere touched by 2.5 batches of small ones (its neighbour-list row outgrows the kernel's
     contact batch): every contact's force k delta n reaches both partners."""
-    from simcore.kernel_template import BATCH
+    from simcore.kernels.forces import BATCH
 
     sc = free_space_scene(friction=True)
     big, small, delta = 8.0e-3, 0.5e-3, 1.0e-5

@@ -63,7 +63,7 @@ def test_a_run_gives_the_same_numbers_however_it_is_split_into_calls(friction):
     """advance() fuses the end of one step with the start of the next except at the end of a call, and the
     time is origin + steps x dt, not a sum: one call of 2 000 steps and 2 000 calls of one step agree
     bitwise, also with glued particles turning with the rotating bottom."""
-    from simcore import kernel_template
+    from simcore.kernels import layout
     from simcore.ncio import GLUED_BOTTOM_ROTATING
 
     rng = np.random.default_rng(5)
@@ -84,7 +84,7 @@ def test_a_run_gives_the_same_numbers_however_it_is_split_into_calls(friction):
         assert np.array_equal(getattr(whole.state, name), getattr(pieces.state, name)), name
     assert np.array_equal(whole.energy, pieces.energy)
     assert np.array_equal(whole.force, pieces.force)
-    assert whole.state.time == pieces.state.time == 2000 * whole.P[kernel_template.DT]
+    assert whole.state.time == pieces.state.time == 2000 * whole.P[layout.DT]
 
 
 def test_frictionless_scene_allocates_no_history_and_no_spins():
@@ -98,7 +98,8 @@ def test_frictionless_scene_allocates_no_history_and_no_spins():
     assert sim.state.spin.size == 0 and sim.torque.size == 0
     module = make_kernels(sim.spec)
     assert module.FRICTION is False and module.ROTATION is False
-    assert "FRICTION = False" in open(module.__file__).read()
+    assert "FRICTION = False" in open(module.effects.__file__).read()
+    assert module.forces.FRICTION is False and module.measurement.ROTATION is False  # every module of the copy
 
 
 @pytest.fixture(scope="module")
@@ -108,9 +109,22 @@ def tiny_packing(tmp_path_factory):
     return out
 
 
-def _arrays(path, names):
+def _arrays(path, names=None):
+    """The variables ``names`` of a file (all of them if None), and its global attributes."""
     with netCDF4.Dataset(path) as ds:
-        return {n: np.array(ds[n][:]) for n in names if n in ds.variables}, {k: ds.getncattr(k) for k in ds.ncattrs()}
+        names = list(ds.variables) if names is None else [n for n in names if n in ds.variables]
+        return {n: np.array(ds[n][:]) for n in names}, {k: ds.getncattr(k) for k in ds.ncattrs()}
+
+
+def assert_same_variables(ref_path, path):
+    """Every variable of two shear files bitwise equal: particle state, contact sums and energy records."""
+    a, _ = _arrays(ref_path)
+    b, attrs = _arrays(path)
+    assert set(a) == set(b)
+    assert {"kinetic_energy", "dissipated_energy", "wall_work", "elastic_energy", "potential_energy"} <= set(a)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    return attrs
 
 
 def test_packing_has_measured_height_glued_particles_and_is_reproducible(tiny_packing, tmp_path):
@@ -175,11 +189,7 @@ def test_killed_run_resumes_from_checkpoint_bitwise(tiny_packing, tmp_path):
     assert (tmp_path / "resumed.nc.part").exists() and not out.exists()
     assert (tmp_path / "resumed.nc.checkpoint" / "checkpoint.npz").exists()
     run_shear(sc, tiny_packing, out, log=lambda *_: None)
-    a, _ = _arrays(ref, VARS)
-    b, attrs = _arrays(out, VARS)
-    assert attrs["resumed"] == 1
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert assert_same_variables(ref, out)["resumed"] == 1
     assert not (tmp_path / "resumed.nc.checkpoint").exists()
 
 
@@ -208,11 +218,7 @@ def test_sigterm_checkpoints_and_the_rerun_resumes_bitwise(tiny_packing, tmp_pat
     long_ref = tmp_path / "long_ref.nc"
     run_shear(sc.replace(shear={"duration": 0.4}), tiny_packing, long_ref, log=lambda *_: None)
     run_shear(sc.replace(shear={"duration": 0.4}), tiny_packing, out, log=lambda *_: None)
-    a, _ = _arrays(long_ref, VARS)
-    b, attrs = _arrays(out, VARS)
-    assert attrs["resumed"] == 1
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert assert_same_variables(long_ref, out)["resumed"] == 1
 
 
 def test_damaged_partial_file_is_not_resumed_but_rerun(tiny_packing, tmp_path):
@@ -227,7 +233,4 @@ def test_damaged_partial_file_is_not_resumed_but_rerun(tiny_packing, tmp_path):
     assert any("starting afresh" in m for m in messages)
     ref = tmp_path / "ref2.nc"
     run_shear(sc, tiny_packing, ref, log=lambda *_: None)
-    a, _ = _arrays(ref, VARS)
-    b, _ = _arrays(out, VARS)
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert_same_variables(ref, out)

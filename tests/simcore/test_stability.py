@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from simcore.geometry import GRAVITY_ACCELERATION
 from simcore.step import SimulationError
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene
 
@@ -81,7 +82,7 @@ def test_extreme_friction_is_stable(mu, rng):
     sim.run(20000)
     assert np.all(np.isfinite(sim.state.vel))
     # nothing can fall faster than from the top of the block: sqrt(2 g h) + the initial speeds
-    assert float(np.linalg.norm(sim.state.vel, axis=1).max()) < math.sqrt(2 * 9.81 * 8 * a) + 0.3
+    assert float(np.linalg.norm(sim.state.vel, axis=1).max()) < math.sqrt(2 * GRAVITY_ACCELERATION * 8 * a) + 0.3
     assert sim.overlap_max < 0.1 * a
 
 
