@@ -39,11 +39,11 @@ from simcore.scene import load_scene  # noqa: E402
 from simcore.step import Simulator  # noqa: E402
 
 PAPER_SCENE = {"name": "bench_paper", "filling": {"n_mobile": 34519, "seed": 1},
-               "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+               "preparation": {"max_time": 1.5, "skin": 0.35}, "numerics": {"threads": 2}}  # skin: the wedge rule
 # a 15-degree wedge of about the paper's height (R_i = 0.0314 m: the narrowest wedge the seam allows at R_i)
 WEDGE_SCENE = {"name": "bench_wedge15", "filling": {"n_mobile": 5000, "seed": 3},
                "geometry": {"R_i": 0.0314, "wedge_angle_deg": 15.0},
-               "preparation": {"max_time": 1.5}, "numerics": {"threads": 2}}
+               "preparation": {"max_time": 1.5, "skin": 0.35}, "numerics": {"threads": 2}}  # skin: the wedge rule
 SIZE_COPIES = (1, 2, 3, 6, 12)
 
 

@@ -15,7 +15,7 @@
 scene_defaults:
   geometry: {R_i: 0.016, R_s: 0.085, R_o: 0.110, wedge_angle_deg: 30.0}
   shear: {f_o: 0.1, duration: 4.0, snapshot_interval: 0.05, energy_interval: 0.01, checkpoint_interval: 1.0}
-  preparation: {max_time: 0.6, dt_factor: 1.0}
+  preparation: {max_time: 0.6, dt_factor: 1.0, skin: 0.35}  # skin: at most 0.38 in the 30-degree wedge at R_i = 0.016 m
   numerics: {dt: 2.0e-5}
 analysis:
   t_start: 1.0

@@ -19,6 +19,7 @@ scene_defaults:
   preparation:
     max_time: 0.3
     dt_factor: 1.0
+    skin: 0.3          # the settling list obeys the wedge rule too: a 15-degree point fits below R_s
   numerics:
     dt: 2.0e-5
 analysis:

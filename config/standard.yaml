@@ -28,6 +28,7 @@ scene_defaults:
   preparation:
     max_time: 0.6
     dt_factor: 1.0     # dt is already near the stability limit; no larger settling step
+    skin: 0.35         # the wedge's periodic images allow at most 0.38 (R_i sin(15 deg) = 4.1 mm)
   numerics:
     dt: 2.0e-5
 scene_overrides: {}

@@ -347,11 +347,8 @@ def _check_cross_fields(s: dict) -> None:
             "allowed: radius_min <= radius_max (m)")
     a_max = m["radius_max"]
     if round(n_wedges) > 1:
-        # The shearing skin only, as before. The settling skin (preparation.skin, default 1.0) is not checked
-        # yet: with it the rule refuses the default, standard and accuracy profiles, both test fixtures and
-        # the engine benchmark's wedge (R_i sin(angle/2) = 4.1-5.2 mm < 6 mm); adding it is one entry here,
-        # {"preparation.skin": s["preparation"]["skin"]}, once those scenes set a settling skin that fits.
-        _check_wedge_size(g, a_max, {"numerics.skin": num["skin"]})
+        # both Verlet lists: the shearing one (numerics.skin) and the settling one (preparation.skin)
+        _check_wedge_size(g, a_max, {"numerics.skin": num["skin"], "preparation.skin": s["preparation"]["skin"]})
     if g["R_o"] - g["R_i"] < 4.0 * a_max:
         raise SceneError(
             f"scene: geometry R_o - R_i = {g['R_o'] - g['R_i']:.3g} m: allowed: at least 4 radius_max "

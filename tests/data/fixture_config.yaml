@@ -22,6 +22,9 @@ scene_defaults:
   preparation:
     max_time: 0.3
     dt_factor: 1.0
+    # added after the committed fixture was made (report_fixture/config.yaml is the config it was made with):
+    # the wedge rule now holds for the settling skin too, and this wedge allows at most 0.72
+    skin: 0.7
   numerics:
     dt: 2.0e-5
 scene_overrides: {}

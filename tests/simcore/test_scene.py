@@ -151,8 +151,21 @@ def test_the_wedge_rule_names_the_skin_and_the_smallest_inner_radius():
     r_min = smallest_inner_radius(15.0, 1.5e-3, 0.3)  # numerics.skin 0.3, a_max 1.5 mm
     assert r_min == pytest.approx(2 * 1.5e-3 * 1.3 / math.sin(math.radians(7.5)))
     geometry = {"wedge_angle_deg": 15.0, "R_s": 0.085, "R_o": 0.110}
-    load_scene({"geometry": {**geometry, "R_i": 1.001 * r_min}})
+    settle = {"skin": 0.3}  # the settling list is held to the same rule: here no wider than the shearing one
+    load_scene({"geometry": {**geometry, "R_i": 1.001 * r_min}, "preparation": settle})
     with pytest.raises(SceneError) as err:
-        load_scene({"geometry": {**geometry, "R_i": 0.999 * r_min}})
+        load_scene({"geometry": {**geometry, "R_i": 0.999 * r_min}, "preparation": settle})
     msg = str(err.value)
     assert "too narrow" in msg and "numerics.skin = 0.3" in msg and f"R_i >= {r_min:.4g} m" in msg
+
+
+def test_the_wedge_rule_holds_for_the_settling_skin_too():
+    from simcore.scene import smallest_inner_radius
+
+    geometry = {"wedge_angle_deg": 15.0, "R_s": 0.085, "R_o": 0.110}
+    r_settle = smallest_inner_radius(15.0, 1.5e-3, 1.0)  # the default preparation.skin, 1 a_max
+    load_scene({"geometry": {**geometry, "R_i": 1.001 * r_settle}})
+    with pytest.raises(SceneError) as err:  # wide enough for the shearing skin 0.3, not for the settling 1.0
+        load_scene({"geometry": {**geometry, "R_i": 0.999 * r_settle}})
+    assert "preparation.skin = 1" in str(err.value) and "preparation.skin <=" in str(err.value)
+    load_scene({"geometry": {**geometry, "R_i": 0.999 * r_settle}, "preparation": {"skin": 0.9}})

@@ -70,7 +70,7 @@ def test_knob_scenes():
     assert acc.field_settings(cfg, "acc_win4")["t_end"] == pytest.approx(0.06 + 4 * 0.02)
     assert acc.field_settings(cfg, "acc_bin0.004")["dr"] == 0.004
     w = acc.full_scene(cfg, "acc_wedge15")
-    cutoff = 2 * w.material.radius_max * (1 + w.numerics.skin)
+    cutoff = 2 * w.material.radius_max * (1 + max(w.numerics.skin, w.preparation.skin))
     assert w.geometry.R_i * math.sin(math.radians(7.5)) > cutoff and w.geometry.R_i >= ref.geometry.R_i
     # the prepare string carries the packing point's name; the shear string the point's own
     assert json.loads(acc.scene_json(cfg, "acc_fo2", "prepare")) == \

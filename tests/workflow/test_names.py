@@ -118,7 +118,8 @@ def test_rule_code_is_the_import_closure_of_the_module_it_calls():
     assert {"analysis/fields.py", "analysis/cg.py", "analysis/continuum.py", "simcore/ncio.py"} <= set(fields)
     assert "analysis/accuracy/__init__.py" not in fields and "analysis/figures.py" not in fields
     shear = rw.module_closure(ROOT, "simcore.shear")
-    assert {"simcore/kernel_template.py", "simcore/contact.py", "simcore/scene.schema.yaml"} <= set(shear)
+    assert {"simcore/kernels/forces.py", "simcore/kernels/integration.py", "simcore/kernels/measurement.py",
+            "simcore/contact.py", "simcore/scene.schema.yaml"} <= set(shear)
     assert "simcore/cli.py" not in shear and not any(f.startswith("analysis/") for f in shear)
 
 

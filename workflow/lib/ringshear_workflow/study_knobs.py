@@ -123,10 +123,11 @@ def apply_wedge_angle_deg(setup: Setup, v: float) -> Setup:
     from simcore.scene import smallest_inner_radius
 
     scene = _probe(setup.partial)
-    g, m, num = scene.geometry, scene.material, scene.numerics
+    g, m = scene.geometry, scene.material
+    skin = max(scene.numerics.skin, scene.preparation.skin)  # the rule holds for the settling skin too
     r_i = g.R_i
     if round(360.0 / v) > 1:
-        r_i = max(g.R_i, WEDGE_R_I_MARGIN * smallest_inner_radius(v, m.radius_max, num.skin))
+        r_i = max(g.R_i, WEDGE_R_I_MARGIN * smallest_inner_radius(v, m.radius_max, skin))
     return _replace(setup, partial=deep_merge(setup.partial, {"geometry": {"wedge_angle_deg": v,
                                                                                 "R_i": round(r_i, 6)}}))
 
