@@ -74,6 +74,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_engine import PAPER_SCENE, median_rate, packing  # noqa: E402
+from simcore.geometry import GRAVITY_ACCELERATION  # noqa: E402
 from simcore.prepare import load_packing  # noqa: E402
 from simcore.scene import particle_mass, scene_from_json  # noqa: E402
 from simcore.step import Simulator  # noqa: E402
@@ -208,24 +209,25 @@ def ringshear_rate(path: Path, mu: float, threads: int, steps: int, repeats: int
 
 def seam_contacts(sim) -> float:
     """Contacts per mobile particle that cross ringshear's periodic seam (LAMMPS has a flat wall there)."""
-    st, theta = sim.state, sim.scene.geometry.wedge_angle
-    i = np.repeat(np.arange(st.n), np.diff(sim.start))
+    state, theta = sim.state, sim.scene.geometry.wedge_angle
+    i = np.repeat(np.arange(state.n), np.diff(sim.start))
     j, sh = sim.nbr, sim.shift.astype(float)
     c, s = np.cos(sh * theta), np.sin(sh * theta)
-    pj = np.stack([c * st.pos[j, 0] - s * st.pos[j, 1], s * st.pos[j, 0] + c * st.pos[j, 1], st.pos[j, 2]], 1)
-    touch = (sh != 0) & (np.linalg.norm(st.pos[i] - pj, axis=1) < st.radius[i] + st.radius[j])
-    return float(np.sum(touch * ((i < st.n_mobile).astype(int) + (j < st.n_mobile)))) / st.n_mobile
+    x, y = state.pos[j, 0], state.pos[j, 1]
+    pj = np.stack([c * x - s * y, s * x + c * y, state.pos[j, 2]], 1)
+    touch = (sh != 0) & (np.linalg.norm(state.pos[i] - pj, axis=1) < state.radius[i] + state.radius[j])
+    return float(np.sum(touch * ((i < state.n_mobile).astype(int) + (j < state.n_mobile)))) / state.n_mobile
 
 
 def ring_quantities(sim) -> dict:
-    st, mat = sim.state, sim.scene.material
-    nm = st.n_mobile
+    state, mat = sim.state, sim.scene.material
+    nm = state.n_mobile
     rec = sim.snapshot_record()
-    a, z, vz = st.radius[:nm], st.pos[:nm, 2], st.vel[:nm, 2]
+    a, z, vz = state.radius[:nm], state.pos[:nm, 2], state.vel[:nm, 2]
     f = mat.k_n * (a - z) - mat.gamma_n * vz
     return {"contacts": float(np.mean(rec["contacts_particle"][:nm])), "seam": seam_contacts(sim),
             "wall_contacts": float(np.mean(rec["contacts_wall"][:nm])),
-            "F_glued": -float(sim.force[nm:][st.glued[nm:] >= 3, 2].sum()),
+            "F_glued": -float(sim.force[nm:][state.glued[nm:] >= 3, 2].sum()),
             "F_plane": float(np.sum(np.where((z < a) & (f > 0), f, 0.0)))}
 
 
@@ -277,7 +279,7 @@ def main(argv=None) -> None:
     work.mkdir(parents=True, exist_ok=True)
     data = work / f"{path.stem}.data"
     write_data(state, data, scene.material.density)
-    weight = float(state.mass[: state.n_mobile].sum()) * 9.81
+    weight = float(state.mass[: state.n_mobile].sum()) * GRAVITY_ACCELERATION
     print(f"packing {path.name}: {state.n_mobile} mobile + {state.n_glued} glued = {state.n} particles; "
           f"{args.repeats} x {args.steps} steps; load average before {load0[0]:.2f} on {os.cpu_count()} cores",
           flush=True)

@@ -171,12 +171,12 @@ def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method, weighting
     a = 2 * math.sqrt(2) * radius * (1 - 1e-4)
     pos = fcc_positions(a, 0.03, 0.09, 0.0, height, wedge, z0=a / 4)
     ds, rec = engine_snapshot(pos, radius)
-    st = FieldSettings(method=method, dr=5e-3, dz=a, width=1.5e-3, z_max=height + radius,
+    settings = FieldSettings(method=method, dr=5e-3, dz=a, width=1.5e-3, z_max=height + radius,
                        stress_integration="line", weighting=weighting)
-    out = ContinuumFields(st).compute(ds).to_dataset()
+    out = ContinuumFields(settings).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     # cells whose kernel reaches no particle of the crystal's surface (bins: the cell; gauss: 3 w about the centre)
-    m_r, m_z = ((3 * st.width + 2 * radius,) * 2 if method == "gauss"
+    m_r, m_z = ((3 * settings.width + 2 * radius,) * 2 if method == "gauss"
                 else (out.attrs["dr"] / 2 + 2 * radius, a / 2 + 2 * radius))
     bulk = (rr > 0.03 + m_r) & (rr < 0.09 - m_r) & (zz > m_z) & (zz < height - m_z)
     assert bulk.sum() >= 20

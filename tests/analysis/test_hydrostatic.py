@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.fields import ContinuumFields, FieldSettings
+from simcore.geometry import GRAVITY_ACCELERATION
 from simcore.prepare import prepare_packing
 from simcore.scene import load_scene
 from simcore.shear import run_shear
@@ -30,7 +31,8 @@ def test_settled_packing_vertical_stress_is_the_weight_above(tmp_path):
     z = f["z"].values
     dz = float(np.diff(z).mean())
     rho = np.nan_to_num(rho)
-    weight = 9.81 * (np.cumsum(rho[:, ::-1], axis=1)[:, ::-1] - 0.5 * rho) * dz  # material above the centre
+    above = np.cumsum(rho[:, ::-1], axis=1)[:, ::-1] - 0.5 * rho  # material above the cell centre
+    weight = GRAVITY_ACCELERATION * above * dz
     top = f["surface_height"].values if "surface_height" in f else np.full(len(f["r"]), z.max())
     H = float(np.nanmedian(top))
     inner = slice(1, len(f["r"]) - 1)  # away from the cylinder walls

@@ -74,9 +74,9 @@ def test_rebuilt_contacts_are_the_engines(disordered_packing):
 def test_line_integral_conserves_sum_of_f_outer_b(disordered_packing, method):
     ds, _, pos, radius, glued = disordered_packing
     cs = rebuild_contacts(pos, radius, glued, _geometry(), K_N)
-    st = FieldSettings(method=method, dr=2.5e-3, dz=2.8e-3, width=1.0e-3, stress_integration="line",
+    settings = FieldSettings(method=method, dr=2.5e-3, dz=2.8e-3, width=1.0e-3, stress_integration="line",
                        line_points=5, min_particles=0.0)  # no cell masked: all of the stress is summed
-    out = ContinuumFields(st).compute(ds).to_dataset()
+    out = ContinuumFields(settings).compute(ds).to_dataset()
     assert out.attrs["stress_integration"] == "line" and out.attrs["line_contact_count_mismatch"] == 0.0
     assert out.attrs["line_contacts_per_snapshot"] == cs.n
     vol = out.volume.values
@@ -131,9 +131,9 @@ def _cell_moment(out, name, ir, iz):
 
 def test_a_contact_straddling_a_cell_edge_splits_by_branch_length():
     ds, grid, fd = _two_contacts(0.3, 0.6)
-    st = dict(method="bins", dr=5e-3, dz=4e-3, z_max=0.012, min_particles=0.0)
-    line = ContinuumFields(FieldSettings(stress_integration="line", line_points=10, **st)).compute(ds).to_dataset()
-    point = ContinuumFields(FieldSettings(weighting="centre", **st)).compute(ds).to_dataset()
+    common = dict(method="bins", dr=5e-3, dz=4e-3, z_max=0.012, min_particles=0.0)
+    line = ContinuumFields(FieldSettings(stress_integration="line", line_points=10, **common)).compute(ds).to_dataset()
+    point = ContinuumFields(FieldSettings(weighting="centre", **common)).compute(ds).to_dataset()
     assert (line.sizes["r"], line.sizes["z"]) == grid.shape
     # radial pair: 3 of the 10 quadrature points lie inside r_e; f_n |b| n (x) n = f_n d e_r e_r
     assert _cell_moment(line, "sigma_rr", 7, 2) == pytest.approx(0.3 * fd, rel=1e-9)
@@ -150,7 +150,7 @@ def test_a_contact_straddling_a_cell_edge_splits_by_branch_length():
             assert _cell_moment(point, name, ir, iz) == pytest.approx(half, rel=1e-9)
     # with more points the split tends to the exact length fraction for any edge position
     ds, _, fd = _two_contacts(0.37, 0.81)
-    fine = ContinuumFields(FieldSettings(stress_integration="line", line_points=200, **st)).compute(ds).to_dataset()
+    fine = ContinuumFields(FieldSettings(stress_integration="line", line_points=200, **common)).compute(ds).to_dataset()
     assert _cell_moment(fine, "sigma_rr", 7, 2) / fd == pytest.approx(0.37, abs=1 / 200)
     assert _cell_moment(fine, "sigma_zz", 12, 0) / fd == pytest.approx(0.81, abs=1 / 200)
 
@@ -172,11 +172,11 @@ def test_uniform_stress_of_a_compressed_crystal_is_recovered(method):
         sigma += 0.5 * K_N * (2 * R - d) * np.outer(v, v) / d
     sigma *= 4 / (a * a * c)
     assert sigma[2, 2] > 1.2 * sigma[0, 0] > 0 and abs(sigma[0, 1]) < 1e-12 * sigma[0, 0]
-    st = FieldSettings(method=method, dr=5e-3, dz=c, width=1.5e-3, z_max=height, stress_integration="line")
-    out = ContinuumFields(st).compute(ds).to_dataset()
+    settings = FieldSettings(method=method, dr=5e-3, dz=c, width=1.5e-3, z_max=height, stress_integration="line")
+    out = ContinuumFields(settings).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     # cells whose kernel (bins: the cell; gauss: 3 w about the centre) reaches no boundary particle
-    m_r, m_z = (3 * st.width + 2 * R,) * 2 if method == "gauss" else (out.attrs["dr"] / 2 + 2 * R, c / 2 + 2 * R)
+    m_r, m_z = (3 * settings.width + 2 * R,) * 2 if method == "gauss" else (out.attrs["dr"] / 2 + 2 * R, c / 2 + 2 * R)
     bulk = (rr > 0.03 + m_r) & (rr < 0.09 - m_r) & (zz > m_z) & (zz < height - m_z)
     assert bulk.sum() >= 20
     scale = sigma[2, 2]

@@ -1,4 +1,4 @@
-"""Scene, ensemble and group names, the grid with its seeds, targets and code hashes (workflow/lib/ringshear_workflow/)."""
+"""Scene, ensemble and group names, the grid with its seeds, targets and code hashes (ringshear_workflow)."""
 import re
 
 import pytest
