@@ -36,7 +36,7 @@ from .scaling import AGREEMENT_DEFINITION, PREFACTOR_DEFINITION
 from .timings import timing_lines
 from .verdicts import (
     RESOLVE_RULE, VERDICT_RULE, assess, deviation, fmt_number, fmt_pm, judge, not_comparable, range_agreement,
-    reduced_scale_notes, reduction_kinds, seeds_to_resolve, tolerance_notes,
+    SEEDS_ESTIMATE_LIMIT, reduced_scale_notes, reduction_kinds, seeds_to_resolve, tolerance_notes,
 )
 
 #: re-exported for the callers and tests that read the measures through the report
@@ -324,7 +324,9 @@ def _unresolved_lines(items: list) -> list[str]:
            f"({RESOLVE_RULE}):", ""]
     for mu, q, n, need, se, excess in items:
         mu_text = f"μ = {mu:g}" if isinstance(mu, float) else f"μ = {mu}"
-        how = (f"about {need} seeds would resolve it" if need is not None else
+        how = (f"more than {SEEDS_ESTIMATE_LIMIT} seeds: the value sits almost on the edge" if need is not None
+               and need > SEEDS_ESTIMATE_LIMIT else
+               f"about {need} seeds would resolve it" if need is not None else
                "not estimable: one seed has no measured scatter (its SE is within-run)" if n < 2 else
                "not estimable (the value lies on the edge)")
         out.append(f"- {mu_text}, {q}: n = {n}, {fmt_number(abs(excess), 2)} from the edge with SE "

@@ -221,12 +221,17 @@ RESOLVE_RULE = ("seeds that would resolve an inconclusive verdict: the SE across
                 "ceil(n (2 SE / |distance from the tolerance's edge|)^2), SE and n the measured ones")
 
 
+#: an estimate above this many seeds is reported as "more than": the value sits (almost) on the tolerance's edge
+SEEDS_ESTIMATE_LIMIT = 100
+
+
 def seeds_to_resolve(excess: float, se: float, n: int) -> int | None:
-    """Seeds after which 2 SE < |excess| (RESOLVE_RULE), from the across-seed ``se`` of ``n`` seeds; None when
-    it cannot be estimated (no across-seed SE, n < 2, or the value on the tolerance's edge)."""
-    if n is None or n < 2 or not (np.isfinite(excess) and np.isfinite(se)) or se <= 0 or excess == 0:
+    """Seeds after which 2 SE < |excess| (RESOLVE_RULE), from the across-seed ``se`` of ``n`` seeds, at most
+    SEEDS_ESTIMATE_LIMIT + 1 (read: more than the limit); None when it cannot be estimated (no across-seed SE,
+    n < 2, or the value on the tolerance's edge to rounding)."""
+    if n is None or n < 2 or not (np.isfinite(excess) and np.isfinite(se)) or se <= 0 or abs(excess) <= 1e-9 * se:
         return None
-    return max(n + 1, math.ceil(n * (2.0 * se / abs(excess)) ** 2))
+    return min(SEEDS_ESTIMATE_LIMIT + 1, max(n + 1, math.ceil(n * (2.0 * se / abs(excess)) ** 2)))
 
 
 def tolerance_notes() -> list[str]:

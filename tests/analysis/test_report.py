@@ -283,3 +283,12 @@ def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
     single = [r for r in R.report_rows(0.4, make_ensemble(seeds=(1,), fields_kw={"tau_over_p": 0.33}), None, {})
               if r[0].startswith("|τ|/p in the band")]
     assert "within-run SE, understates the scatter" in single[0][2]
+
+
+def test_seeds_to_resolve_is_capped_and_refuses_the_edge():
+    from analysis.verdicts import SEEDS_ESTIMATE_LIMIT, seeds_to_resolve
+
+    assert seeds_to_resolve(0.05, 0.05, 3) == 12  # ceil(3 (2 x 0.05 / 0.05)^2)
+    assert seeds_to_resolve(0.0044, 0.11, 3) == SEEDS_ESTIMATE_LIMIT + 1  # thousands: reported as "more than"
+    assert seeds_to_resolve(4.4e-16, 0.56, 3) is None  # on the edge to rounding: no estimate
+    assert seeds_to_resolve(0.1, 0.05, 1) is None  # one seed has no across-seed scatter
