@@ -36,7 +36,7 @@ accuracy_cost:
     window_snapshots: [10, 20, 40]     # from t_start = 1 s
     bin_size: [0.0015, 0.004]          # m (reference dr = 2.5 mm, dz = 2.8 mm)
   # Combined points acc_combo<name> (several knobs at once, applied in the order of
-  # workflow/lib/accuracy_study.py ORDER; a shortened window also cuts the run at its end).
+  # ringshear_workflow/study_knobs.py ORDER; a shortened window also cuts the run at its end).
   # Chosen from the one-knob table (reports/accuracy/accuracy.md) to reach 1/10 of the
   # reference's cost with R_c within 2 mm and |tau|/p within 10 % (the issue's goal).
   combinations:

@@ -1,6 +1,6 @@
 """The accuracy-cost study (issue 7): what each speed knob costs in accuracy and saves in time.
 
-Contract: the workflow (workflow/lib/accuracy_study.py) plans the study from :data:`KNOBS` and hands
+Contract: the workflow (workflow/lib/ringshear_workflow/study.py) plans the study from :data:`KNOBS` and hands
 the analysis one typed :class:`StudySpec` (frozen :class:`StudyPoint` records); ``collect_study``
 measures, compares and writes it. One concept per module, importing downward only:
 

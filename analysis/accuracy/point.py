@@ -2,7 +2,7 @@
 
 Contract: :data:`KNOBS` defines every knob of the accuracy-cost study once (its point-name tag, the
 units of its value, a long name, whether it changes the analysis only); the workflow
-(workflow/lib/accuracy_study.py) plans the points from it and hands the analysis one
+(workflow/lib/ringshear_workflow/study.py) plans the points from it and hands the analysis one
 :class:`StudySpec`: the reference's name, one frozen :class:`StudyPoint` per point (its knob, files,
 cost parts, time step) and the comparison settings. ``StudySpec.to_json`` / ``from_json`` carry it
 through Snakemake's params as one canonical JSON string (the same keys as the dict of before, so

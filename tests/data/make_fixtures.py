@@ -11,7 +11,7 @@ uncommitted edits of the working tree stay out), every stage of the workflow for
 ``analysis.fields.compute_fields`` → ``analysis.bands.compute_bands`` → ``analysis.ensemble.compute_ensemble``
 → ``analysis.scaling.compute_scaling``
 (per mu), then ``analysis.figures.make_figures``, with the scenes,
-settings and config hashes of ``workflow/lib/ringshear_workflow.py``. Each stage is timed with
+settings and config hashes of ``workflow/lib/ringshear_workflow/``. Each stage is timed with
 Snakemake's own benchmark recorder (``snakemake.benchmark.benchmarked``) and written in the format of a
 rule's ``benchmark:`` file, at the workflow's path relative to ``results/benchmarks/`` (CPU time: the
 stage's own share of this one process; Snakemake gives each job a process of its own).

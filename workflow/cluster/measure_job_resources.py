@@ -6,7 +6,7 @@ Each fill height runs in a fresh process (prepare, then a short shear in the smo
 geometry, config/smoke.yaml), and the peak resident memory of that process
 (getrusage RUSAGE_CHILDREN ru_maxrss) is reported with its particle count N. The
 slope between two sizes is the memory per particle (RESOURCE_BYTES_PER_PARTICLE in
-workflow/lib/ringshear_workflow.py), the intercept the base (Python, numpy, numba,
+workflow/lib/ringshear_workflow/resources.py), the intercept the base (Python, numpy, numba,
 compiled kernels); the shear's particle-steps/s is the throughput per thread.
 """
 from __future__ import annotations

@@ -72,7 +72,7 @@ properties:
     type: object
     additionalProperties: false
     required: [reference]
-    description: "the accuracy-cost study (snakemake accuracy_cost; workflow/lib/accuracy_study.py, config/accuracy.yaml)"
+    description: "the accuracy-cost study (snakemake accuracy_cost; workflow/lib/ringshear_workflow/study.py, config/accuracy.yaml)"
     properties:
       reference:
         type: object
@@ -100,7 +100,7 @@ properties:
       combinations:
         type: object
         default: {}
-        description: "combined points acc_combo<name>: several knobs of the reference changed at once, applied in a fixed order (workflow/lib/accuracy_study.py ORDER)"
+        description: "combined points acc_combo<name>: several knobs of the reference changed at once, applied in a fixed order (ringshear_workflow/study_knobs.py ORDER)"
         propertyNames: {pattern: "^[a-z0-9]+$"}
         additionalProperties:
           type: object
@@ -119,7 +119,7 @@ properties:
         type: object
         additionalProperties: false
         default: {}
-        description: "how points are compared with the reference (analysis/accuracy.py)"
+        description: "how points are compared with the reference (analysis/accuracy/compare.py)"
         properties:
           gamma_dot_fraction: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "band cells: gamma_dot above this fraction of its maximum, 1"}
           interior_margin: {type: number, minimum: 0, maximum: 1.0, default: 0.006, description: "bulk cells: this far from the walls, the bottom and the free surface, m"}
