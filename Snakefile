@@ -1,6 +1,7 @@
 # ringshear: split-bottom ring shear cell over a grid of fill heights H x friction mu.
 # Table of contents: config -> validation -> environment -> rules -> targets.
 # The logic lives in the package workflow/lib/ringshear_workflow/ (tested in tests/workflow).
+import os
 import sys
 from pathlib import Path
 
@@ -13,7 +14,17 @@ sys.path[:0] = [str(ROOT), str(ROOT / "workflow" / "lib")]
 import ringshear_workflow as rw  # noqa: E402
 
 
-configfile: "config/config.yaml"
+# The embedded default config, unless a run replaces it (--replace-workflow-config, as the profiles smoke,
+# standard and paper do). Snakemake does not hand that flag on to the jobs it submits to a cluster, which
+# parse this file again: without this switch a job on SLURM would merge config/config.yaml under the given
+# config and run other scenes than the submitting process planned. The submitting process therefore leaves
+# the choice in the environment, which the cluster jobs inherit.
+REPLACE_CONFIG_ENV = "RINGSHEAR_REPLACE_WORKFLOW_CONFIG"
+if workflow.config_settings.replace_workflow_config or os.environ.get(REPLACE_CONFIG_ENV) == "1":
+    os.environ[REPLACE_CONFIG_ENV] = "1"
+else:
+
+    configfile: "config/config.yaml"
 
 
 # closed schema + simcore's scene schema + cross-key checks; fills defaults

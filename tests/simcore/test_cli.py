@@ -276,9 +276,19 @@ def test_the_named_config_keys_are_the_workflow_schemas():
 
 
 def test_the_engine_imports_nothing_of_the_workflow():
-    for path in (REPO / "simcore").glob("*.py"):
-        text = path.read_text()
-        assert "ringshear_workflow" not in text and "sys.path" not in text, path
+    import ast
+
+    for path in (REPO / "simcore").rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            else:
+                continue
+            assert not any(n.split(".")[0] in ("ringshear_workflow", "snakemake") for n in names), (path, names)
+        assert "sys.path" not in path.read_text(), path
 
 
 # ---------------------------------------------------------------- run summary
