@@ -9,12 +9,13 @@ real run. The runs use the project's profiles/default, as a user's would (it
 drops Snakemake's mtime-based "code" trigger; code is tracked by content).
 """
 import copy
+import shutil
 
 import pytest
 import yaml
 
 import ringshear_workflow as rw
-from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
+from conftest import ROOT, SCHEMA, copy_project, job_counts, load_yaml, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -48,8 +49,10 @@ def chain(n_scenes, n_ensembles, n_groups, sims=True, prepare=True):
     return out
 
 
-@pytest.fixture
-def finished(project):
+@pytest.fixture(scope="module")
+def finished_once(tmp_path_factory):
+    """One finished project per module (marking the whole DAG complete takes ~10 s); each test gets a copy."""
+    project = copy_project(tmp_path_factory.mktemp("finished") / "ringshear")
     cfg = copy.deepcopy(SMOKE)
     cfg["run_until"] = "report"
     write_config(project, cfg)
@@ -61,6 +64,15 @@ def finished(project):
     snakemake(project, "--touch", "--forceall", *CONFIG_ARGS)
     assert dry(project) == {}
     return project, cfg
+
+
+@pytest.fixture
+def finished(finished_once, tmp_path):
+    """A copy of the finished project (files with their times, and Snakemake's metadata) to change."""
+    source, cfg = finished_once
+    project = tmp_path / "ringshear"
+    shutil.copytree(source, project, symlinks=True)
+    return project, copy.deepcopy(cfg)
 
 
 def test_full_dag_job_counts(project):
