@@ -1,6 +1,7 @@
 """The paper's figures (Figs. 1–6 and the R_c(H) scaling) drawn from ringshear outputs.
 
-Contract: one function per figure (their shared style and helpers: :mod:`analysis.figure_style`), ``figN(data_by_mu, stem, ...)``, where
+Contract: one function per figure, ``figN(data_by_mu, stem, ...)`` (their shared style and helpers:
+:mod:`analysis.figure_style`), where
 ``data_by_mu`` maps a friction coefficient to a ringshear output (Dataset,
 path or None). Each writes ``<stem>.png``, ``<stem>.pdf`` and the caption
 ``<stem>.rst`` (for ``snakemake --report``) and returns those three paths. A

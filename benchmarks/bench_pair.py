@@ -74,7 +74,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_pair_") as tmp:
         other = export(args.rev, Path(tmp) / "tree")
         trees = {"this": (ROOT, ROOT / ".numba_cache"), args.rev: (other, Path(tmp) / "numba_cache")}
-        for name, (tree, cache) in trees.items():  # untimed: compile into each tree's cache
+        for tree, cache in trees.values():  # untimed: compile into each tree's cache
             rate_of(tree, cache, path, scene, args)
         ratios, rates = [], {name: [] for name in trees}
         for r in range(args.rounds):

@@ -82,11 +82,10 @@ def first_scene(config: dict, ensemble: str) -> str:
 
 def groups(config: dict) -> dict[str, list[str]]:
     """Scaling group (``mu0.4``) -> its ensemble names, sorted by H."""
-    out: dict[str, list[tuple[float, str]]] = {}
-    for name in ensembles(config):
-        h, mu = ensemble_point(config, name)
-        out.setdefault(mu_group(mu), []).append((h, name))
-    return {g: [n for _, n in sorted(items)] for g, items in out.items()}
+    out: dict[str, dict[str, float]] = {}
+    for h, mu, _seed in grid(config).values():
+        out.setdefault(mu_group(mu), {})[ensemble_name(h, mu)] = h
+    return {g: sorted(members, key=members.get) for g, members in out.items()}
 
 
 def group_fill_heights(config: dict, group: str) -> list[float]:
