@@ -3,7 +3,9 @@
 The cheap tests (resources, profile keys) always run. The ``slurm`` test needs a
 running SLURM (``.ci/slurm-up.sh``, as root; ``.ci/slurm-down.sh`` stops it) and is
 skipped, saying why, when ``sbatch``/``sinfo`` are missing or the cluster does not answer.
-It runs one smoke scene (prepare, shear, fields through sbatch; bands local), cancels
+Its snakemake finds the SLURM executor plugins in $RINGSHEAR_CLUSTER_PLUGINS (./test.sh installs
+requirements-cluster.txt there; they are kept out of .venv's site-packages, see
+workflow/cluster/plugins.sh). It runs one smoke scene (prepare, shear, fields through sbatch; bands local), cancels
 the shear job with ``scancel`` once it has written a checkpoint, and checks that the
 resubmitted job resumed and gives the same snapshots as an uninterrupted local run.
 """
@@ -28,6 +30,8 @@ from conftest import ROOT, SCHEMA, copy_project, load_yaml
 SMOKE = rw.validate_config(load_yaml(ROOT / "config" / "smoke.yaml"), SCHEMA)
 PROFILE = load_yaml(ROOT / "profiles" / "slurm" / "profile.yaml")
 JOBCOMP = Path("/var/log/slurm/jobcomp.log")
+#: where ./test.sh installs requirements-cluster.txt (workflow/cluster/plugins.sh: CLUSTER_PLUGINS_DIR)
+CLUSTER_PLUGINS = Path(os.environ.get("RINGSHEAR_CLUSTER_PLUGINS", ROOT / ".venv" / "cluster-plugins"))
 
 
 # ----------------------------------------------------------------------------- cheap
@@ -41,6 +45,26 @@ def test_profile_keys():
     assert "default-resources" not in PROFILE  # partition/account stay the user's (docs/cluster.md)
     local = (ROOT / "workflow" / "rules" / "local.smk").read_text()
     assert all(r in local for r in ("bands", "scaling", "figures", "report"))
+
+
+def _wants_plugins(*args: str, cluster: str = "") -> bool:
+    env = {**os.environ, "RINGSHEAR_CLUSTER": cluster}
+    cmd = 'source workflow/cluster/plugins.sh; wants_cluster_plugins "$@"'
+    return subprocess.run(["bash", "-c", cmd, "bash", *args], cwd=ROOT, env=env).returncode == 0
+
+
+def test_executor_plugins_stay_out_of_local_runs():
+    """The SLURM plugins (scontrol at import: 10 s per call with SLURM installed and down) are not in the
+    default install; run.sh adds them for a cluster command line only."""
+    default = (ROOT / "requirements.txt").read_text()
+    cluster = (ROOT / "requirements-cluster.txt").read_text()
+    assert "snakemake-executor-plugin" not in default
+    assert "snakemake-executor-plugin-slurm==" in cluster and "snakemake-executor-plugin-slurm-jobstep==" in cluster
+    assert _wants_plugins("--workflow-profile", "profiles/slurm")
+    assert _wants_plugins("--executor", "slurm", "-n")
+    assert _wants_plugins("-n", cluster="1")
+    assert not _wants_plugins("-n")
+    assert not _wants_plugins("--workflow-profile", "profiles/smoke", "--cores", "2")
 
 
 def test_resources_follow_the_scene(monkeypatch):
@@ -80,6 +104,8 @@ def _slurm_missing() -> str:
     for tool in ("sbatch", "squeue", "scancel", "sinfo"):
         if shutil.which(tool) is None:
             return f"{tool} not on PATH (start a cluster with .ci/slurm-up.sh)"
+    if not list(CLUSTER_PLUGINS.glob("snakemake_executor_plugin_slurm*")):
+        return f"no SLURM executor plugins in {CLUSTER_PLUGINS} (./test.sh installs requirements-cluster.txt there)"
     try:
         out = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True, timeout=10)
     except subprocess.TimeoutExpired:
@@ -122,6 +148,7 @@ def _env() -> dict:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["NUMBA_CACHE_DIR"] = os.environ.get("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env["PYTHONPATH"] = str(CLUSTER_PLUGINS)  # the executor plugins; the jobs inherit it (sbatch --export=ALL)
     return env
 
 
