@@ -37,11 +37,15 @@ accuracy_cost:
     fill_height: 0.005
     mu: 0.4
     dt_fraction: 12
+  seeds: [1, 2]          # the study uses 3; 2 is the least a paired SE needs
+  noise_seeds: [3, 4]
   knobs:
     dt_fraction: [10]
-    f_o: [2.0]
     k_n: [50.0]
     window_snapshots: [4]
     bin_size: [0.004]
+  rate:
+    base: {dt_fraction: 10}
+    f_o: [1.0, 2.0]
   compare:
     interior_margin: 0.001   # the layer is 5 mm thin

@@ -40,6 +40,7 @@ import json
 import os
 import platform
 import subprocess
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -232,6 +233,31 @@ def file_sha256(path: str | os.PathLike) -> str:
     return h.hexdigest()
 
 
+def job_usage() -> dict:
+    """What this process has cost so far: ``job_cpu_seconds`` (user + system CPU time of the process and
+    its finished children, s) and ``job_wall_seconds`` (wall time since the process started, s; from
+    /proc where there is one, else since this module was imported). Every file gets them at the moment
+    it is closed, so a job's cost (start-up, imports, kernel loading and the work) travels with its output
+    and carries over from machine to machine as CPU seconds."""
+    import resource
+
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+    return {"job_cpu_seconds": round(cpu, 3), "job_wall_seconds": round(_process_seconds(), 3)}
+
+
+_IMPORTED = time.time()
+
+
+def _process_seconds() -> float:
+    try:
+        start_ticks = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return time.time() - _IMPORTED
+
+
 def provenance_attrs(stage: str, scene_json: str | None = None, inputs=(), config_hash: str = "") -> dict:
     """Global attributes every ringshear file carries."""
     attrs = {
@@ -328,7 +354,7 @@ class SnapshotWriter:
         self.ds.sync()
 
     def close(self, extra_attrs: dict | None = None) -> Path:
-        for key, value in (extra_attrs or {}).items():
+        for key, value in {**(extra_attrs or {}), **job_usage()}.items():
             self.ds.setncattr(key, value)
         self.ds.setncattr("complete", 1)
         self.ds.close()
@@ -386,6 +412,7 @@ def write_dataset_atomic(ds, path, attrs: dict) -> Path:
     tmp = path.with_name(path.name + ".part")
     ds = ds.copy()
     ds.attrs.update(attrs)
+    ds.attrs.update(job_usage())
     ds.attrs["complete"] = 1
     stage = str(attrs.get("schema_name", "")).removeprefix("ringshear.")
     annotate(ds, stage)

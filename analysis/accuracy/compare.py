@@ -1,18 +1,22 @@
-"""Comparing the study points with the reference, and the verdicts the numbers give.
+"""Comparing the study points with their references, seed by seed.
 
-Contract: ``compare(records, reference, settings)`` turns per-point records (dicts: name, knob,
-value, unit, wall_time, cpu_time, particle_steps, the quantities of measure.QUANTITIES and their
-``_se``) into a ``ringshear.accuracy`` xarray Dataset (dim ``point``, rows in
-analysis.accuracy.variables): deviation from the reference, its standard error (point and
-reference in quadrature), |deviation|/se, within-noise and within-tolerance flags, a
-tolerance-normalised error score, the Pareto front in (wall time, score) and the default
-profile's goal checks. ``classify_knobs(ds)`` judges each knob (cheap, cheap within tolerance,
-inconclusive, not cheap, no saving) and ``chosen_combination(ds)`` picks the combination the goal
-asks for.
+Contract: ``compare(records, spec)`` turns per-run records (dicts: point, seed, pair_seed, the
+quantities of measure.QUANTITIES with ``_se``, the run's cost from measure.run_cost, its
+particle-steps) into a ``ringshear.accuracy`` xarray Dataset (dims ``point`` and ``pair``, rows in
+analysis.accuracy.variables). Per point and quantity:
 
-Statistical notes: a point's deviation is ``Q_point - Q_ref`` with ``se = sqrt(se_point^2 +
-se_ref^2)``. Analysis-only points (window, bin size) share particles with the reference, so their
-errors are correlated and the quadrature sum over-states the noise (a conservative "within noise").
+- the value per seed and its mean, sd and across-seed SE over the seeds (analysis.ensemble.seed_statistics,
+  the seed axis of the ensembles);
+- the **paired deviation**: d_i = Q(point, seed_i) - Q(paired point, pair_seed_i), its mean over the pairs,
+  and its SE = sd(d)/sqrt(n) across the pairs. The paired point is the reference (one-knob points,
+  combinations, the noise floor: the reference with other seeds), or for the rate axis its slowest rate;
+- "within noise" means |mean d| <= noise_sigmas (2) paired SE; the score is |mean d| / tolerance.
+
+The noise floor (point ``acc_noise``) is the reference paired with itself at other seeds: its paired SE
+is the smallest deviation the study can resolve, and its mean must be within noise. Costs are medians
+over a point's seeds of each run's CPU seconds (whole jobs: packing, the share of the shear run it
+needs, fields, bands) and wall seconds, with particle-steps; ``cost_ratio`` is the CPU time over the
+reference's. The Pareto front is in (CPU time, score).
 """
 from __future__ import annotations
 
@@ -23,19 +27,27 @@ import numpy as np
 
 from simcore.ncio import annotate
 
+from ..ensemble import seed_statistics
 from . import variables  # noqa: F401  (registers the accuracy file kind)
 from .measure import QUANTITIES
-from .point import COMBINATION, REFERENCE_KNOB
+from .point import NOISE, RATE, REFERENCE_KNOB, StudySpec
 
-DEFAULTS = {"gamma_dot_fraction": 0.5, "interior_margin": 0.006, "noise_sigmas": 2.0, "cheap_cost_ratio": 0.8,
-            "tol_R_c": 0.002, "tol_W": 0.002, "tol_tau_over_p": 0.1, "tol_nu": 0.01, "tol_C": 0.2,
-            "goal_R_c": 0.002, "goal_tau_over_p": 0.1, "goal_cost_ratio": 0.1}
-#: goal ratio variable -> the quantity it speaks of, in prose
-GOAL_RATIOS = {"goal_R_c_ratio": "R_c", "goal_tau_over_p_ratio": "|τ|/p", "goal_cost_ratio": "cost"}
+DEFAULTS = {"gamma_dot_fraction": 0.5, "interior_margin": 0.006, "noise_sigmas": 2.0,
+            "tol_R_c": 0.002, "tol_W": 0.002, "tol_mu_eff": 0.1, "tol_nu": 0.01, "tol_C": 0.2, "tol_g2": 0.1}
+COST_STAGES = ("prepare", "shear", "fields", "bands")
 
 
 def settings_with_defaults(settings: dict | None) -> dict:
     return {**DEFAULTS, **(settings or {})}
+
+
+def tolerance(q: str, reference_value: float, options: dict) -> float:
+    """The absolute tolerance of quantity ``q`` (a relative one times |reference value|); inf if none."""
+    quantity = QUANTITIES[q]
+    if not quantity.tolerance:
+        return math.inf
+    t = float(options[quantity.tolerance])
+    return t * abs(reference_value) if quantity.relative else t
 
 
 def pareto_front(cost, error) -> np.ndarray:
@@ -56,166 +68,132 @@ def within_noise(deviation, deviation_se, sigmas: float) -> np.ndarray:
         return np.isfinite(d) & (np.abs(d) <= sigmas * s)
 
 
-def compare(records: list[dict], reference: str, settings: dict | None = None):
-    """The study dataset (dim point) from per-point records; see the module docstring."""
+def paired_deviation(values, reference_values) -> tuple[float, float, int]:
+    """(mean, SE across pairs, n) of the differences values_i - reference_values_i over the finite pairs;
+    SE = sd/sqrt(n) with n - 1 degrees of freedom (NaN for n < 2)."""
+    d = np.asarray(values, float) - np.asarray(reference_values, float)
+    st = seed_statistics(d[:, None])
+    return float(st["mean"][0]), float(st["se"][0]), int(st["n"][0])
+
+
+def _median(values) -> float:
+    v = np.asarray(values, float)
+    return float(np.median(v[np.isfinite(v)])) if np.any(np.isfinite(v)) else math.nan
+
+
+def compare(records: list[dict], spec: StudySpec):
+    """The study dataset (dims point, pair) from per-run records; see the module docstring."""
     import xarray as xr
 
-    options = settings_with_defaults(settings)
-    names = [r["name"] for r in records]
-    if reference not in names:
-        raise ValueError(f"compare: reference {reference!r} not among the points {names}")
-    ref = records[names.index(reference)]
-    col = lambda key, default=math.nan: np.array([float(r.get(key, default)) for r in records])  # noqa: E731
+    options = settings_with_defaults(spec.compare)
+    by_run = {(r["point"], int(r["seed"])): r for r in records}
+    names = [p.name for p in spec.points]
+    n_pair = max(len(p.runs) for p in spec.points)
+    col = lambda p, key: np.array([float(by_run.get((p.name, run.seed), {}).get(key, math.nan))  # noqa: E731
+                                   for run in p.runs] + [math.nan] * (n_pair - len(p.runs)))
+    ref_point = next(p for p in spec.points if p.name == spec.reference)
     data: dict = {}
-    wall = col("wall_time")
-    data["wall_time"] = wall
-    data["cost_ratio"] = wall / float(ref.get("wall_time", math.nan))
-    data["cpu_time"] = col("cpu_time")
-    data["cpu_cost_ratio"] = data["cpu_time"] / float(ref.get("cpu_time", math.nan))
-    data["particle_steps"] = col("particle_steps")
-    for key in ("dt", "dt_over_tc", "R_i", "t_max", "overlap_max", "overlap_rel", "energy_error"):
-        data[key] = col(key)
-    scores, noise_all, sig_max = [], np.ones(len(records), bool), np.zeros(len(records))
-    is_ref = np.array([n == reference for n in names])
-    for q, quantity in QUANTITIES.items():
-        v, se = col(q), col(q + "_se")
-        rv, rse = float(ref.get(q, math.nan)), float(ref.get(q + "_se", math.nan))
-        dev = v - rv
-        dev_se = np.sqrt(np.nan_to_num(se, nan=0.0) ** 2 + (0.0 if math.isnan(rse) else rse) ** 2)
-        dev_se[is_ref] = np.where(np.isfinite(se[is_ref]), se[is_ref], 0.0)  # the reference against itself: 0 +- its se
+    rows: dict[str, list] = {}
+
+    def put(name, value):
+        rows.setdefault(name, []).append(value)
+
+    for p in spec.points:
+        cost = {k: col(p, k) for k in ("cpu_time", "wall_time", "particle_steps", *(f"cpu_{s}" for s in COST_STAGES))}
+        for k, v in cost.items():
+            put(k, _median(v))
+        for k in ("n_particles", "overlap_rel", "energy_error", "overlap_max"):
+            v = col(p, k)
+            put(k, float(np.nanmax(v)) if np.any(np.isfinite(v)) else math.nan)
+        paired = next((o for o in spec.points if o.name == p.paired_with), None)
+        for q in QUANTITIES:
+            v = col(p, q)
+            st = seed_statistics(v[:, None], col(p, q + "_se")[:, None])
+            put(q + "_per_seed", v)
+            put(q, float(st["mean"][0]))
+            put(q + "_sd", float(st["sd"][0]))
+            put(q + "_se", float(st["se"][0]))
+            put(q + "_run_se", float(st["run_se"][0]))
+            if paired is None:
+                dev, dev_se, n = 0.0, 0.0, int(st["n"][0])
+            else:
+                ref_v = np.array([float(by_run.get((paired.name, run.pair_seed), {}).get(q, math.nan))
+                                  for run in p.runs] + [math.nan] * (n_pair - len(p.runs)))
+                dev, dev_se, n = paired_deviation(v, ref_v)
+            put(q + "_dev", dev)
+            put(q + "_dev_se", dev_se)
+            put(q + "_dev_n", n)
+    for k, v in rows.items():
+        data[k] = np.asarray(v)
+    ref_index = names.index(spec.reference)
+    data["cost_ratio"] = data["cpu_time"] / data["cpu_time"][ref_index]
+    data["wall_cost_ratio"] = data["wall_time"] / data["wall_time"][ref_index]
+    scores, noise_all, sig_max = [], np.ones(len(names), bool), np.zeros(len(names))
+    for q in QUANTITIES:
+        dev, dev_se = data[q + "_dev"], data[q + "_dev_se"]
+        tol = tolerance(q, float(data[q][ref_index]), options)
         with np.errstate(invalid="ignore", divide="ignore"):
             sig = np.where(dev_se > 0, np.abs(dev) / dev_se, np.where(dev == 0, 0.0, np.inf))
-            tol = options[quantity.tolerance] * (abs(rv) if quantity.relative else 1.0)
             score = np.abs(dev) / tol
         noise = within_noise(dev, dev_se, options["noise_sigmas"])
-        data.update({q: v, q + "_se": se, q + "_dev": dev, q + "_dev_se": dev_se, q + "_sigmas": sig,
-                     q + "_within_noise": noise.astype(np.int8), q + "_score": score})
-        noise_all &= noise
-        scores.append(np.where(np.isfinite(score), score, np.inf))
-        sig_max = np.maximum(sig_max, np.where(np.isfinite(sig), sig, np.inf))
-    score = np.max(scores, axis=0)
-    data["score"] = score
-    data["max_sigmas"] = sig_max
-    data["within_noise"] = noise_all.astype(np.int8)
-    data["within_tolerance"] = (score <= 1.0).astype(np.int8)
-    data["pareto"] = pareto_front(wall, np.where(np.isfinite(score), score, np.nan)).astype(np.int8)
-    data.update(goal_checks(data, float(ref.get("tau_over_p", math.nan)), options))
-    ds = xr.Dataset({k: (("point",), np.asarray(v)) for k, v in data.items()},
-                    coords={"point": names, "knob": ("point", [r["knob"] for r in records]),
-                            "value": ("point", col("value")),
-                            "value_units": ("point", [r.get("unit", "") for r in records]),
-                            "settings": ("point", [r.get("settings", "") for r in records])})
+        data.update({q + "_sigmas": sig, q + "_within_noise": noise.astype(np.int8), q + "_score": score,
+                     q + "_tolerance": np.full(len(names), tol)})
+        if QUANTITIES[q].tolerance and np.isfinite(data[q][ref_index]):   # measurable in this geometry
+            noise_all &= noise
+            scores.append(np.where(np.isfinite(score), score, np.inf))
+            sig_max = np.maximum(sig_max, np.where(np.isfinite(sig), sig, np.inf))
+    score = np.max(scores, axis=0) if scores else np.zeros(len(names))
+    data.update(score=score, max_sigmas=sig_max, within_noise=noise_all.astype(np.int8),
+                within_tolerance=(score <= 1.0).astype(np.int8))
+    data["pareto"] = pareto_front(data["cpu_time"], np.where(np.isfinite(score), score, np.nan)).astype(np.int8)
+    for key in ("dt", "dt_over_tc", "R_i"):
+        data[key] = np.array([getattr(p, key) for p in spec.points])
+    data["t_max"] = np.array([max(r.t_max for r in p.runs) for p in spec.points])
+    data["n_seeds"] = np.array([len(p.runs) for p in spec.points], dtype=np.int32)
+    dims = {k: (("point", "pair") if k.endswith("_per_seed") else ("point",)) for k in data}
+    ds = xr.Dataset({k: (dims[k], np.asarray(v)) for k, v in data.items()},
+                    coords={"point": names, "pair": np.arange(n_pair),
+                            "knob": ("point", [p.knob for p in spec.points]),
+                            "value": ("point", [p.value for p in spec.points]),
+                            "value_units": ("point", [p.unit for p in spec.points]),
+                            "settings": ("point", [p.settings for p in spec.points]),
+                            "paired_with": ("point", [p.paired_with for p in spec.points]),
+                            "seeds": ("point", [" ".join(str(r.seed) for r in p.runs) for p in spec.points])})
     annotate(ds, "accuracy", options)
-    combos = {r["name"]: [[k, float(v)] for k, v in r.get("combination", [])] for r in records
-              if r["knob"] == COMBINATION}
-    ds.attrs.update(reference=reference, settings=json.dumps(options, sort_keys=True),
+    combos = {p.name: [[k, float(v)] for k, v in p.combination] for p in spec.points}
+    ds.attrs.update(reference=spec.reference, settings=json.dumps(options, sort_keys=True),
                     combinations=json.dumps(combos, sort_keys=True),
-                    goal_definition=f"|R_c deviation| <= {options['goal_R_c']:g} m, |tau_over_p deviation| <= "
-                                    f"{options['goal_tau_over_p']:g} x the reference's, cost_ratio <= "
-                                    f"{options['goal_cost_ratio']:g} (deviations by their value, not their noise)",
-                    deviation_definition="Q_point - Q_reference; _dev_se = sqrt(se_point^2 + se_reference^2)",
-                    score_definition="max over quantities of |deviation| / tolerance (tolerance relative to the "
-                                     "reference value for tau_over_p); <= 1: within every tolerance",
-                    within_noise_definition=f"|deviation| <= {options['noise_sigmas']} _dev_se for every quantity",
-                    pareto_definition="no other point has wall_time <= and score <= with one strictly less")
+                    reference_settings=json.dumps(spec.reference_settings, sort_keys=True),
+                    reference_seeds=" ".join(str(r.seed) for r in ref_point.runs),
+                    deviation_definition="mean over seeds i of Q(point, seed_i) - Q(paired point, pair seed_i); "
+                                         "_dev_se = sd of those differences / sqrt(n) (n - 1 dof)",
+                    score_definition="max over the quantities with a tolerance of |deviation| / tolerance "
+                                     "(relative tolerances times the reference's value); <= 1: within every one",
+                    within_noise_definition=f"|deviation| <= {options['noise_sigmas']} _dev_se for every quantity "
+                                            "with a tolerance",
+                    pareto_definition="no other point has cpu_time <= and score <= with one strictly less")
     return ds
 
 
-def goal_checks(data: dict, tau_ref: float, options: dict) -> dict:
-    """Per point, the default profile's goal (issue 7) as numbers: the ratios of |dR_c| to goal_R_c,
-    |d(tau/p)| to goal_tau_over_p x tau/p of the reference, and cost_ratio to goal_cost_ratio, each met
-    where <= 1; ``goal_met`` where all three are (a NaN, e.g. a failed fit, is not met)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        tol = {"R_c": options["goal_R_c"], "tau_over_p": options["goal_tau_over_p"] * abs(tau_ref)}
-        ratios = {f"goal_{q}_ratio": np.abs(data[q + "_dev"]) / t for q, t in tol.items()}
-        ratios["goal_cost_ratio"] = np.asarray(data["cost_ratio"], float) / options["goal_cost_ratio"]
-        met = np.ones(len(data["cost_ratio"]), bool)
-        for r in ratios.values():
-            met &= np.isfinite(r) & (r <= 1.0)
-        spare = met.copy()   # also with one standard error added to each deviation
-        for q, t in tol.items():
-            spare &= (np.abs(data[q + "_dev"]) + np.nan_to_num(data[q + "_dev_se"], nan=np.inf)) <= t
-    return {**ratios, "goal_met": met.astype(np.int8), "goal_met_1se": spare.astype(np.int8)}
+# ----------------------------------------------------------------------------- selections
 
 
-# ----------------------------------------------------------------------------- verdicts
+def points_of(ds, kind: str) -> list[str]:
+    return [str(p) for p in ds["point"].values[ds["knob"].values == kind]]
 
 
 def one_knob_names(ds) -> list[str]:
-    """The knobs of the one-knob points, in study order (not the reference, not combinations)."""
-    return [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k not in (REFERENCE_KNOB, COMBINATION)]
+    """The knobs of the one-knob points, in study order (not the reference, the noise floor, the rate axis
+    or combinations)."""
+    skip = (REFERENCE_KNOB, NOISE, RATE, "combination")
+    return [k for k in dict.fromkeys(ds["knob"].values.tolist()) if k not in skip]
 
 
-def combination_points(ds) -> list[str]:
-    return [str(p) for p in ds["point"].values[ds["knob"].values == COMBINATION]]
-
-
-def component_points(ds) -> list[str]:
-    """One-knob points at a (knob, value) that some combination uses: the parts of the combinations."""
-    used = {(k, float(v)) for pairs in json.loads(ds.attrs.get("combinations", "{}")).values() for k, v in pairs}
-    return [str(p) for p, k, v in zip(ds["point"].values, ds["knob"].values, ds["value"].values, strict=True)
-            if (str(k), float(v)) in used]
-
-
-def classify_knobs(ds) -> dict[str, dict]:
-    """Per knob, judged on its settings below cheap_cost_ratio of the reference's wall time:
-    'cheap' (one has every deviation within noise and within tolerance), 'cheap_within_tolerance'
-    (within tolerance, not within noise), 'inconclusive' (within noise only: the noise exceeds the
-    tolerance), 'not_cheap' (every one leaves noise and tolerance) or 'no_saving' (none is cheaper)."""
-    options = json.loads(ds.attrs["settings"])
-    out: dict[str, dict] = {}
-    for knob in one_knob_names(ds):
-        sel = ds.where(ds["knob"] == knob, drop=True)
-        ratio = sel["cost_ratio"].values
-        cheaper = np.isfinite(ratio) & (ratio < options["cheap_cost_ratio"])
-        info = {"points": sel["point"].values.tolist()}
-        if not cheaper.any():
-            info.update(verdict="no_saving", best=None, min_cost_ratio=float(np.nanmin(ratio)) if np.any(
-                np.isfinite(ratio)) else math.nan)
-        else:
-            idx = np.flatnonzero(cheaper)
-            noise = idx[sel["within_noise"].values[idx] == 1]
-            tol = idx[sel["within_tolerance"].values[idx] == 1]
-
-            def pick(ii, ratio=ratio):
-                return int(ii[np.argmin(ratio[ii])])
-
-            both = np.intersect1d(noise, tol)
-            if both.size:
-                info.update(verdict="cheap", best=pick(both))
-            elif tol.size:
-                info.update(verdict="cheap_within_tolerance", best=pick(tol))
-            elif noise.size:
-                info.update(verdict="inconclusive", best=pick(noise))
-            else:
-                info.update(verdict="not_cheap", best=pick(idx))
-        if info["best"] is not None:
-            i = info["best"]
-            info.update(best_point=str(sel["point"].values[i]), best_value=float(sel["value"].values[i]),
-                        best_cost_ratio=float(ratio[i]), best_score=float(sel["score"].values[i]),
-                        best_sigmas=float(sel["max_sigmas"].values[i]))
-            info["worst_quantity"] = max(QUANTITIES,
-                                         key=lambda q: np.nan_to_num(sel[q + "_score"].values[i], nan=np.inf))
-        out[knob] = info
-    return out
-
-
-def chosen_combination(ds) -> dict:
-    """The cheapest combination that meets the goal with one standard error to spare, else the cheapest
-    that meets it, else the one whose largest goal ratio is smallest."""
-    combos = combination_points(ds)
-    if not combos:
-        return {"point": None, "meets_goal": False, "with_1se": False}
-    sel = ds.sel(point=combos)
-    met, spare = sel["goal_met"].values == 1, sel["goal_met_1se"].values == 1
-    ratios = np.stack([np.nan_to_num(sel[k].values, nan=np.inf) for k in GOAL_RATIOS])
-    worst = ratios.max(axis=0)
-    pool = spare if spare.any() else met
-    if pool.any():
-        i = int(np.flatnonzero(pool)[np.argmin(sel["cost_ratio"].values[pool])])
-    else:
-        i = int(np.argmin(worst))
-    return {"point": combos[i], "meets_goal": bool(met[i]), "with_1se": bool(spare[i]),
-            "cost_ratio": float(sel["cost_ratio"].values[i]),
-            "wall_time": float(sel["wall_time"].values[i]), "worst_ratio": float(worst[i]),
-            "worst_goal": list(GOAL_RATIOS.values())[int(np.argmax(ratios[:, i]))]}
+def noise_floor(ds) -> dict[str, tuple[float, float]]:
+    """Per quantity, (mean, SE) of the noise floor's paired deviation (the reference against itself at other
+    seeds); empty if the study has no noise floor."""
+    names = points_of(ds, NOISE)
+    if not names:
+        return {}
+    row = ds.sel(point=names[0])
+    return {q: (float(row[q + "_dev"]), float(row[q + "_dev_se"])) for q in QUANTITIES}

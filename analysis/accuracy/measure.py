@@ -1,10 +1,16 @@
-"""Measuring one study point: the quantities the study compares, from the point's files.
+"""Measuring one run of a study point: the quantities the study compares, and what the run cost.
 
-Contract: ``measure_point(fields, bands, shear, ...)`` reads one point's ``ringshear.fields`` /
+Contract: ``measure_run(fields, bands, shear, ...)`` reads one run's ``ringshear.fields`` /
 ``ringshear.bands`` datasets (or paths) and its shear file and returns the measured
-:data:`QUANTITIES` with standard errors (``<q>_se``), plus the largest overlap and the
-energy-balance error; ``point_seconds`` its cost from the Snakemake benchmark files
-(analysis.timings). Cell averages take ``se = sqrt(sum se^2)/n`` (cells treated as independent).
+:data:`QUANTITIES` with their within-run standard errors (``<q>_se``), plus the largest overlap,
+the energy-balance error, the particle count and the particle-steps of the shear run. The band
+quantities use the definitions of the seed ensembles (analysis.paper_measures: mu_eff of Fig. 4
+and the band's median inertial number over the cells with gamma_dot > 0.02 s-1 x f_o / 0.01 s-1;
+g2 of the paper's window), the bulk ones the interior cells (``interior_cells``). ``run_cost``
+sums a run's job costs: CPU seconds from each output's ``job_cpu_seconds`` (simcore.ncio.job_usage:
+the whole job, start-up included), wall seconds from Snakemake's benchmark files (their
+``cpu_time`` is sampled and misses up to the last half minute of a job, so it is not used).
+Cell averages take ``se = sqrt(sum se^2)/n`` (cells treated as independent).
 """
 from __future__ import annotations
 
@@ -19,21 +25,24 @@ from ..timings import read_benchmark
 
 @dataclass(frozen=True)
 class Quantity:
-    """A compared quantity: units and long name (the accuracy file's rows), its tolerance's settings key,
-    and whether the tolerance is relative to the reference's value."""
+    """A compared quantity: units and long name (the accuracy file's rows), its tolerance's settings key
+    ('' for a quantity reported only), and whether the tolerance is relative to the reference's value."""
     units: str
     long_name: str
     tolerance: str
     relative: bool
+    symbol: str
 
 
 QUANTITIES: dict[str, Quantity] = {
-    "R_c": Quantity("m", "surface shear-band centre R_c (erf fit, eq. 2)", "tol_R_c", False),
-    "W": Quantity("m", "surface shear-band width W (erf fit, eq. 2)", "tol_W", False),
-    "tau_over_p": Quantity("1", "band |tau|/p (mu_eff): mean over cells with gamma_dot above a fraction of its "
-                                "maximum", "tol_tau_over_p", True),
-    "nu": Quantity("1", "bulk volume fraction: mean over interior cells", "tol_nu", False),
-    "C": Quantity("1", "bulk coordination number: mean over interior cells", "tol_C", False),
+    "R_c": Quantity("m", "surface shear-band centre R_c (erf fit, eq. 2)", "tol_R_c", False, "R_c"),
+    "W": Quantity("m", "surface shear-band width W (erf fit, eq. 2)", "tol_W", False, "W"),
+    "mu_eff": Quantity("1", "band mu_eff of |tau| = mu_eff p (Fig. 4; cells with gamma_dot > 0.02 s-1 x f_o / "
+                            "0.01 s-1)", "tol_mu_eff", True, "μ_eff"),
+    "nu": Quantity("1", "bulk volume fraction: mean over interior cells", "tol_nu", False, "ν"),
+    "C": Quantity("1", "bulk coordination number: mean over interior cells", "tol_C", False, "C"),
+    "g2": Quantity("1", "g2 of trF = g2 nu C over the paper's window (Fig. 2)", "tol_g2", True, "g₂"),
+    "I_band": Quantity("1", "median inertial number I over the band cells", "", False, "I"),
 }
 
 
@@ -100,23 +109,33 @@ def _open(data, stage):
     return open_checked(Path(data), stage)
 
 
-def measure_point(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot_fraction: float = 0.5,
-                  interior_margin: float = 0.006) -> dict:
-    """Quantities (with ``_se``) of one point, its largest overlap and energy-balance error, from its files."""
+def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot_fraction: float = 0.5,
+                interior_margin: float = 0.006) -> dict:
+    """Quantities (with ``_se``) of one run, its largest overlap, energy-balance error, particle count and
+    particle-steps, from its files. ``gamma_dot_fraction`` is kept for the interior/band cell counts."""
+    from ..paper_measures import GAMMA_DOT_BAND, _values, band_friction, paper_window_stats, rate_scale
+
     f, b = _open(fields, "fields"), _open(bands, "bands")
     out: dict = {}
+    usable = int(b["surface_usable"].values) if "surface_usable" in b else 1
     for q in ("R_c", "W"):
-        usable = int(b["surface_usable"].values) if "surface_usable" in b else 1
         out[q] = float(b[f"surface_{q}"].values) if usable else math.nan
         out[q + "_se"] = float(b[f"surface_{q}_se"].values) if usable else math.nan
+    threshold = GAMMA_DOT_BAND * rate_scale(f)
+    bf = band_friction(f, threshold)
+    out["mu_eff"], out["mu_eff_se"] = bf.mu_eff, bf.mu_eff_se
+    ws = paper_window_stats(f)
+    out["g2"], out["g2_se"] = ws.g2, ws.g2_se
+    gd, p, inertial = _values(f, "gamma_dot"), _values(f, "p"), _values(f, "I")
+    band = np.isfinite(gd) & (gd > threshold) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
+    out["I_band"] = float(np.median(inertial[band])) if band.any() else math.nan
+    out["I_band_se"] = math.nan
     se = lambda name: f[name + "_se"].values if name + "_se" in f else None  # noqa: E731
-    out["tau_over_p"], out["tau_over_p_se"] = cell_mean(f["tau_over_p"].values, se("tau_over_p"),
-                                                        band_cells(f["gamma_dot"].values, gamma_dot_fraction))
     inner = interior_cells(f["r"].values, f["z"].values, f["surface_height"].values, float(f.attrs["R_i"]),
                            float(f.attrs["R_o"]), interior_margin)
     for q in ("nu", "C"):
         out[q], out[q + "_se"] = cell_mean(f[q].values, se(q), inner)
-    out["n_band_cells"] = int(band_cells(f["gamma_dot"].values, gamma_dot_fraction).sum())
+    out["n_band_cells"] = int(bf.n_cells)
     out["n_interior_cells"] = int(inner.sum())
     if shear is not None:
         s = _open(shear, "shear")
@@ -130,8 +149,35 @@ def measure_point(fields, bands, shear=None, *, t_max: float = math.inf, gamma_d
         out["energy_error"] = (energy_balance_error(*(s[n].values for n in names), t_max=t_max)
                                if all(n in s for n in names) else math.nan)
         n = int(s.attrs.get("n_mobile", 0)) + int(s.attrs.get("n_glued", 0))
-        steps = float(s.attrs.get("particle_steps_per_second", math.nan)) * float(s.attrs.get("wall_seconds", math.nan))
         out["n_particles"] = n
-        out["particle_steps_run"] = steps
+        out["particle_steps_run"] = n * round(float(t[-1] - t[0]) / float(s.attrs["dt"]))
         out["shear_wall_seconds"] = float(s.attrs.get("wall_seconds", math.nan))
+    return out
+
+
+def job_seconds(output, benchmark) -> tuple[float, float]:
+    """(CPU seconds, wall seconds) of the job that wrote ``output``: ``job_cpu_seconds`` of the file and
+    ``s`` of its Snakemake benchmark (falling back on the file's ``job_wall_seconds``); NaN if unknown."""
+    import netCDF4
+
+    cpu = wall_attr = math.nan
+    try:
+        with netCDF4.Dataset(output) as ds:
+            cpu = float(getattr(ds, "job_cpu_seconds", math.nan))
+            wall_attr = float(getattr(ds, "job_wall_seconds", math.nan))
+    except OSError:
+        pass
+    wall = point_seconds(benchmark)
+    return cpu, (wall if math.isfinite(wall) else wall_attr)
+
+
+def run_cost(cost_parts) -> dict:
+    """A run's cost from its (output, benchmark, factor) parts: total CPU and wall seconds, and per stage."""
+    stages = ("prepare", "shear", "fields", "bands")
+    out = {"cpu_time": 0.0, "wall_time": 0.0}
+    for stage, (output, bench, factor) in zip(stages, cost_parts, strict=True):
+        cpu, wall = job_seconds(output, bench)
+        out[f"cpu_{stage}"] = cpu * factor
+        out["cpu_time"] += cpu * factor
+        out["wall_time"] += wall * factor
     return out

@@ -1,224 +1,231 @@
-"""Rendering the accuracy study: the paragraph, the table, the combinations' report and the figure.
+"""Rendering the accuracy study: the paragraph, the tables and the figures.
 
-Contract: every function takes the ``ringshear.accuracy`` Dataset of compare.compare and returns text
-(``summary_paragraph``: which knobs are cheap and which are not, from the numbers;
-``combination_sentences`` / ``combinations_report``: the combinations against the default
-profile's goal; ``markdown_table``) or writes a figure (``plot_study``). Numbers are formatted with
-analysis.verdicts.fmt_number (``n/a`` where not finite).
+Contract: every function takes the ``ringshear.accuracy`` Dataset of compare.compare (and the models of
+fit.study_models where they are drawn) and returns text (``summary_paragraph``: the noise floor, what
+each knob costs in accuracy and saves in CPU time, the rate question; ``markdown_table``; ``rate_table``:
+the rate axis against f_o and I, with per-claim rate independence) or writes a figure (``plot_study``:
+each quantity's paired deviation against CPU time per knob, the fitted model beside the points;
+``plot_rate``: C and mu_eff against I). Numbers are formatted with analysis.verdicts.fmt_number (``n/a``
+where not finite). Every verdict uses the seed-paired SE.
 """
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..verdicts import fmt_number
-from .compare import (chosen_combination, classify_knobs, combination_points, component_points,
-                      one_knob_names)
+from .compare import noise_floor, one_knob_names, points_of
 from .measure import QUANTITIES
-from .point import COMBINATION, knob_legend
+from .models import ErrorModel
+from .point import RATE
 
 if TYPE_CHECKING:
     from xarray import Dataset
 
+#: display scale and unit per quantity (lengths in mm)
+_SCALE = {q: (1e3, "mm") if QUANTITIES[q].units == "m" else (1.0, "") for q in QUANTITIES}
+#: the paper claims the rate table speaks of: (quantity, claim, tolerance key)
+RATE_CLAIMS = (
+    ("R_c", "band centre follows (R_s - R_c)/R_s = (H/R_s)^(5/2) (eq. 1, Fig. 3)", "tol_R_c"),
+    ("W", "band width grows with height, W ~ 0.4 R_c at the surface (Fig. 3)", "tol_W"),
+    ("mu_eff", "rate-independent friction |tau| = mu_eff p in the band (Fig. 4)", "tol_mu_eff"),
+    ("nu", "volume fraction of the bulk (Fig. 2)", "tol_nu"),
+    ("C", "coordination number of the bulk (Fig. 2)", "tol_C"),
+    ("g2", "trF = g2 nu C with one g2 (Fig. 2)", "tol_g2"),
+)
 
-def _pct(ratio: float) -> str:
-    return "n/a" if not np.isfinite(ratio) else f"{100 * ratio:.0f} %"
+
+def _q(ds_row, q: str, key: str = "") -> float:
+    return _SCALE[q][0] * float(ds_row[q + key])
 
 
-def _signed(x: float, digits: int = 2) -> str:
-    return "n/a" if not np.isfinite(x) else f"{x:+.{digits}g}"
+def _pm(ds_row, q: str, value: str = "_dev", se: str = "_dev_se", digits: int = 2) -> str:
+    return f"{fmt_number(_q(ds_row, q, value), digits)} ± {fmt_number(_q(ds_row, q, se), digits)}"
 
 
-def summary_paragraph(ds: Dataset) -> str:
-    """A short paragraph, generated from the numbers, on which knobs are cheap and which are not."""
+def summary_paragraph(ds: Dataset, models: dict | None = None) -> str:
+    """A short paragraph generated from the numbers: noise floor, cheap and expensive knobs, the rate axis."""
     options = json.loads(ds.attrs["settings"])
-    verdicts = classify_knobs(ds)
     ref = ds.sel(point=ds.attrs["reference"])
-    unit = lambda p: {"1": "", "": ""}.get(u := str(ds["value_units"].sel(point=p).values), " " + u)  # noqa: E731
-    parts = [f"Against the reference ({ds.attrs['reference']}, {fmt_number(float(ref['wall_time']))} s of wall time), "
-             f"a setting counts as cheaper below {options['cheap_cost_ratio']:g} of that wall time, and a deviation "
-             f"within {options['noise_sigmas']:g} combined standard errors reads as noise."]
-    cheap = [k for k, v in verdicts.items() if v["verdict"] == "cheap"]
-    if cheap:
-        parts.append("Cheap (deviation within noise at lower cost): " + "; ".join(
-            f"{k} down to {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
-            f"({_pct(verdicts[k]['best_cost_ratio'])} of the reference's wall time, largest deviation "
-            f"{fmt_number(verdicts[k]['best_sigmas'], 2)} sigma)" for k in cheap) + ".")
-    tol = [k for k, v in verdicts.items() if v["verdict"] == "cheap_within_tolerance"]
-    if tol:
-        parts.append("Cheap within the tolerances but outside the noise: " + "; ".join(
-            f"{k} at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
-            f"({_pct(verdicts[k]['best_cost_ratio'])}, {verdicts[k]['worst_quantity']} at "
-            f"{fmt_number(verdicts[k]['best_score'], 2)} of its tolerance)" for k in tol) + ".")
-    unsure = [k for k, v in verdicts.items() if v["verdict"] == "inconclusive"]
-    if unsure:
-        parts.append("Inconclusive (within the noise, but the noise is wider than a tolerance; average longer): "
-                     + "; ".join(f"{k} at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])} "
-                                 f"({_pct(verdicts[k]['best_cost_ratio'])})" for k in unsure) + ".")
-    bad = [k for k, v in verdicts.items() if v["verdict"] == "not_cheap"]
-    if bad:
-        parts.append("Not cheap (every cheaper setting leaves a tolerance): " + "; ".join(
-            f"{k} (at {verdicts[k]['best_value']:g}{unit(verdicts[k]['best_point'])}, "
-            f"{_pct(verdicts[k]['best_cost_ratio'])} of the cost, {verdicts[k]['worst_quantity']} is off "
-            f"by {fmt_number(verdicts[k]['best_score'], 2)} tolerances)" for k in bad) + ".")
-    none = [k for k, v in verdicts.items() if v["verdict"] == "no_saving"]
-    if none:
-        parts.append("No saving: " + ", ".join(f"{k} (cheapest setting {_pct(verdicts[k]['min_cost_ratio'])})"
-                                               for k in none) + ".")
-    front = [str(p) for p in ds["point"].values[ds["pareto"].values == 1]]
-    parts.append("Pareto front (wall time, error score): " + (", ".join(front) or "empty (no finite score)") + ".")
-    failed = [str(p) for p in ds["point"].values[~np.isfinite(ds["score"].values)]]
-    if failed:
-        parts.append("Not scored (a fit or a cell selection failed): " + ", ".join(failed) + ".")
-    parts += combination_sentences(ds)
+    k = options["noise_sigmas"]
+    parts = [f"Reference {ds.attrs['reference']} over seeds {ds.attrs['reference_seeds']}: "
+             f"{fmt_number(float(ref['cpu_time']))} CPU s per seed "
+             f"({fmt_number(float(ref['particle_steps']), 3)} particle-steps). Deviations are means of "
+             f"seed-paired differences, their errors the SE across the pairs; within noise means within {k:g} SE."]
+    floor = noise_floor(ds)
+    if floor:
+        parts.append("Noise floor (the reference against itself with other seeds): " + ", ".join(
+            f"{QUANTITIES[q].symbol} {fmt_number(_SCALE[q][0] * m, 2)} ± {fmt_number(_SCALE[q][0] * s, 2)}"
+            f"{(' ' + _SCALE[q][1]) if _SCALE[q][1] else ''}" for q, (m, s) in floor.items() if q != "I_band") + ".")
+    for knob in one_knob_names(ds):
+        names = points_of(ds, knob)
+        texts = []
+        for n in names:
+            row = ds.sel(point=n)
+            worst = max((q for q in QUANTITIES if QUANTITIES[q].tolerance and np.isfinite(float(ref[q]))),
+                        key=lambda q: np.nan_to_num(float(row[q + "_score"]), nan=np.inf))
+            texts.append(f"{fmt_number(float(row['value']), 4)}: {fmt_number(100 * float(row['cost_ratio']), 2)} % "
+                         f"of the CPU time, worst {QUANTITIES[worst].symbol} at "
+                         f"{fmt_number(float(row[worst + '_score']), 2)} tolerance "
+                         f"({'within' if int(row['within_noise']) else 'outside'} noise)")
+        parts.append(f"{knob}: " + "; ".join(texts) + ".")
+    rates = points_of(ds, RATE)
+    if rates:
+        parts.append("Rate axis (paired with its slowest rate): " + "; ".join(
+            f"f_o = {fmt_number(float(ds.sel(point=n)['value']), 3)} s-1: "
+            + ", ".join(f"{QUANTITIES[q].symbol} {fmt_number(float(ds.sel(point=n)[q + '_score']), 2)}"
+                        for q, _, _ in RATE_CLAIMS[:3]) + " tolerances" for n in rates[1:]) + ".")
     return " ".join(parts)
 
 
-def _dev(row: Dataset, q: str, scale: float) -> str:
-    """'+0.31 ± 0.12': a point's deviation of q and its standard error, times scale."""
-    return f"{_signed(scale * float(row[q + '_dev']))} ± {fmt_number(scale * float(row[q + '_dev_se']), 2)}"
-
-
-def combination_sentences(ds: Dataset) -> list[str]:
-    """One sentence per combination against the default profile's goal, then the verdict: the cheapest
-    combination that meets it, or the closest (smallest largest goal ratio) when none does."""
-    combos = combination_points(ds)
-    if not combos:
-        return []
-    options = json.loads(ds.attrs["settings"])
-    ref = ds.sel(point=ds.attrs["reference"])
-    tau_ref = float(ref["tau_over_p"])
-    goal = (f"R_c within {1e3 * options['goal_R_c']:g} mm, |τ|/p within {100 * options['goal_tau_over_p']:g} %, "
-            f"cost <= {options['goal_cost_ratio']:g}")
-    out = [f"Goal of the default profile: {goal} of the reference."]
-    for c in combos:
-        d = ds.sel(point=c)
-        rel = 100.0 / abs(tau_ref) if tau_ref else math.nan
-        missed = []
-        if not float(d["goal_cost_ratio"]) <= 1.0:
-            missed.append(f"cost {fmt_number(float(d['cost_ratio']), 3)} > {options['goal_cost_ratio']:g}")
-        if not float(d["goal_R_c_ratio"]) <= 1.0:
-            missed.append(f"R_c off by {fmt_number(1e3 * abs(float(d['R_c_dev'])), 3)} mm > "
-                          f"{1e3 * options['goal_R_c']:g} mm")
-        if not float(d["goal_tau_over_p_ratio"]) <= 1.0:
-            missed.append(f"|τ|/p off by {fmt_number(rel * abs(float(d['tau_over_p_dev'])), 3)} % > "
-                          f"{100 * options['goal_tau_over_p']:g} %")
-        if not int(d["goal_met"]):
-            verdict = "does not meet the goal (" + "; ".join(missed) + ")"
-        elif int(d["goal_met_1se"]):
-            verdict = "meets the goal, also with one standard error added to its deviations"
-        else:
-            verdict = "meets the goal, but not with one standard error added to its deviations (at the edge)"
-        cpu = (f" (CPU time {fmt_number(float(d['cpu_time']))} s, {fmt_number(float(d['cpu_cost_ratio']), 2)} of the "
-               f"reference's)" if np.isfinite(float(d["cpu_cost_ratio"])) else "")
-        out.append(f"Combination {c} ({d['settings'].item()}): {fmt_number(float(d['wall_time']))} s, "
-                   f"{fmt_number(float(d['cost_ratio']), 2)} of the reference's wall time{cpu}; "
-                   f"R_c {_dev(d, 'R_c', 1e3)} mm, W {_dev(d, 'W', 1e3)} mm, "
-                   f"|τ|/p {_dev(d, 'tau_over_p', rel)} %: {verdict}.")
-    best = chosen_combination(ds)
-    if best["meets_goal"]:
-        spare = "with one standard error to spare" if best["with_1se"] else "(none with one standard error to spare)"
-        out.append(f"Cheapest combination that meets the goal {spare}: {best['point']} "
-                   f"({_pct(best['cost_ratio'])} of the reference's cost).")
-    elif best["point"] is not None:
-        out.append(f"No combination meets the goal; the closest is {best['point']} (largest goal ratio "
-                   f"{fmt_number(best['worst_ratio'], 3)}, from {best['worst_goal']}).")
-    return out
-
-
-def combinations_report(ds: Dataset) -> str:
-    """Markdown of the combinations: a table of the reference, the combinations and their one-knob parts
-    present in the study, and the goal sentences."""
-    keep = [ds.attrs["reference"]] + component_points(ds) + combination_points(ds)
-    sub = ds.sel(point=list(dict.fromkeys(keep)))
-    return ("# Combined settings against the reference\n\n" + markdown_table(sub) + "\n\n"
-            + " ".join(combination_sentences(ds)) + "\n")
-
-
 def markdown_table(ds: Dataset) -> str:
-    cols = ["point", "knob", "value", "wall s", "cost", "steps"] + [f"d{q}" for q in QUANTITIES] + [
-        "score", "max σ", "noise", "overlap/a", "energy err", "Pareto"]
+    cols = ["point", "seeds", "CPU s", "cost", "particle-steps"] + [
+        f"Δ{QUANTITIES[q].symbol}" for q in QUANTITIES] + ["score", "noise", "overlap/a", "energy err"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for i, p in enumerate(ds["point"].values):
-        value = (str(ds["settings"].values[i]) if str(ds["knob"].values[i]) == COMBINATION
-                 else fmt_number(float(ds["value"].values[i]), 4))
-        row = [str(p), str(ds["knob"].values[i]), value,
-               fmt_number(float(ds["wall_time"].values[i])), fmt_number(float(ds["cost_ratio"].values[i]), 2),
-               fmt_number(float(ds["particle_steps"].values[i]), 3)]
-        for q in QUANTITIES:
-            scale = 1e3 if QUANTITIES[q].units == "m" else 1.0
-            row.append(f"{fmt_number(scale * float(ds[q + '_dev'].values[i]), 2)} ± "
-                       f"{fmt_number(scale * float(ds[q + '_dev_se'].values[i]), 2)}")
-        row += [fmt_number(float(ds["score"].values[i]), 2), fmt_number(float(ds["max_sigmas"].values[i]), 2),
-                "yes" if ds["within_noise"].values[i] else "no", fmt_number(float(ds["overlap_rel"].values[i]), 2),
-                fmt_number(float(ds["energy_error"].values[i]), 2), "●" if ds["pareto"].values[i] else ""]
-        lines.append("| " + " | ".join(row) + " |")
+    for p in ds["point"].values:
+        row = ds.sel(point=p)
+        cells = [str(p), str(row["seeds"].values), fmt_number(float(row["cpu_time"])),
+                 fmt_number(float(row["cost_ratio"]), 2), fmt_number(float(row["particle_steps"]), 3)]
+        cells += [_pm(row, q) for q in QUANTITIES]
+        cells += [fmt_number(float(row["score"]), 2), "yes" if int(row["within_noise"]) else "no",
+                  fmt_number(float(row["overlap_rel"]), 2), fmt_number(float(row["energy_error"]), 2)]
+        lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
-    lines.append("Deviations from the reference ± their standard error (R_c, W in mm; |τ|/p, ν, C in 1); "
-                 "cost = wall time / the reference's; score = largest |deviation| / tolerance; "
-                 "noise: every deviation within the noise."
-                 + (f" A combination's value lists its knobs by point-name tag ({knob_legend()})."
-                    if combination_points(ds) else ""))
+    lines.append("Δ: mean of the seed-paired deviations from the paired point (the reference; the rate axis: its "
+                 "slowest rate) ± their SE across the pairs (R_c, W in mm). CPU s: median over the seeds of the "
+                 "CPU seconds of its jobs (packing, the share of the shear run it needs, fields, bands; a warm "
+                 "kernel cache); cost = CPU s / the reference's; score = largest |Δ| / tolerance; noise: every Δ "
+                 "within the noise.")
     return "\n".join(lines)
 
 
-def plot_study(ds: Dataset, path) -> Path:
-    """Error score and |deviation|/sigma against wall time, one curve per knob (through the reference),
-    Pareto front marked."""
+def rate_table(ds: Dataset) -> str:
+    """The rate axis: per f_o the band's I and every quantity's value and paired deviation, then per paper
+    claim the largest f_o up to which it stays within its tolerance and within noise."""
+    names = points_of(ds, RATE)
+    if not names:
+        return "# Rate axis\n\nNo rate axis in this study.\n"
+    options = json.loads(ds.attrs["settings"])
+    k = options["noise_sigmas"]
+    cols = ["f_o s-1", "I (band median)"] + [f"{QUANTITIES[q].symbol}" for q in QUANTITIES if q != "I_band"]
+    lines = ["# Rate axis", "", f"Constant strain; every point with seeds {ds.sel(point=names[0])['seeds'].values}, "
+             f"paired with the slowest rate, {names[0]}. Values: mean ± across-seed SE; deviations: "
+             "mean ± SE of the seed-paired differences (R_c, W in mm).", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for n in names:
+        row = ds.sel(point=n)
+        cells = [fmt_number(float(row["value"]), 3), fmt_number(float(row["I_band"]), 3)]
+        cells += [f"{_pm(row, q, '', '_se', 3)} (Δ {_pm(row, q)})" for q in QUANTITIES if q != "I_band"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "## Rate independence per claim", "",
+              f"A claim is rate-independent up to the largest f_o such that at every rate up to it the paired "
+              f"deviation from the slowest rate is within its tolerance (|Δ| <= tol) and within {k:g} SE of zero "
+              "(rate-independent and resolved). `tolerance only`: within tolerance but resolved as nonzero.", "",
+              "| claim | quantity | tolerance | up to f_o (tolerance and noise) | up to f_o (tolerance only) |",
+              "|---|---|---|---|---|"]
+    for q, claim, key in RATE_CLAIMS:
+        tol = float(ds.sel(point=names[0])[q + "_tolerance"])
+        both = only = float(ds.sel(point=names[0])["value"])
+        both_open = only_open = True
+        for n in names[1:]:
+            row = ds.sel(point=n)
+            dev, se = float(row[q + "_dev"]), float(row[q + "_dev_se"])
+            in_tol = np.isfinite(dev) and abs(dev) <= tol
+            in_noise = np.isfinite(dev) and abs(dev) <= k * np.nan_to_num(se)
+            if only_open and in_tol:
+                only = float(row["value"])
+            else:
+                only_open = False
+            if both_open and in_tol and in_noise:
+                both = float(row["value"])
+            else:
+                both_open = False
+        scale, unit = _SCALE[q]
+        tol_text = f"{fmt_number(scale * tol, 2)} {unit}".strip() + (
+            f" ({fmt_number(100 * options[key], 2)} %)" if QUANTITIES[q].relative else "")
+        lines.append(f"| {claim} | {QUANTITIES[q].symbol} | {tol_text} | {fmt_number(both, 3)} s-1 | "
+                     f"{fmt_number(only, 3)} s-1 |")
+    return "\n".join(lines) + "\n"
+
+
+def _style():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import matplotlib.ticker
 
-    options = json.loads(ds.attrs["settings"])
-    ref = ds.attrs["reference"]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    return plt
+
+
+def plot_study(ds: Dataset, models: dict, path) -> Path:
+    """Per quantity with a tolerance, the paired deviation ± SE against CPU time, one series per knob, the
+    fitted bias model as a line through the knob's points, the tolerance band and the noise floor."""
+    plt = _style()
+    qs = [q for q in QUANTITIES if QUANTITIES[q].tolerance]
+    fig, axes = plt.subplots(2, 3, figsize=(7.2, 5.0), constrained_layout=True)
+    ref = ds.sel(point=ds.attrs["reference"])
     knobs = one_knob_names(ds)
-    combos = combination_points(ds)
-    rsel = ds.sel(point=ref)
-    finite = lambda a: np.where(np.isfinite(a), a, np.nan)  # noqa: E731 - inf (failed fit) is not drawn
-    for name, ax, ylabel, line in (("score", axes[0], "error score (max |deviation| / tolerance)", 1.0),
-                                   ("max_sigmas", axes[1], "max |deviation| / standard error",
-                                    options["noise_sigmas"])):
-        for k in knobs:
-            sel = ds.where(ds["knob"] == k, drop=True)
-            x = np.append(sel["wall_time"].values, float(rsel["wall_time"]))
-            y = finite(np.append(sel[name].values, float(rsel[name])))
-            order = np.argsort(x)
-            ax.plot(x[order], y[order], "o-", label=k, ms=4)
-        for j, c in enumerate(combos):
-            csel = ds.sel(point=c)
-            x, y = float(csel["wall_time"]), finite(float(csel[name]))
-            ax.plot([x], [y], "D", color="crimson", ms=7, mec="k", label="combinations" if j == 0 else None)
-            ax.annotate(c.removeprefix("acc_combo"), (x, y), textcoords="offset points", xytext=(5, 4),
-                        fontsize=7, color="crimson")
-        if combos:
-            ax.axvline(options["goal_cost_ratio"] * float(rsel["wall_time"]), color="crimson", lw=0.8, ls="--",
-                       label=f"goal: {options['goal_cost_ratio']:g} x the reference's cost")
-        ax.plot([float(rsel["wall_time"])], [finite(float(rsel[name]))], "k*", ms=12, label="reference")
-        if name == "score" and int(ds["pareto"].sum()) > 0:
-            front = ds.where(ds["pareto"] == 1, drop=True)
-            order = np.argsort(front["wall_time"].values)
-            ax.step(front["wall_time"].values[order], front["score"].values[order], "k--", where="post", lw=1,
-                    label="Pareto front")
-            ax.plot(front["wall_time"].values, front["score"].values, "o", mfc="none", mec="k", ms=10)
-        ax.axhline(line, color="grey", lw=0.8, ls=":")
-        if np.any(np.isfinite(ds["wall_time"].values) & (ds["wall_time"].values > 0)):
-            ax.set_xscale("log")
-            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())   # minor labels overlap
-        ax.set_xlabel("wall time to produce the point, s")
-        ax.set_ylabel(ylabel)
-    axes[0].legend(fontsize=7)
-    fig.suptitle("accuracy against cost, one knob changed per curve"
-                 + ("; combined settings as diamonds" if combos else ""))
-    fig.tight_layout()
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    floor = noise_floor(ds)
+    for ax, q in zip(axes.flat, qs, strict=False):
+        scale, unit = _SCALE[q]
+        tol = float(ref[q + "_tolerance"])
+        ax.axhspan(-scale * tol, scale * tol, color="0.9", zorder=0)
+        if q in floor:
+            ax.axhspan(-2 * scale * floor[q][1], 2 * scale * floor[q][1], color="0.75", zorder=0)
+        for j, knob in enumerate(knobs):
+            names = points_of(ds, knob)
+            sel = ds.sel(point=names)
+            x, y, e = sel["cpu_time"].values, scale * sel[q + "_dev"].values, scale * sel[q + "_dev_se"].values
+            ax.errorbar(x, y, yerr=e, fmt="o", ms=3, color=colours[j % len(colours)], label=knob, capsize=2)
+            model = models.get("bias", {}).get(knob, {}).get(q)
+            if model is not None:
+                m = ErrorModel.from_dict(model)
+                var = sel["dt_over_tc"].values if knob == "dt_fraction" else sel["value"].values
+                xs = np.linspace(min(var.min(), m.x_ref), max(var.max(), m.x_ref), 30)
+                cost = np.interp(xs, np.append(var, m.x_ref), np.append(x, float(ref["cpu_time"])))
+                order = np.argsort(cost)
+                ax.plot(cost[order], scale * np.asarray(m.predict(xs))[order], "-", lw=0.8,
+                        color=colours[j % len(colours)])
+        ax.plot([float(ref["cpu_time"])], [0.0], "k*", ms=8)
+        ax.set_xscale("log")
+        ax.set_xlabel("CPU time per seed / s")
+        ax.set_ylabel(f"Δ{QUANTITIES[q].symbol}" + (f" / {unit}" if unit else " / 1"))
+    for ax in axes.flat[len(qs):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(6, max(1, len(labels))), fontsize=7)
+    fig.suptitle("seed-paired deviation from the reference against cost (★ reference; light band: tolerance, "
+                 "dark band: 2 SE noise floor; lines: fitted error models)", fontsize=8)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def plot_rate(ds: Dataset, path) -> Path:
+    """C and mu_eff (mean ± across-seed SE) against the band's median inertial number I over the rate axis."""
+    plt = _style()
+    names = points_of(ds, RATE)
+    fig, axes = plt.subplots(1, 2, figsize=(7.2, 2.8), constrained_layout=True)
+    if names:
+        sel = ds.sel(point=names)
+        for ax, q in zip(axes, ("C", "mu_eff"), strict=True):
+            ax.errorbar(sel["I_band"].values, sel[q].values, yerr=sel[q + "_se"].values, fmt="o-", ms=4, capsize=2)
+            for n in names:
+                row = ds.sel(point=n)
+                ax.annotate(f"{fmt_number(float(row['value']), 2)} s⁻¹", (float(row["I_band"]), float(row[q])),
+                            textcoords="offset points", xytext=(4, 4), fontsize=6)
+            ax.set_xscale("log")
+            ax.set_xlabel("band median inertial number I / 1")
+            ax.set_ylabel(f"{QUANTITIES[q].symbol} / 1")
+    fig.suptitle("rate axis at constant strain (labels: f_o); mean ± SE across seeds", fontsize=8)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=150)
     plt.close(fig)
     return path

@@ -1,73 +1,154 @@
-"""analysis.accuracy on synthetic point data with known answers (no simulation)."""
+"""analysis.accuracy on synthetic seeded runs with known answers (no simulation)."""
 import json
 import math
 
 import numpy as np
 import pytest
 
-from analysis import accuracy as acc
+from analysis.accuracy import NOISE, RATE, REFERENCE_KNOB, StudyPoint, StudyRun, StudySpec
+from analysis.accuracy.compare import compare, noise_floor, paired_deviation, pareto_front
+from analysis.accuracy.fit import study_models
+from analysis.accuracy.measure import (QUANTITIES, band_cells, cell_mean, energy_balance_error,
+                                       interior_cells)
+from analysis.accuracy.models import ErrorModel
+from analysis.accuracy.render import markdown_table, plot_rate, plot_study, rate_table, summary_paragraph
 
-QS = list(acc.QUANTITIES)
-REF = {"R_c": 0.070, "W": 0.010, "tau_over_p": 0.40, "nu": 0.58, "C": 4.0}
-SE = {"R_c": 0.0005, "W": 0.0005, "tau_over_p": 0.005, "nu": 0.002, "C": 0.02}
+QS = list(QUANTITIES)
+REF = {"R_c": 0.070, "W": 0.010, "mu_eff": 0.40, "nu": 0.58, "C": 4.0, "g2": 1.5, "I_band": 0.01}
+#: per-packing scatter (the same packing seed moves every point alike: what pairing removes)
+SEED_SD = {"R_c": 0.002, "W": 0.001, "mu_eff": 0.02, "nu": 0.005, "C": 0.1, "g2": 0.05, "I_band": 0.001}
+SEEDS = (1, 2, 3, 4, 5, 6)
+REFERENCE_SETTINGS = {"dt_fraction": 20.0, "f_o": 0.1, "wedge_angle_deg": 30.0, "k_n": 100.0, "t_start": 1.0,
+                      "window_snapshots": 60.0, "bin_size": 0.0025}
 
 
-def rec(name, knob, value, wall, shift=None):
-    r = {"name": name, "knob": knob, "value": value, "unit": "1", "wall_time": wall, "particle_steps": wall * 1e6,
-         "overlap_rel": 0.01, "energy_error": 0.001}
-    for q in QS:
-        r[q] = REF[q] + (shift or {}).get(q, 0.0)
-        r[q + "_se"] = SE[q]
-    return r
+def seed_effect(seed):
+    rng = np.random.default_rng(seed)
+    return {q: SEED_SD[q] * rng.standard_normal() for q in QS}
 
 
-@pytest.fixture
+def point(name, knob, value, paired, seeds=SEEDS, pairs=None, combination=(), dt_over_tc=0.05):
+    runs = tuple(StudyRun(f"{name}_s{s}", s, (pairs or seeds)[i], "f", "b", "s", 4.0, 1.0, ())
+                 for i, s in enumerate(seeds))
+    return StudyPoint(name, knob, value, False, "1", runs, paired, 1e-5, dt_over_tc, 0.016,
+                      settings=" ".join(f"{k}{v:g}" for k, v in combination), combination=combination)
+
+
+def records(name, seeds, shift, cpu, noise=0.0, rng=None, seed_of=lambda s: s):
+    """Runs whose values are REF + the packing's seed effect + ``shift`` (+ independent noise)."""
+    out = []
+    for s in seeds:
+        eff = seed_effect(seed_of(s))
+        r = {"point": name, "seed": s, "cpu_time": cpu, "wall_time": 1.1 * cpu, "particle_steps": cpu * 1e7,
+             "cpu_prepare": 2.0, "cpu_shear": cpu - 6.0, "cpu_fields": 2.0, "cpu_bands": 2.0,
+             "n_particles": 5000.0, "overlap_rel": 0.01, "energy_error": 0.001}
+        for q in QS:
+            r[q] = REF[q] + eff[q] + shift.get(q, 0.0) + (noise * SEED_SD[q] * rng.standard_normal() if noise else 0)
+            r[q + "_se"] = 0.2 * SEED_SD[q]
+        out.append(r)
+    return out
+
+
+@pytest.fixture(scope="module")
 def study():
-    records = [
-        rec("acc_ref", "reference", math.nan, 100.0),
-        rec("acc_dt10", "dt_fraction", 10, 50.0, {"R_c": 0.0004}),           # within noise (0.4 mm < 2*0.71)
-        rec("acc_dt5", "dt_fraction", 5, 25.0, {"R_c": 0.005}),              # off: 5 mm > 2 mm tolerance
-        rec("acc_fo0.4", "f_o", 0.4, 30.0, {"tau_over_p": 0.03}),            # outside noise, within 10 %
-        rec("acc_bin0.004", "bin_size", 0.004, 101.0, {"nu": 0.001}),        # no saving
-        rec("acc_kn25", "k_n", 25, 40.0, {"C": 1.0}),                        # off: C 5 tolerances
-        rec("acc_win5", "window_snapshots", 5, 45.0, {"R_c": 0.003}),       # 3 mm, but noise is 2.5 mm:
-    ]
-    records[-1]["R_c_se"] = 0.0025                                            # within noise, not tolerance
-    return acc.compare(records, "acc_ref", {"noise_sigmas": 2.0})
+    """Reference and knob points on seeds 1-6, the noise floor on 7-12 paired with 1-6, a rate axis."""
+    rng = np.random.default_rng(0)
+    spec = StudySpec("acc_ref", (
+        point("acc_ref", REFERENCE_KNOB, math.nan, ""),
+        point("acc_noise", NOISE, math.nan, "acc_ref", seeds=tuple(s + 6 for s in SEEDS), pairs=SEEDS),
+        point("acc_dt10", "dt_fraction", 10.0, "acc_ref", combination=(("dt_fraction", 10.0),), dt_over_tc=0.1),
+        point("acc_dt14", "dt_fraction", 14.0, "acc_ref", combination=(("dt_fraction", 14.0),),
+              dt_over_tc=1 / 14),
+        point("acc_kn25", "k_n", 25.0, "acc_ref", combination=(("k_n", 25.0),)),
+        point("acc_rate0.01", RATE, 0.01, ""),
+        point("acc_rate0.1", RATE, 0.1, "acc_rate0.01"),
+    ), {"noise_sigmas": 2.0}, REFERENCE_SETTINGS)
+    recs = (records("acc_ref", SEEDS, {}, 200.0)
+            + records("acc_noise", [s + 6 for s in SEEDS], {}, 200.0)
+            # dt: R_c deviation A (x^2 - x_ref^2) with A = 0.5 m: +3.75 mm at 1/10, +1.3 mm at 1/14
+            + records("acc_dt10", SEEDS, {"R_c": 0.5 * (0.1 ** 2 - 0.05 ** 2)}, 100.0, 0.1, rng)
+            + records("acc_dt14", SEEDS, {"R_c": 0.5 * ((1 / 14) ** 2 - 0.05 ** 2)}, 140.0, 0.1, rng)
+            + records("acc_kn25", SEEDS, {"C": 0.6, "nu": 0.001}, 100.0, 0.1, rng)
+            + records("acc_rate0.01", SEEDS, {"I_band": -0.009}, 500.0)
+            + records("acc_rate0.1", SEEDS, {"C": -0.5, "mu_eff": 0.01}, 50.0, 0.1, rng))
+    return spec, recs, compare(recs, spec)
 
 
-def test_pareto_front_known():
-    cost = np.array([1.0, 2.0, 3.0, 1.5, 4.0, np.nan])
-    err = np.array([5.0, 1.0, 0.5, 6.0, 0.5, 0.0])
-    assert acc.pareto_front(cost, err).tolist() == [True, True, True, False, False, False]
+def test_paired_deviation_known():
+    values, ref = np.array([1.1, 2.3, 2.9, np.nan]), np.array([1.0, 2.0, 3.0, 4.0])
+    mean, se, n = paired_deviation(values, ref)
+    d = np.array([0.1, 0.3, -0.1])
+    assert n == 3 and mean == pytest.approx(d.mean()) and se == pytest.approx(d.std(ddof=1) / math.sqrt(3))
 
 
-def test_deviation_and_noise(study):
-    d = study.sel(point="acc_dt10")
-    assert float(d["R_c_dev"]) == pytest.approx(0.0004)
-    assert float(d["R_c_dev_se"]) == pytest.approx(math.sqrt(2) * 0.0005)
-    assert int(d["within_noise"]) == 1
-    assert int(study.sel(point="acc_fo0.4")["within_noise"]) == 0
-    assert int(study.sel(point="acc_fo0.4")["within_tolerance"]) == 1
-    assert float(study.sel(point="acc_dt5")["score"]) == pytest.approx(2.5)
-    assert float(study.sel(point="acc_ref")["score"]) == 0.0
+def test_pairing_recovers_the_offset_below_the_seed_scatter(study):
+    _, _, ds = study
+    row = ds.sel(point="acc_kn25")
+    # the offset (0.6) is recovered within 3 paired SE, and pairing removed the packing scatter:
+    assert abs(float(row["C_dev"]) - 0.6) < 3 * float(row["C_dev_se"])
+    assert float(row["C_dev_se"]) < 0.3 * float(ds.sel(point="acc_ref")["C_se"])
+    assert int(row["C_dev_n"]) == len(SEEDS) and int(row["C_within_noise"]) == 0
+    # exactly identical seeds: zero scatter of the differences
+    assert float(ds.sel(point="acc_rate0.01")["C_dev"]) == 0.0
 
 
-def test_classification(study):
-    v = acc.classify_knobs(study)
-    assert v["dt_fraction"]["verdict"] == "cheap" and v["dt_fraction"]["best_point"] == "acc_dt10"
-    assert v["f_o"]["verdict"] == "cheap_within_tolerance"
-    assert v["k_n"]["verdict"] == "not_cheap" and v["k_n"]["worst_quantity"] == "C"
-    assert v["bin_size"]["verdict"] == "no_saving"
-    assert v["window_snapshots"]["verdict"] == "inconclusive"
-    text = acc.summary_paragraph(study)
-    assert "dt_fraction down to 10" in text and "Not cheap" in text and "No saving: bin_size" in text
+def test_noise_floor_is_unpaired_scatter(study):
+    _, _, ds = study
+    floor = noise_floor(ds)
+    # other packings: the differences scatter with sqrt(2) x the seed sd; the floor's SE says so
+    assert floor["R_c"][1] > 0.5 * math.sqrt(2) * SEED_SD["R_c"] / math.sqrt(len(SEEDS))
+    assert int(ds.sel(point="acc_noise")["R_c_within_noise"]) == 1
+    # the reference's across-seed SE, the unpaired view, is several times the within-run SE
+    ref = ds.sel(point="acc_ref")
+    assert float(ref["R_c_se"]) > 2 * float(ref["R_c_run_se"])
 
 
-def test_pareto_in_study(study):
-    front = set(study["point"].values[study["pareto"].values == 1].tolist())
-    # acc_dt5 (cheapest), acc_fo0.4 (score 0.75 at 30 s), acc_dt10 (0.2 at 50 s), acc_ref (0 at 100 s)
-    assert front == {"acc_dt5", "acc_fo0.4", "acc_dt10", "acc_ref"}  # acc_win5 (1.5 at 45 s) is dominated
+def test_scores_costs_and_pareto(study):
+    _, _, ds = study
+    dt10 = ds.sel(point="acc_dt10")
+    assert float(dt10["R_c_score"]) == pytest.approx(float(dt10["R_c_dev"]) / 0.002)
+    assert float(dt10["cost_ratio"]) == pytest.approx(0.5)
+    assert float(ds.sel(point="acc_kn25")["mu_eff_tolerance"]) == pytest.approx(0.1 * float(ds.sel(
+        point="acc_ref")["mu_eff"]))
+    assert float(ds.sel(point="acc_ref")["I_band_tolerance"]) == math.inf   # reported only
+    assert pareto_front([1.0, 2.0, 3.0, 1.5], [3.0, 1.0, 0.5, 3.5]).tolist() == [True, True, True, False]
+
+
+def test_models_recover_the_dt_law(study):
+    _, _, ds = study
+    models = study_models(ds)
+    m = ErrorModel.from_dict(models["bias"]["dt_fraction"]["R_c"])
+    assert m.form == "power" and m.params["p"] == pytest.approx(2.0, abs=0.5)
+    assert m.predict(0.1) == pytest.approx(0.5 * (0.1 ** 2 - 0.05 ** 2), rel=0.2) and m.predict(0.05) == 0.0
+    rate = ErrorModel.from_dict(models["bias"][RATE]["C"])
+    assert rate.form == "linear" and rate.predict(float(ds.sel(point="acc_rate0.1")["I_band"])) == pytest.approx(
+        -0.5, abs=0.1)
+    assert models["noise_floor"]["R_c"][1] > 0 and models["rate_offset"]["C"][0] == pytest.approx(-0.5, abs=0.1)
+    shear = models["cost"]["jobs"]["shear"]
+    assert shear["b"] == pytest.approx(1e-7 * (194.0 / 200.0), rel=0.05)   # cpu_shear = cpu - 6 per 1e7 cpu steps
+    json.dumps(models, allow_nan=False)
+
+
+def test_outputs(study, tmp_path):
+    spec, recs, ds = study
+    table = markdown_table(ds)
+    assert table.count("\n| acc_") == len(spec.points) and "| acc_ref | 1 2 3 4 5 6 |" in table
+    text = summary_paragraph(ds, study_models(ds))
+    assert "Noise floor" in text and "dt_fraction: 10" in text and "Rate axis" in text
+    rates = rate_table(ds)
+    assert "| rate-independent friction" in rates and "0.1 s-1" in rates
+    # C moved by 0.5 > its 0.2 tolerance at 0.1 s-1: rate-independent only up to the slowest rate
+    line = next(row for row in rates.splitlines() if row.startswith("| coordination number"))
+    assert line.endswith("| 0.01 s-1 | 0.01 s-1 |")
+    models = study_models(ds)
+    assert plot_study(ds, models, tmp_path / "f.png").stat().st_size > 0
+    assert plot_rate(ds, tmp_path / "r.png").stat().st_size > 0
+    from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+
+    write_dataset_atomic(ds, tmp_path / "a.nc", provenance_attrs("accuracy"))
+    back = open_checked(tmp_path / "a.nc", "accuracy")
+    assert back["R_c_dev"].attrs["units"] == "m" and back.sizes["pair"] == len(SEEDS)
+    assert back["R_c_per_seed"].dims == ("point", "pair") and "job_cpu_seconds" in back.attrs
 
 
 def test_energy_balance_error_known():
@@ -76,107 +157,15 @@ def test_energy_balance_error_known():
     d = np.array([0.0, 4.0, 8.0])
     e = np.array([1.0, 1.5, 2.5])        # dE = 1.5: |10 - 8 - 1.5| / 10 = 0.05
     z = np.zeros(3)
-    assert acc.energy_balance_error(t, e, z, z, w, d) == pytest.approx(0.05)
-    assert acc.energy_balance_error(t, e, z, z, w, d, t_max=1.0) == pytest.approx(abs(5 - 4 - 0.5) / 5)
+    assert energy_balance_error(t, e, z, z, w, d) == pytest.approx(0.05)
+    assert energy_balance_error(t, e, z, z, w, d, t_max=1.0) == pytest.approx(abs(5 - 4 - 0.5) / 5)
 
 
 def test_cell_selections():
     g = np.array([[0.0, 1.0], [10.0, 6.0], [np.nan, 4.0]])
-    assert acc.band_cells(g, 0.5).tolist() == [[False, False], [True, True], [False, False]]
-    m, se = acc.cell_mean(np.array([1.0, 3.0, np.nan]), np.array([0.3, 0.4, 1.0]), np.array([True, True, True]))
+    assert band_cells(g, 0.5).tolist() == [[False, False], [True, True], [False, False]]
+    m, se = cell_mean(np.array([1.0, 3.0, np.nan]), np.array([0.3, 0.4, 1.0]), np.array([True, True, True]))
     assert (m, se) == (pytest.approx(2.0), pytest.approx(0.25))
-    inner = acc.interior_cells(np.array([0.01, 0.05, 0.106]), np.array([0.001, 0.01, 0.03]),
-                               np.array([0.02, 0.02, 0.02]), 0.005, 0.11, 0.006)
+    inner = interior_cells(np.array([0.01, 0.05, 0.106]), np.array([0.001, 0.01, 0.03]),
+                           np.array([0.02, 0.02, 0.02]), 0.005, 0.11, 0.006)
     assert inner.tolist() == [[False, False, False], [False, True, False], [False, False, False]]
-
-
-def test_outputs(study, tmp_path):
-    table = acc.markdown_table(study)
-    assert table.count("\n| acc_") == len(study["point"]) and "| acc_ref | reference |" in table
-    assert acc.plot_study(study, tmp_path / "f.png").stat().st_size > 0
-    from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
-
-    write_dataset_atomic(study, tmp_path / "a.nc", provenance_attrs("accuracy"))
-    back = open_checked(tmp_path / "a.nc", "accuracy")
-    assert back["R_c_dev"].attrs["units"] == "m" and "knob" in back.coords and back.sizes["point"] == 7
-    assert json.loads(back.attrs["settings"])["noise_sigmas"] == 2.0
-
-
-# ----------------------------------------------------------------------------- combinations and the goal
-
-
-def combo(name, wall, shift=None, pairs=(("dt_fraction", 10), ("f_o", 0.4))):
-    r = rec(name, "combination", math.nan, wall, shift)
-    r["settings"] = " ".join(f"{k}{v:g}" for k, v in pairs)
-    r["combination"] = [list(p) for p in pairs]
-    return r
-
-
-def combo_study(wall, shift):
-    records = [rec("acc_ref", "reference", math.nan, 100.0),
-               rec("acc_dt10", "dt_fraction", 10, 50.0, {"R_c": 0.0004}),
-               rec("acc_dt5", "dt_fraction", 5, 25.0),
-               combo("acc_combox", wall, shift)]
-    return acc.compare(records, "acc_ref")
-
-
-@pytest.mark.parametrize("wall, shift, met, why", [
-    (9.0, {"R_c": 0.0019, "tau_over_p": 0.039}, True, ""),            # goal: 2 mm, 10 % of 0.40, 0.1 of 100 s
-    (10.5, {"R_c": 0.0019, "tau_over_p": 0.039}, False, "cost 0.105 > 0.1"),
-    (9.0, {"R_c": -0.0021}, False, "R_c off by 2.1 mm > 2 mm"),
-    (9.0, {"tau_over_p": -0.041}, False, "|τ|/p off by 10.2 % > 10 %"),
-    (9.0, {"R_c": 0.0019, "C": 5.0, "nu": 0.1}, True, ""),           # nu, C, W are not part of the goal
-])
-def test_goal_verdict_flips_at_the_goal(wall, shift, met, why):
-    ds = combo_study(wall, shift)
-    assert int(ds.sel(point="acc_combox")["goal_met"]) == int(met)
-    text = " ".join(acc.combination_sentences(ds))
-    assert "acc_combox (dt_fraction10 f_o0.4)" in text and (": meets the goal, " in text) == met
-    if not met:
-        assert f"does not meet the goal ({why})" in text
-        assert "No combination meets the goal; the closest is acc_combox" in text
-    else:   # 1.9 mm + its 0.71 mm standard error would leave the goal
-        assert ("Cheapest combination that meets the goal (none with one standard error to spare): acc_combox "
-                "(9 % of the reference's cost)") in text
-    assert acc.summary_paragraph(ds).endswith(text)
-
-
-def test_combination_rows():
-    ds = combo_study(9.0, {"R_c": 0.001, "tau_over_p": 0.02})
-    # a combination is no knob of its own: the verdicts are per knob only
-    assert set(acc.classify_knobs(ds)) == {"dt_fraction"}
-    assert acc.combination_points(ds) == ["acc_combox"]
-    assert acc.component_points(ds) == ["acc_dt10"]          # dt_fraction 10 is a part; acc_dt5 is not
-    sentence = acc.combination_sentences(ds)[1]
-    assert "R_c +1 ± 0.71 mm" in sentence and "|τ|/p +5 ± 1.8 %" in sentence and "0.09 of the reference" in sentence
-    table = acc.markdown_table(ds)
-    assert "| acc_combox | combination | dt_fraction10 f_o0.4 |" in table
-    report = acc.combinations_report(ds)
-    assert report.count("\n| acc_") == 3 and "acc_dt5" not in report     # reference, the part, the combination
-    # the cheapest that meets the goal is chosen; with none, the closest
-    two = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 8.0, {"R_c": 0.001}),
-                       combo("acc_combob", 6.0, {"R_c": 0.0015}), combo("acc_comboc", 4.0, {"R_c": 0.003})],
-                      "acc_ref")
-    assert acc.chosen_combination(two)["point"] == "acc_comboa"      # b meets the goal, not with 1 se to spare
-    assert int(two["goal_met"].sel(point="acc_combob")) == 1 and int(two["goal_met_1se"].sel(point="acc_combob")) == 0
-    assert "acc_combob (dt_fraction10 f_o0.4): 6 s" in " ".join(acc.combination_sentences(two))
-    assert "but not with one standard error added to its deviations" in " ".join(acc.combination_sentences(two))
-    three = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_combob", 6.0, {"R_c": 0.0015}),
-                         combo("acc_comboc", 4.0, {"R_c": 0.003})], "acc_ref")
-    assert acc.chosen_combination(three)["point"] == "acc_combob"    # none with 1 se to spare: the cheapest met
-    none = acc.compare([rec("acc_ref", "reference", math.nan, 100.0), combo("acc_comboa", 30.0),
-                        combo("acc_combob", 12.0, {"R_c": 0.0021})], "acc_ref")
-    best = acc.chosen_combination(none)
-    assert best["point"] == "acc_combob" and not best["meets_goal"] and best["worst_goal"] == "cost"
-
-
-def test_combination_outputs(tmp_path):
-    ds = combo_study(9.0, {"R_c": 0.001})
-    assert acc.plot_study(ds, tmp_path / "f.png").stat().st_size > 0
-    from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
-
-    write_dataset_atomic(ds, tmp_path / "a.nc", provenance_attrs("accuracy"))
-    back = open_checked(tmp_path / "a.nc", "accuracy")
-    assert str(back["settings"].sel(point="acc_combox").values) == "dt_fraction10 f_o0.4"
-    assert json.loads(back.attrs["combinations"]) == {"acc_combox": [["dt_fraction", 10.0], ["f_o", 0.4]]}
-    assert back["goal_met"].attrs["units"] == "1"

@@ -1,7 +1,8 @@
 # The accuracy-cost study: `snakemake accuracy_cost` with a config that has an
 # accuracy_cost: section (config/accuracy.yaml, config/accuracy_smoke.yaml).
-# Study points (acc_ref, acc_dt20, acc_fo0.05, ...) are the reference scene with ONE knob
-# changed (ringshear_workflow.study); they run through the SAME rules as the grid scenes
+# Study points (acc_ref, acc_dt20, acc_rate0.05, ...) are the reference scene with ONE knob
+# changed (ringshear_workflow.study), each run once per packing seed (acc_dt20_s1, ...; the
+# reference with the same seeds, the noise floor acc_noise with others); they run through the SAME rules as the grid scenes
 # (prepare, shear, fields, bands over results/{run}/; ringshear_workflow.runs). A point
 # reuses the reference packing when its prepare sections are the reference's, and
 # analysis-only points reuse the reference shear run, so only what a knob changes is
@@ -14,16 +15,11 @@ if acc.enabled(config):
 
 rule accuracy_cost:
     input:
-        bands=lambda wc: [acc.path(p, "bands") for p in acc.point_names(config)],
-        fields=lambda wc: [acc.path(p, "fields") for p in acc.point_names(config)],
-        snapshots=lambda wc: sorted({acc.path(acc.shear_point(config, p), "shear") for p in acc.point_names(config)}),
+        bands=lambda wc: [acc.path(r, "bands") for r in acc.all_runs(config)],
+        fields=lambda wc: [acc.path(r, "fields") for r in acc.all_runs(config)],
+        snapshots=lambda wc: sorted({acc.path(acc.shear_point(config, r), "shear") for r in acc.all_runs(config)}),
     output:
-        dataset=acc.OUTPUTS["dataset"],
-        table=acc.OUTPUTS["table"],
-        figure=acc.OUTPUTS["figure"],
-        paragraph=acc.OUTPUTS["paragraph"],
-        combinations=acc.OUTPUTS["combinations"],
-        combinations_figure=acc.OUTPUTS["combinations_figure"],
+        **acc.OUTPUTS,
     log:
         "logs/accuracy/accuracy_cost.log",
     params:

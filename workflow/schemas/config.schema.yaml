@@ -84,6 +84,42 @@ properties:
           mu: {type: number, minimum: 0, maximum: 10.0, description: "friction coefficient of the reference, 1"}
           dt_fraction: {type: number, minimum: 1, maximum: 10000, description: "reference dt = t_c,min / dt_fraction, 1"}
           scene: {type: object, default: {}, description: "partial scene merged over scene_defaults (simcore/scene.schema.yaml)"}
+      seeds:
+        type: array
+        minItems: 2
+        uniqueItems: true
+        default: [1, 2, 3]
+        description: "packing seeds of every point; the reference runs the same, deviations are paired by seed"
+        items: {type: integer, minimum: 0, maximum: 1000000}
+      noise_seeds:
+        type: array
+        uniqueItems: true
+        default: []
+        description: "seeds of the noise floor acc_noise: the reference again with these seeds, paired with seeds (as many, none the same)"
+        items: {type: integer, minimum: 0, maximum: 1000000}
+      rate:
+        type: object
+        additionalProperties: false
+        description: "the rate axis acc_rate<f_o>: the reference with base's knobs and f_o changed (strain kept), deviations paired with its slowest rate"
+        properties:
+          base:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "knob -> value applied to the reference on the whole axis (ranges as under knobs; not f_o)"
+            properties:
+              dt_fraction: {type: number, minimum: 1, maximum: 10000, description: "dt = t_c,min / n, 1"}
+              wedge_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 360, description: "wedge opening angle (360/n), degrees"}
+              k_n: {type: number, exclusiveMinimum: 0, maximum: 1.0e+9, description: "normal stiffness, dt/t_c kept, N m-1"}
+              t_start: {type: number, minimum: 0, maximum: 1.0e+5, description: "window start in the reference's time, s"}
+              window_snapshots: {type: integer, minimum: 2, maximum: 1000000, description: "snapshots in the window, 1"}
+              bin_size: {type: number, exclusiveMinimum: 0, maximum: 1.0, description: "coarse-graining cell size dr = dz, m"}
+          f_o:
+            type: array
+            minItems: 2
+            uniqueItems: true
+            description: "rotation rates of the axis (strain kept), s-1"
+            items: {type: number, exclusiveMinimum: 0, maximum: 100}
       knobs:
         type: object
         additionalProperties: false
@@ -124,15 +160,12 @@ properties:
           gamma_dot_fraction: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "band cells: gamma_dot above this fraction of its maximum, 1"}
           interior_margin: {type: number, minimum: 0, maximum: 1.0, default: 0.006, description: "bulk cells: this far from the walls, the bottom and the free surface, m"}
           noise_sigmas: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0, description: "a deviation within this many combined standard errors reads as noise, 1"}
-          cheap_cost_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.8, description: "a point is cheaper when its wall time is below this fraction of the reference's, 1"}
           tol_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface R_c, m"}
           tol_W: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface W, m"}
-          tol_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of band |tau|/p (mu_eff), 1"}
+          tol_mu_eff: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of the band mu_eff, 1"}
+          tol_g2: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of g2, 1"}
           tol_nu: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01, description: "tolerance of bulk nu, 1"}
           tol_C: {type: number, exclusiveMinimum: 0, maximum: 20.0, default: 0.2, description: "tolerance of bulk C, 1"}
-          goal_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "goal of the default profile: |R_c deviation| at most this, m"}
-          goal_tau_over_p: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "goal of the default profile: |tau/p deviation| at most this fraction of the reference's, 1"}
-          goal_cost_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.1, description: "goal of the default profile: wall time at most this fraction of the reference's, 1"}
 $defs:
   grid_block:
     type: object

@@ -1,4 +1,5 @@
-"""``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does.
+"""``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does;
+``python -m ringshear_workflow plan --tolerance Q=V ...``: the planner (ringshear_workflow.plan).
 
 Each file is validated alone (not merged over config/config.yaml, as
 ``snakemake --configfile`` would), so a missing ``grid`` is reported. Exit
@@ -40,10 +41,16 @@ def check_file(path: Path) -> tuple[bool, str]:
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["plan"]:
+        from .plan import main as plan_main
+
+        return plan_main(argv[1:])
     parser = argparse.ArgumentParser(prog="python -m ringshear_workflow", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     val = sub.add_parser("validate", help="validate workflow config files")
     val.add_argument("configs", nargs="+", type=Path)
+    sub.add_parser("plan", help="the cheapest settings for stated tolerances (plan --help)")
     args = parser.parse_args(argv)
     ok = True
     for path in args.configs:

@@ -1,7 +1,7 @@
 """A run: what the per-run rules (prepare, shear, fields, bands) make under results/<run>/.
 
 Contract: a run is a grid scene (``H0.02_mu0.4_s2``) or a point of the
-accuracy-cost study (``acc_dt20``); ONE set of rules serves both, and these
+accuracy-cost study at one seed (``acc_dt20_s2``); ONE set of rules serves both, and these
 functions answer, per run, what its jobs depend on:
 
 - ``run_scene_json(config, run, stage)``: the canonical scene JSON of a prepare or shear job;
@@ -22,11 +22,11 @@ from .scenes import field_settings, full_scene, scene_json, stage_scene_json
 from .targets import scene_path
 
 #: regex of the ``{run}`` wildcard: a grid scene or a study point
-RUN_RE = rf"(?:{SCENE_RE}|{study.POINT_RE})"
+RUN_RE = rf"(?:{SCENE_RE}|{study.STUDY_RUN_RE})"
 
 
 def is_study_point(run: str) -> bool:
-    return re.fullmatch(study.POINT_RE, run) is not None
+    return re.fullmatch(study.STUDY_RUN_RE, run) is not None
 
 
 def _scene(config: dict, run: str):

@@ -158,7 +158,8 @@ ORDER = tuple(APPLY)
 
 
 def finish(setup: Setup, name: str, analysis_only: bool) -> dict:
-    """The point's partial scene with dt: the shear run cut at the window's end, dt snapped.
+    """The point's partial scene with dt, named ``name`` (an analysis-only point's: the reference run it
+    analyses): the shear run cut at the window's end, dt snapped.
 
     A simulation point whose window a knob shortened runs only to the window's end
     (``shear.duration = t_end``), so a shorter window saves simulation (a window past
@@ -167,7 +168,7 @@ def finish(setup: Setup, name: str, analysis_only: bool) -> dict:
     where the dt snapped at the reference rate also divides this point's (f_o-scaled)
     energy interval it is kept, so an f_o change alone shares its packing.
     """
-    part = deep_merge(setup.partial, {"name": REFERENCE if analysis_only else name})
+    part = deep_merge(setup.partial, {"name": name})
     if setup.window_changed and not analysis_only:
         duration = _probe(part).shear.duration
         if setup.window[1] < duration - 1e-9:   # only ever shortened: a window past the run is an error

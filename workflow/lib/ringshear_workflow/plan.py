@@ -1,0 +1,317 @@
+"""The planner: the cheapest knob settings whose predicted deviations meet stated tolerances.
+
+    python -m ringshear_workflow plan --tolerance R_c=1mm --tolerance mu_eff=5% [--budget 30min]
+                                      [--seeds 3] -o planned.yaml
+
+Contract: ``make_plan(models, study_config, tolerances, ...)`` reads the committed study results
+(reports/accuracy/data/models.json, fitted by analysis.accuracy.fit from the seed-paired study) and the
+study's config (config/accuracy.yaml over config/config.yaml: the reference scene), searches every
+combination of the knob values of :func:`candidates` (the values the study measured and the
+reference's, never outside the measured range) with analysis.accuracy.planner, and returns a
+:class:`Plan`. The prediction for a setting S, per quantity q:
+
+- bias = sum over the knobs of the knob's fitted model at S's value (0 at the reference's value) plus
+  the rate model at the band's inertial number I(f_o) (0 at the slowest rate): the deviation from the
+  reference scene sheared at the study's slowest rate (the paper's f_o = 0.01 s-1). Knob effects are
+  taken as additive (each was measured alone);
+- se = sqrt(sum of the models' prediction SEs^2 + (sd_q(S)/sqrt(seeds))^2), with sd_q(S) the
+  reference's across-seed sd scaled by sqrt(n_ref/n) for the window's snapshots and sqrt(N_ref/N) for
+  the particle count (the 1/sqrt(samples) noise models);
+- a setting is feasible when |bias| + margin x se <= tolerance for every stated tolerance
+  (margin 2 by default) and, with a budget, when its predicted wall time is within it.
+
+Cost: per seed, CPU seconds = the fitted job models (shear: a + particle-steps / throughput; packing,
+fields, bands: their measured overheads), particle-steps = N(wedge) x duration / dt, duration the
+window's end at the planned rate; wall time on this machine = the seeds' job chains scheduled on
+``cores`` workers, each job's CPU time times the measured wall/CPU ratio, plus the measured workflow
+overhead. ``write_config`` writes the plan as a ready-to-run workflow config (the reference scene with
+the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds).
+"""
+from __future__ import annotations
+
+import argparse
+import heapq
+import json
+import math
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .errors import ConfigError
+
+MODELS = "reports/accuracy/data/models.json"
+STUDY_CONFIG = ("config/config.yaml", "config/accuracy.yaml")
+#: Snakemake start-up and DAG building plus the ensemble job of a one-scene config, s (measured: README)
+WORKFLOW_OVERHEAD_S = 15.0
+_UNITS = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "": 1.0}
+_TIME = {"s": 1.0, "": 1.0, "min": 60.0, "h": 3600.0}
+
+
+@dataclass(frozen=True)
+class Plan:
+    feasible: bool
+    settings: dict | None
+    predictions: dict        # q -> (bias, se)
+    cpu_per_seed: float      # s
+    wall: float              # s, all seeds on ``cores`` cores
+    message: str
+    binding: str | None
+    tolerances: dict         # q -> absolute tolerance
+
+
+def parse_tolerance(text: str, quantities: dict) -> tuple[str, float]:
+    """'R_c=1mm' -> ('R_c', 0.001); 'mu_eff=5%' -> ('mu_eff', 0.05 x |reference value|)."""
+    m = re.fullmatch(r"\s*([A-Za-z_0-9]+)\s*=\s*([0-9.eE+-]+)\s*(%|mm|um|µm|m)?\s*", text)
+    if not m:
+        raise ConfigError(f"--tolerance {text!r}: allowed: QUANTITY=VALUE[unit], e.g. R_c=1mm or mu_eff=5%")
+    q, value, unit = m.group(1), float(m.group(2)), m.group(3) or ""
+    if q not in quantities or not quantities[q].get("tolerance_key"):
+        allowed = ", ".join(k for k, v in quantities.items() if v.get("tolerance_key"))
+        raise ConfigError(f"--tolerance {text!r}: quantity {q!r}; allowed: {allowed}")
+    if not value > 0:
+        raise ConfigError(f"--tolerance {text!r}: allowed: a value > 0")
+    if unit == "%":
+        ref = quantities[q]["reference_value"]
+        if ref is None:
+            raise ConfigError(f"--tolerance {text!r}: the study has no reference value of {q} to take a percentage of")
+        return q, value / 100.0 * abs(ref)
+    if quantities[q]["units"] != "m" and unit not in ("",):
+        raise ConfigError(f"--tolerance {text!r}: {q} is dimensionless; allowed: a number or a percentage")
+    return q, value * _UNITS[unit]
+
+
+def parse_duration(text: str) -> float:
+    """'30min' -> 1800.0, '2h', '90s', '600' (s)."""
+    m = re.fullmatch(r"\s*([0-9.]+)\s*(s|min|h)?\s*", text)
+    if not m or not float(m.group(1)) > 0:
+        raise ConfigError(f"--budget {text!r}: allowed: a positive duration such as 600, 90s, 30min or 2h")
+    return float(m.group(1)) * _TIME[m.group(2) or ""]
+
+
+def candidates(models: dict) -> dict[str, list[float]]:
+    """Per knob the values to search: the study's measured values and the reference's (dt_fraction also
+    every integer between), never outside the measured range."""
+    ref = models["reference"]["settings"]
+    out: dict[str, set] = {}
+    for knob in models["bias"]:
+        key = "f_o" if knob == "rate" else knob
+        values = {float(ref[key])} if key in ref else set()
+        if knob == "rate":
+            values |= set(models["rate_inertial"].get("f_o_values", []))
+        else:
+            values |= {float(v) for v in models.get("values", {}).get(knob, [])}
+        if knob == "dt_fraction":
+            lo, hi = min(values), max(values)
+            values |= set(range(int(math.ceil(lo)), int(hi) + 1))
+        out[key] = values
+    return {k: sorted(v) for k, v in out.items()}
+
+
+class Predictor:
+    """Bias, SE and cost of a setting (the module docstring's formulas), from the fitted models."""
+
+    def __init__(self, models: dict, reference_setup, seeds: int):
+        from analysis.accuracy.models import ErrorModel
+
+        self.models, self.seeds = models, seeds
+        self.ref = models["reference"]
+        self.ref_settings = self.ref["settings"]
+        self.bias = {k: {q: ErrorModel.from_dict(m) for q, m in per.items()} for k, per in models["bias"].items()}
+        self.t_c = self.ref["dt"] / self.ref["dt_over_tc"]
+        self.snapshot_interval = reference_setup.snapshot_interval
+        self.quantities = models["quantities"]
+
+    def _x(self, knob: str, value: float) -> float:
+        if knob == "dt_fraction":
+            return 1.0 / value
+        if knob == "rate":
+            ri = self.models["rate_inertial"]
+            return ri["I_slow"] * (value / ri["f_o_slow"]) ** ri["b"]
+        return value
+
+    def particles(self, s: dict) -> float:
+        table = {float(k): v for k, v in self.ref["wedge_particles"].items() if v}
+        angle = float(s.get("wedge_angle_deg", self.ref_settings["wedge_angle_deg"]))
+        if angle in table:
+            return table[angle]
+        ref_angle = float(self.ref_settings["wedge_angle_deg"])
+        return table[ref_angle] * angle / ref_angle   # unmeasured angle: particles scale with the angle
+
+    def predict(self, s: dict) -> dict:
+        out = {}
+        n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
+        n_ref_win = float(self.ref_settings["window_snapshots"])
+        scale_noise = math.sqrt(n_ref_win / n_win) * math.sqrt(self.ref["n_particles"] / self.particles(s))
+        for q, info in self.quantities.items():
+            bias, var = 0.0, 0.0
+            for knob, per_q in self.bias.items():
+                key = "f_o" if knob == "rate" else knob
+                if key not in s or q not in per_q:
+                    continue
+                model, x = per_q[q], self._x(knob, float(s[key]))
+                b, e = float(model.predict(x)), float(model.predict_se(x))
+                bias += b
+                var += (e if math.isfinite(e) else 0.0) ** 2
+            sd = info.get("reference_sd")
+            sd = sd * scale_noise if sd is not None else math.nan
+            out[q] = (bias, math.sqrt(var + sd * sd / self.seeds))
+        return out
+
+    def job_cpu(self, s: dict) -> dict[str, float]:
+        """CPU seconds of each job of one seed."""
+        jobs = self.models["cost"]["jobs"]
+        n = self.particles(s)
+        k_n = float(s.get("k_n", self.ref_settings["k_n"]))
+        dt = self.t_c * math.sqrt(float(self.ref_settings["k_n"]) / k_n) / float(s.get("dt_fraction",
+                                                                                       self.ref_settings["dt_fraction"]))
+        n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
+        t_start = float(s.get("t_start", self.ref_settings["t_start"]))
+        duration = (t_start + n_win * self.snapshot_interval) * float(self.ref_settings["f_o"]) / float(
+            s.get("f_o", self.ref_settings["f_o"]))
+        x = {"shear": n * duration / dt, "prepare": n, "fields": n * n_win, "bands": 1.0}
+        return {stage: max(0.0, jobs[stage]["a"] + jobs[stage]["b"] * x[stage]) for stage in ("prepare", "shear",
+                                                                                              "fields", "bands")}
+
+    def cpu_per_seed(self, s: dict) -> float:
+        return sum(self.job_cpu(s).values())
+
+    def wall(self, s: dict, cores: int = 2) -> float:
+        return schedule_wall([list(self.job_cpu(s).values())] * self.seeds, cores,
+                             self.models["cost"]["wall_per_cpu"]) + WORKFLOW_OVERHEAD_S
+
+
+def schedule_wall(chains: list[list[float]], cores: int, wall_per_cpu: float = 1.0) -> float:
+    """Makespan of independent chains of jobs (each chain's jobs in order) on ``cores`` workers, a free
+    worker taking the next job of the chain that has waited longest (Snakemake's order is similar)."""
+    ready = [(0.0, i, 0) for i in range(len(chains))]   # (time the chain's next job is ready, chain, job)
+    heapq.heapify(ready)
+    workers = [0.0] * cores
+    end = 0.0
+    while ready:
+        t_ready, i, j = heapq.heappop(ready)
+        w = min(range(cores), key=lambda k: workers[k])
+        start = max(workers[w], t_ready)
+        finish = start + chains[i][j] * wall_per_cpu
+        workers[w] = finish
+        end = max(end, finish)
+        if j + 1 < len(chains[i]):
+            heapq.heappush(ready, (finish, i, j + 1))
+    return end
+
+
+def load_study_config(paths=STUDY_CONFIG, root: Path = Path(".")) -> dict:
+    """The study's config as the workflow sees it: the files merged in order and validated."""
+    from .config import validate_config
+    from .scenes import deep_merge
+
+    merged: dict = {}
+    for p in paths:
+        merged = deep_merge(merged, yaml.safe_load((root / p).read_text()) or {})
+    return validate_config(merged)
+
+
+def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *, seeds: int = 3,
+              budget: float | None = None, margin: float = 2.0, cores: int = 2) -> Plan:
+    """The cheapest setting (module docstring); a refusal names the binding tolerance."""
+    from analysis.accuracy.planner import plan
+
+    from . import study
+
+    predictor = Predictor(models, study.reference_setup(study_config), seeds)
+    result = plan(candidates(models), predictor.predict, lambda s: predictor.wall(s, cores), tolerances,
+                  margin_sigmas=margin, budget=budget)
+    if not result.feasible:
+        return Plan(False, None, {}, math.nan, math.nan, result.message, result.binding, tolerances)
+    s = result.settings
+    return Plan(True, dict(s), predictor.predict(s), predictor.cpu_per_seed(s), predictor.wall(s, cores),
+                result.message, result.binding, tolerances)
+
+
+def planned_config(study_config: dict, settings: dict, seeds: int) -> dict:
+    """A ready-to-run workflow config: the reference scene with ``settings`` applied by the study's knob
+    functions (ringshear_workflow.study_knobs), on the grid of the reference's (H, mu) x seeds 1..seeds."""
+    from . import study
+    from .study_knobs import finish
+
+    ref = study.section(study_config)["reference"]
+    changed = tuple((k, float(v)) for k, v in settings.items()
+                    if float(v) != float(study.reference_settings(study_config).get(k, math.nan)))
+    setup = study.setup_of(study_config, changed)
+    part = finish(setup, "planned", False)
+    for key in ("name",):
+        part.pop(key, None)
+    part.get("filling", {}).pop("fill_height", None)
+    part.get("filling", {}).pop("seed", None)
+    part.get("material", {}).pop("mu", None)
+    part["numerics"].pop("allow_unstable_dt", None)
+    analysis = dict(study_config["analysis"])
+    analysis["t_start"], analysis["t_end"] = (round(t, 9) for t in setup.window)
+    if setup.bin_size is not None:
+        analysis["dr"] = analysis["dz"] = setup.bin_size
+    return {"grid": {"fill_height": [float(ref["fill_height"])], "mu": [float(ref["mu"])],
+                     "seeds": list(range(1, seeds + 1))},
+            "scene_defaults": part, "analysis": analysis,
+            "threads": {"simulation": 1, "analysis": 1}, "run_until": "ensemble"}
+
+
+def _fmt(q: str, value: float, info: dict) -> str:
+    return f"{value * 1e3:.3g} mm" if info["units"] == "m" else f"{value:.3g}"
+
+
+def report(plan: Plan, models: dict) -> str:
+    lines = [plan.message]
+    if plan.feasible:
+        lines.append("settings: " + ", ".join(f"{k} = {v:g}" for k, v in plan.settings.items()))
+        for q, (b, se) in plan.predictions.items():
+            info = models["quantities"][q]
+            tol = plan.tolerances.get(q)
+            lines.append(f"  {q}: predicted deviation {_fmt(q, b, info)} ± {_fmt(q, se, info)}"
+                         + (f" (tolerance {_fmt(q, tol, info)})" if tol else ""))
+        lines.append(f"predicted CPU time {plan.cpu_per_seed:.0f} s per seed; wall time {plan.wall:.0f} s "
+                     f"({plan.wall / 60:.1f} min) on this 2-core machine")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ringshear_workflow plan", description=__doc__.splitlines()[0])
+    parser.add_argument("--tolerance", action="append", required=True, metavar="Q=VALUE",
+                        help="e.g. R_c=1mm, W=2mm, mu_eff=5%% (relative to the reference), nu=0.01, C=0.2")
+    parser.add_argument("--budget", help="largest wall time on this machine, e.g. 30min")
+    parser.add_argument("--seeds", type=int, default=3, help="packing seeds of the planned run (default 3)")
+    parser.add_argument("--margin", type=float, default=2.0, help="safety margin in predicted SEs (default 2)")
+    parser.add_argument("--models", type=Path, default=Path(MODELS))
+    parser.add_argument("-o", "--output", type=Path, help="write the planned config here")
+    args = parser.parse_args(argv)
+    try:
+        if not args.models.exists():
+            raise ConfigError(f"--models {args.models}: not found; run the study first "
+                              "(snakemake accuracy_cost --configfile config/accuracy.yaml -c2)")
+        if args.seeds < 2:
+            raise ConfigError(f"--seeds {args.seeds}: allowed: >= 2 (an across-seed error needs 2)")
+        models = json.loads(args.models.read_text())
+        tolerances = dict(parse_tolerance(t, models["quantities"]) for t in args.tolerance)
+        budget = parse_duration(args.budget) if args.budget else None
+        cfg = load_study_config()
+        result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(result, models))
+    if not result.feasible:
+        return 1
+    if args.output:
+        out = planned_config(cfg, result.settings, args.seeds)
+        header = "# Planned by `python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]) + "`\n# " + \
+                 report(result, models).replace("\n", "\n# ") + "\n"
+        tmp = args.output.with_name(args.output.name + ".part")
+        tmp.write_text(header + yaml.safe_dump(out, sort_keys=False))
+        tmp.replace(args.output)
+        print(f"wrote {args.output}")
+    return 0
+
+
+__all__ = ["Plan", "Predictor", "candidates", "load_study_config", "make_plan", "parse_duration",
+           "parse_tolerance", "planned_config", "schedule_wall"]
