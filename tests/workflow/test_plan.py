@@ -1,0 +1,119 @@
+"""The planner's glue (ringshear_workflow.plan) on hand-made models with known answers."""
+import copy
+import math
+
+import pytest
+import yaml
+
+import ringshear_workflow as rw
+from analysis.accuracy.models import fit_model, fit_noise
+from ringshear_workflow import plan as P
+from ringshear_workflow import study as acc
+from conftest import ROOT, SCHEMA, load_yaml
+
+SMOKE = load_yaml(ROOT / "config" / "accuracy_smoke.yaml")
+QUANTITIES = {"R_c": {"units": "m", "tolerance_key": "tol_R_c", "relative": False, "reference_value": 0.04,
+                      "reference_sd": 0.001, "symbol": "R_c"},
+              "mu_eff": {"units": "1", "tolerance_key": "tol_mu_eff", "relative": True, "reference_value": 0.4,
+                         "reference_sd": 0.01, "symbol": "μ_eff"},
+              "I_band": {"units": "1", "tolerance_key": "", "relative": False, "reference_value": 0.01,
+                         "reference_sd": 0.001, "symbol": "I"}}
+
+
+@pytest.fixture(scope="module")
+def study_cfg():
+    full = rw.validate_config(copy.deepcopy(SMOKE), SCHEMA)
+    acc.validate(full)
+    return full
+
+
+@pytest.fixture(scope="module")
+def models(study_cfg):
+    ref = acc.reference_settings(study_cfg)
+    x_ref = 1 / ref["dt_fraction"]
+    # R_c deviation 0.2 m x (dt/t_c)^2 - ...: +0.8 mm at t_c/10 against t_c/12; mu_eff untouched by dt
+    dt = {"R_c": fit_model("power", [0.1, 1 / 11], [0.2 * (0.01 - x_ref ** 2), 0.2 * (1 / 121 - x_ref ** 2)],
+                           [1e-5, 1e-5], x_ref).to_dict(),
+          "mu_eff": fit_model("power", [0.1], [0.0], [1e-3], x_ref).to_dict(),
+          "I_band": fit_model("power", [0.1], [0.0], [1e-3], x_ref).to_dict()}
+    # the rate moves mu_eff linearly in I: +0.04 at I = 0.02 against I = 0.01 (f_o 1 -> 2 s-1, I ~ f_o)
+    rate = {"R_c": fit_model("linear", [0.02], [0.0], [1e-5], 0.01).to_dict(),
+            "mu_eff": fit_model("linear", [0.02], [0.04], [1e-4], 0.01).to_dict(),
+            "I_band": fit_model("linear", [0.02], [0.01], [1e-4], 0.01).to_dict()}
+    window = {q: fit_noise([4, ref["window_snapshots"]], [2.0, 1.0], ref["window_snapshots"]).to_dict()
+              for q in QUANTITIES}
+    jobs = {"prepare": {"a": 3.0, "b": 0.0}, "shear": {"a": 2.0, "b": 1e-6}, "fields": {"a": 2.0, "b": 0.0},
+            "bands": {"a": 1.0, "b": 0.0}}
+    return {"reference": {"settings": ref, "dt": acc.full_scene(study_cfg, "acc_ref_s1").numerics.dt,
+                          "dt_over_tc": x_ref, "n_particles": 500.0, "wedge_particles": {"30.0": 500.0}},
+            "quantities": QUANTITIES, "bias": {"dt_fraction": dt, "rate": rate}, "noise": {"window_snapshots": window},
+            "values": {"dt_fraction": [10.0]},
+            "rate_inertial": {"f_o_slow": 1.0, "I_slow": 0.01, "b": 1.0, "f_o_values": [1.0, 2.0]},
+            "cost": {"jobs": jobs, "wall_per_cpu": 1.0}}
+
+
+def test_parse_tolerance_and_budget():
+    assert P.parse_tolerance("R_c=1mm", QUANTITIES) == ("R_c", pytest.approx(0.001))
+    assert P.parse_tolerance("mu_eff=5%", QUANTITIES) == ("mu_eff", pytest.approx(0.02))
+    assert P.parse_duration("30min") == 1800.0 and P.parse_duration("2h") == 7200.0 and P.parse_duration("90") == 90
+    for bad, match in (("R_c", "QUANTITY=VALUE"), ("x=1", "allowed: R_c, mu_eff"), ("I_band=1", "allowed"),
+                       ("R_c=0mm", "> 0"), ("mu_eff=1mm", "dimensionless")):
+        with pytest.raises(rw.ConfigError, match=match):
+            P.parse_tolerance(bad, QUANTITIES)
+    with pytest.raises(rw.ConfigError, match="--budget"):
+        P.parse_duration("soon")
+
+
+def test_schedule_wall_known():
+    # two chains of (1, 4) on 2 cores run side by side: 5 s; three chains: the third waits for a core
+    assert P.schedule_wall([[1.0, 4.0]] * 2, 2) == pytest.approx(5.0)
+    assert P.schedule_wall([[1.0, 4.0]] * 3, 2) == pytest.approx(9.0)
+    assert P.schedule_wall([[1.0, 4.0]] * 3, 2, wall_per_cpu=2.0) == pytest.approx(18.0)
+
+
+def test_cost_and_prediction(models, study_cfg):
+    pred = P.Predictor(models, acc.reference_setup(study_cfg), seeds=3)
+    ref = dict(models["reference"]["settings"])
+    jobs = pred.job_cpu(ref)
+    steps = 500.0 * models["reference"]["settings"]["t_start"] + 500.0 * 7 * 0.02   # N x window end ...
+    assert jobs["shear"] == pytest.approx(2.0 + 1e-6 * steps / models["reference"]["dt"], rel=1e-6)
+    # half the rate: twice the shearing time at the same strain
+    slow = pred.job_cpu({**ref, "f_o": 0.5})
+    assert slow["shear"] - 2.0 == pytest.approx(2 * (jobs["shear"] - 2.0))
+    # at the reference every bias is 0 and the SE is the seed scatter / sqrt(3)
+    (b, se) = pred.predict({**ref, "f_o": 1.0})["R_c"]
+    assert b == 0.0 and se == pytest.approx(0.001 / math.sqrt(3))
+    b, _ = pred.predict({**ref, "f_o": 2.0})["mu_eff"]
+    assert b == pytest.approx(0.04)
+    _, se4 = pred.predict({**ref, "f_o": 1.0, "window_snapshots": 4.0})["R_c"]
+    assert se4 == pytest.approx(se * math.sqrt(7 / 4))
+
+
+def test_plan_picks_cheapest_and_refuses(models, study_cfg):
+    loose = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06})
+    assert loose.feasible and loose.settings["f_o"] == 2.0 and loose.settings["dt_fraction"] == 10.0
+    tight = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.03})
+    assert tight.feasible and tight.settings["f_o"] == 1.0 and tight.wall >= loose.wall
+    none = P.make_plan(models, study_cfg, {"R_c": 0.0001})
+    assert not none.feasible and none.binding == "R_c" and "R_c" in none.message
+    budget = P.make_plan(models, study_cfg, {"R_c": 0.002}, budget=1.0)
+    assert not budget.feasible and "budget" in budget.message
+
+
+def test_planned_config_runs_the_planned_scene(models, study_cfg, tmp_path):
+    settings = {**acc.reference_settings(study_cfg), "dt_fraction": 10.0, "f_o": 2.0, "window_snapshots": 4.0}
+    cfg = P.planned_config(study_cfg, settings, seeds=3)
+    path = tmp_path / "planned.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    full = rw.validate_config(yaml.safe_load(path.read_text()), SCHEMA)
+    assert full["grid"]["seeds"] == [1, 2, 3] and full["run_until"] == "ensemble"
+    scene = rw.full_scene(full, "H0.005_mu0.4_s2")
+    # the study's own point with the same knobs: the same physics
+    combo = copy.deepcopy(SMOKE)
+    combo["accuracy_cost"]["combinations"] = {"p": {"dt_fraction": 10, "f_o": 2.0, "window_snapshots": 4}}
+    combo = rw.validate_config(combo, SCHEMA)
+    point = acc.full_scene(combo, "acc_combop_s2")
+    assert scene.shear == point.shear and scene.numerics.dt == point.numerics.dt
+    assert scene.material == point.material and scene.geometry == point.geometry
+    assert (full["analysis"]["t_start"], full["analysis"]["t_end"]) == tuple(
+        acc.field_settings(combo, "acc_combop_s2")[k] for k in ("t_start", "t_end"))
