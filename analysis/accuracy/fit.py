@@ -181,4 +181,5 @@ def study_models(ds) -> dict:
         "noise_floor": {q: [_finite(m), _finite(s)] for q, (m, s) in noise_floor(ds).items()},
         "cost": cost_model(ds, ref_settings),
         "noise_sigmas": float(options["noise_sigmas"]),
+        "compare": options,
     }

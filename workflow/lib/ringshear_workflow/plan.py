@@ -24,8 +24,10 @@ Cost: per seed, CPU seconds = the fitted job models (shear: a + particle-steps /
 fields, bands: their measured overheads), particle-steps = N(wedge) x duration / dt, duration the
 window's end at the planned rate; wall time on this machine = the seeds' job chains scheduled on
 ``cores`` workers, each job's CPU time times the measured wall/CPU ratio, plus the measured workflow
-overhead. ``write_config`` writes the plan as a ready-to-run workflow config (the reference scene with
-the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds).
+overhead. ``planned_config`` is the plan as a ready-to-run workflow config (the reference scene with
+the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds);
+``-o planned.yaml`` writes it and the prediction beside it (``planned.prediction.json``), which
+benchmarks/validate_plan.py compares with a real run.
 """
 from __future__ import annotations
 
@@ -257,6 +259,11 @@ def planned_config(study_config: dict, settings: dict, seeds: int) -> dict:
             "threads": {"simulation": 1, "analysis": 1}, "run_until": "ensemble"}
 
 
+def prediction_path(config_path: Path) -> Path:
+    """Where the planner puts the prediction of a planned config: ``planned.yaml`` -> ``planned.prediction.json``."""
+    return config_path.with_name(config_path.stem + ".prediction.json")
+
+
 def _fmt(q: str, value: float, info: dict) -> str:
     return f"{value * 1e3:.3g} mm" if info["units"] == "m" else f"{value:.3g}"
 
@@ -306,10 +313,19 @@ def main(argv=None) -> int:
         out = planned_config(cfg, result.settings, args.seeds)
         header = "# Planned by `python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]) + "`\n# " + \
                  report(result, models).replace("\n", "\n# ") + "\n"
-        tmp = args.output.with_name(args.output.name + ".part")
-        tmp.write_text(header + yaml.safe_dump(out, sort_keys=False))
-        tmp.replace(args.output)
-        print(f"wrote {args.output}")
+        prediction = {"command": "python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]),
+                      "settings": result.settings, "seeds": args.seeds, "margin": args.margin,
+                      "tolerances": result.tolerances, "binding": result.binding,
+                      "predictions": {q: list(v) for q, v in result.predictions.items()},
+                      "cpu_per_seed_s": result.cpu_per_seed, "wall_s": result.wall,
+                      "models": str(args.models)}
+        side = prediction_path(args.output)
+        for path, text in ((args.output, header + yaml.safe_dump(out, sort_keys=False)),
+                           (side, json.dumps(prediction, indent=1, sort_keys=True) + "\n")):
+            tmp = path.with_name(path.name + ".part")
+            tmp.write_text(text)
+            tmp.replace(path)
+        print(f"wrote {args.output} and the prediction {side}")
     return 0
 
 
