@@ -117,3 +117,12 @@ def test_planned_config_runs_the_planned_scene(models, study_cfg, tmp_path):
     assert scene.material == point.material and scene.geometry == point.geometry
     assert (full["analysis"]["t_start"], full["analysis"]["t_end"]) == tuple(
         acc.field_settings(combo, "acc_combop_s2")[k] for k in ("t_start", "t_end"))
+
+
+def test_cost_ratio_budget(models, study_cfg):
+    pred = P.Predictor(models, acc.reference_setup(study_cfg), seeds=3)
+    ref_cpu = pred.cpu_per_seed(dict(pred.ref_settings))
+    ok = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=1.0)
+    assert ok.feasible and ok.cpu_per_seed <= ref_cpu
+    refused = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=0.01)
+    assert not refused.feasible and "budget" in refused.message

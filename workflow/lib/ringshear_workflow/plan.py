@@ -216,15 +216,25 @@ def load_study_config(paths=STUDY_CONFIG, root: Path = Path(".")) -> dict:
 
 
 def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *, seeds: int = 3,
-              budget: float | None = None, margin: float = 2.0, cores: int = 2) -> Plan:
-    """The cheapest setting (module docstring); a refusal names the binding tolerance."""
+              budget: float | None = None, margin: float = 2.0, cores: int = 2,
+              max_cost_ratio: float | None = None) -> Plan:
+    """The cheapest setting (module docstring); a refusal names the binding tolerance.
+
+    ``budget``: the largest predicted wall time of the planned config (all seeds, ``cores`` cores), s;
+    ``max_cost_ratio``: instead, the largest CPU time per seed as a fraction of the reference's (the
+    cheapest is then the cheapest in CPU time)."""
     from analysis.accuracy.planner import plan
 
     from . import study
 
     predictor = Predictor(models, study.reference_setup(study_config), seeds)
-    result = plan(candidates(models), predictor.predict, lambda s: predictor.wall(s, cores), tolerances,
-                  margin_sigmas=margin, budget=budget)
+    if max_cost_ratio is not None:
+        ref_cpu = predictor.cpu_per_seed(dict(predictor.ref_settings))
+        result = plan(candidates(models), predictor.predict, predictor.cpu_per_seed, tolerances,
+                      margin_sigmas=margin, budget=max_cost_ratio * ref_cpu)
+    else:
+        result = plan(candidates(models), predictor.predict, lambda s: predictor.wall(s, cores), tolerances,
+                      margin_sigmas=margin, budget=budget)
     if not result.feasible:
         return Plan(False, None, {}, math.nan, math.nan, result.message, result.binding, tolerances)
     s = result.settings
@@ -287,6 +297,8 @@ def main(argv=None) -> int:
     parser.add_argument("--tolerance", action="append", required=True, metavar="Q=VALUE",
                         help="e.g. R_c=1mm, W=2mm, mu_eff=5%% (relative to the reference), nu=0.01, C=0.2")
     parser.add_argument("--budget", help="largest wall time on this machine, e.g. 30min")
+    parser.add_argument("--max-cost-ratio", type=float,
+                        help="largest CPU time per seed as a fraction of the study reference's, e.g. 0.1")
     parser.add_argument("--seeds", type=int, default=3, help="packing seeds of the planned run (default 3)")
     parser.add_argument("--margin", type=float, default=2.0, help="safety margin in predicted SEs (default 2)")
     parser.add_argument("--models", type=Path, default=Path(MODELS))
@@ -302,7 +314,10 @@ def main(argv=None) -> int:
         tolerances = dict(parse_tolerance(t, models["quantities"]) for t in args.tolerance)
         budget = parse_duration(args.budget) if args.budget else None
         cfg = load_study_config()
-        result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin)
+        if args.max_cost_ratio is not None and not 0 < args.max_cost_ratio:
+            raise ConfigError(f"--max-cost-ratio {args.max_cost_ratio}: allowed: > 0")
+        result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin,
+                           max_cost_ratio=args.max_cost_ratio)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
