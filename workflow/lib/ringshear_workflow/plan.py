@@ -302,6 +302,9 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, default=3, help="packing seeds of the planned run (default 3)")
     parser.add_argument("--margin", type=float, default=2.0, help="safety margin in predicted SEs (default 2)")
     parser.add_argument("--models", type=Path, default=Path(MODELS))
+    parser.add_argument("--study-config", action="append", type=Path,
+                        help="the study's config files, merged in order (default: config/config.yaml "
+                             "config/accuracy.yaml, as `snakemake --configfile config/accuracy.yaml` merges them)")
     parser.add_argument("-o", "--output", type=Path, help="write the planned config here")
     args = parser.parse_args(argv)
     try:
@@ -313,7 +316,11 @@ def main(argv=None) -> int:
         models = json.loads(args.models.read_text())
         tolerances = dict(parse_tolerance(t, models["quantities"]) for t in args.tolerance)
         budget = parse_duration(args.budget) if args.budget else None
-        cfg = load_study_config()
+        paths = args.study_config or [Path(p) for p in STUDY_CONFIG]
+        for path in paths:
+            if not path.exists():
+                raise ConfigError(f"--study-config {path}: not found")
+        cfg = load_study_config(paths)
         if args.max_cost_ratio is not None and not 0 < args.max_cost_ratio:
             raise ConfigError(f"--max-cost-ratio {args.max_cost_ratio}: allowed: > 0")
         result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin,
