@@ -67,6 +67,35 @@ def test_executor_plugins_stay_out_of_local_runs():
     assert not _wants_plugins("--workflow-profile", "profiles/smoke", "--cores", "2")
 
 
+def test_memory_model_covers_the_measurements():
+    """The memory model against the peak RSS that workflow/cluster/measure_job_resources.py measured on the
+    paper's geometry (benchmarks/README.md): above every measurement, by at most the safety factor, once the
+    parts those runs did not have (snakemake processes, compilation) are taken off; and no longer the 14x
+    over-request of issue 19 (525 MB measured at 43 449 particles, 7.3 GB asked)."""
+    from ringshear_workflow import resources as res
+    from simcore.scene import load_scene
+
+    paper = load_yaml(ROOT / "config" / "paper.yaml")["scene_defaults"]
+    dt = paper["numerics"]["dt"]
+    # (fill height m, stage, shear steps, snapshots after the initial one, measured peak RSS of the process MB)
+    measured = [(0.0035, "prepare", 300, 1, 232.4), (0.012, "prepare", 300, 1, 240.8),
+                (0.025, "prepare", 300, 1, 255.1), (0.057, "prepare", 300, 1, 290.4),
+                (0.0035, "shear", 300, 1, 236.5), (0.012, "shear", 300, 1, 248.9), (0.025, "shear", 300, 1, 268.0),
+                (0.057, "shear", 300, 1, 313.3), (0.012, "shear", 600, 60, 455.2)]
+    for h, stage, steps, snaps, rss in measured:
+        scene = load_scene(rw.deep_merge(paper, {"filling": {"fill_height": h}, "shear": {
+            "duration": steps * dt, "snapshot_interval": steps * dt / snaps}}))
+        warm = res.stage_mem_mb(scene, stage) - res.RESOURCE_COMPILE_MB - 2 * res.RESOURCE_SNAKEMAKE_MB
+        assert rss <= warm <= res.RESOURCE_MEM_SAFETY * rss, (h, stage, snaps, rss, warm)
+    big = load_scene(rw.deep_merge(paper, {"filling": {"fill_height": 0.037}}))
+    n = rw.estimated_particles(big)
+    assert 43_000 < n < 44_000
+    assert res.scene_mem_mb(big) < 2_000  # was 7 300 MB: (300 MB + 110 kB x N) x 1.5
+    # a 60 s run's 601 snapshots: the six vector and tensor variables' caches are full (64 MiB each)
+    assert res.snapshot_cache_bytes(big, "shear") == pytest.approx(6 * res.SNAPSHOT_CHUNK_CACHE_BYTES + 601 * n * 4)
+    assert res.snapshot_cache_bytes(big, "prepare") == pytest.approx(n * 244)
+
+
 def test_resources_follow_the_scene(monkeypatch):
     monkeypatch.delenv(rw.MAX_RUNTIME_ENV, raising=False)
     small, big = "H0.005_mu0_s1", "H0.008_mu0_s1"
@@ -79,8 +108,9 @@ def test_resources_follow_the_scene(monkeypatch):
     assert rw.particle_steps(s_small, "shear") == pytest.approx(n * 0.2 / 2e-5)
     mem = rw.job_mem_mb(SMOKE, small, "shear")
     assert mem % 100 == 0
-    assert mem >= (rw.RESOURCE_BASE_MB + rw.RESOURCE_BYTES_PER_PARTICLE * n / 2**20) * rw.RESOURCE_MEM_SAFETY
+    assert mem >= (rw.RESOURCE_BASE_MB + rw.RESOURCE_BYTES_PER_PARTICLE["shear"] * n / 2**20) * rw.RESOURCE_MEM_SAFETY
     assert rw.job_mem_mb(SMOKE, big, "shear") >= mem
+    assert rw.job_mem_mb(SMOKE, small, "prepare") == mem  # the rules ask the larger of the two stages
     # runtime: particle-steps / throughput x safety + start-up, shorter with more threads, capped
     minutes = rw.particle_steps(s_small, "shear") / rw.THROUGHPUT_PER_THREAD * rw.RUNTIME_SAFETY / 60
     assert rw.job_runtime_minutes(SMOKE, small, "shear", 1) == int(np.ceil(minutes)) + rw.RUNTIME_STARTUP_MINUTES

@@ -4,8 +4,31 @@ Contract: ``scene_mem_mb(scene)``, ``scene_runtime_minutes(scene, stage, threads
 and ``scene_attempts`` size one prepare or shear job of any validated Scene (a
 grid scene or an accuracy-study point); ``job_mem_mb(config, name, stage)`` and
 its siblings do the same for a grid scene by name. Used by ``resources:`` in
-workflow/rules/simulate.smk; see docs/cluster.md. Measured with
-workflow/cluster/measure_job_resources.py (one thread, numba cache warm).
+workflow/rules/simulate.smk; see docs/cluster.md.
+
+Memory (issue 19, item 5; the table and the commands in benchmarks/README.md): peak RSS of the
+job's Python process, measured with workflow/cluster/measure_job_resources.py on scenes of the
+paper's geometry (config/paper.yaml, mu = 0.4, 2 threads), prepare and shear each in its own
+process, at 5 300, 15 000, 29 800 and 66 200 particles. RSS = base + slope x N fits every point
+within 0.3 %: the same base for both stages (227 and 230 MB), 1.00 kB (prepare) and 1.32 kB
+(shear) per particle, the neighbour list included; 300 or 1 000 shear steps, the settling time
+and the thread count change it by a few MB at most. What short runs miss is the snapshot
+file's chunk cache: netCDF4 keeps the written chunks of each per-particle variable, up to 64 MiB
+a variable (netCDF4.get_chunk_cache()), so a shear job grows by 244 bytes per particle and
+snapshot until those caches are full (measured at 15 000 particles: 61 snapshots 455 MB, 2
+snapshots 250 MB, +206 MB, the model says +206). The slopes below are the fitted ones less the
+chunk cache of the measured runs' snapshots (1 prepare, 2 shear), rounded up. Real jobs add
+snakemake's script preamble to the process (~25 MB: the default profile's 36 prepare and shear
+jobs peak at up to 1.12 x this model with a 230 MB base), a cold numba cache (the job compiles its
+kernels) up to 112 MB (5 300 particles, prepare), and a SLURM job holds two snakemake processes
+besides (the jobstep executor and the one it starts with srun), 202 MB each measured.
+
+mem_mb = (RESOURCE_BASE_MB + RESOURCE_BYTES_PER_PARTICLE[stage] x N + chunk cache) x
+RESOURCE_MEM_SAFETY, the larger stage. The safety factor 1.25 is the largest ratio of a measured
+peak to the model without the preamble's 25 MB (1.12, over 47 jobs: the runs of the paper's
+geometry and the default profile's jobs, 15-degree wedge, 41 snapshots) times a margin of 1.1,
+rounded up; for the paper's largest scene (66 000 particles, 601 snapshots) it asks 1.8 GB where
+the old (300 MB + 110 kB x N) x 1.5 asked 11 GB.
 """
 from __future__ import annotations
 
@@ -16,15 +39,30 @@ import os
 from .errors import ConfigError
 from .scenes import scene_json
 
-#: peak resident memory of a prepare/shear job without particles: Python, numpy, xarray,
-#: netCDF4, numba and the loaded kernels (measured 230 MB at 511 particles), MB
-RESOURCE_BASE_MB = 300
-#: peak resident memory per particle (mobile + glued) of a prepare/shear job, measured
-#: slope between packings of 8317 and 24752 particles (396 -> 2083 MB; 22 kB per particle
-#: between 511 and 8317: the growth is super-linear, so the steeper slope is used); bytes
-RESOURCE_BYTES_PER_PARTICLE = 110_000
-#: memory requested = (base + per particle * N) * this
-RESOURCE_MEM_SAFETY = 1.5
+#: peak resident memory of a prepare/shear job's Python process at N = 0 (Python, numpy, xarray,
+#: netCDF4, numba, the loaded kernels, snakemake's script preamble): the fits' intercepts, 227 and
+#: 230 MB, + 25 MB of preamble (the default profile's jobs), MB
+RESOURCE_PROCESS_BASE_MB = 255
+#: what compiling the kernels adds to that when the numba cache is cold (112 MB measured), MB
+RESOURCE_COMPILE_MB = 120
+#: peak resident memory of one of the two snakemake processes of a SLURM job (the jobstep executor and
+#: the local snakemake it starts with srun; 202 MB measured), MB
+RESOURCE_SNAKEMAKE_MB = 210
+#: everything of a job but its particles, MB
+RESOURCE_BASE_MB = RESOURCE_PROCESS_BASE_MB + RESOURCE_COMPILE_MB + 2 * RESOURCE_SNAKEMAKE_MB
+#: peak resident memory per particle (mobile + glued) of the job's process, per stage, without the
+#: snapshots' chunk cache: fitted slopes 1 003 and 1 321 bytes less 1 and 2 snapshots of 244 bytes
+#: (759 and 833), rounded up; bytes
+RESOURCE_BYTES_PER_PARTICLE = {"prepare": 800, "shear": 900}
+#: bytes per particle of one snapshot of each per-particle variable of the shear file (simcore/ncio.py;
+#: all of them, whatever the effects): what netCDF4's chunk cache keeps of each written snapshot
+SNAPSHOT_BYTES_PER_PARTICLE = {"position": 24, "velocity": 24, "spin": 24, "fabric": 48,
+                               "stress_moment_normal": 48, "stress_moment": 72, "contacts_particle": 2,
+                               "contacts_wall": 2}
+#: netCDF4's chunk cache per variable (netCDF4.get_chunk_cache()[0]: 64 MiB), bytes
+SNAPSHOT_CHUNK_CACHE_BYTES = 64 * 2**20
+#: memory requested = (base + per particle x N + chunk cache) x this (module docstring: how it was chosen)
+RESOURCE_MEM_SAFETY = 1.25
 #: conservative throughput of one thread, particle-steps/s (measured 3.9e6-7.9e6 on a
 #: loaded 2-core machine; paper-size packings with longer neighbour lists are slower)
 THROUGHPUT_PER_THREAD = 3.0e6
@@ -101,10 +139,28 @@ def max_runtime_minutes() -> int:
     return value
 
 
-def scene_mem_mb(scene) -> int:
-    """``mem_mb`` of a prepare/shear job of ``scene``: (base + bytes per particle x N) x safety, MB (to 100 MB up)."""
+def snapshot_cache_bytes(scene, stage: str) -> float:
+    """What netCDF4's chunk cache holds at the end of a ``stage`` job: each per-particle variable's written
+    snapshots (one for 'prepare', the initial one and one per snapshot_interval for 'shear'), at most
+    SNAPSHOT_CHUNK_CACHE_BYTES a variable, bytes."""
+    _check_stage(stage)
     n = estimated_particles(scene)
-    mb = (RESOURCE_BASE_MB + RESOURCE_BYTES_PER_PARTICLE * n / 2**20) * RESOURCE_MEM_SAFETY
+    snapshots = 1 if stage == "prepare" else 1 + math.ceil(scene.shear.duration / scene.shear.snapshot_interval)
+    return float(sum(min(SNAPSHOT_CHUNK_CACHE_BYTES, snapshots * n * b) for b in SNAPSHOT_BYTES_PER_PARTICLE.values()))
+
+
+def stage_mem_mb(scene, stage: str) -> float:
+    """Estimated peak memory of a ``stage`` job of ``scene`` without the safety factor, MB."""
+    _check_stage(stage)
+    n = estimated_particles(scene)
+    return RESOURCE_BASE_MB + (RESOURCE_BYTES_PER_PARTICLE[stage] * n + snapshot_cache_bytes(scene, stage)) / 2**20
+
+
+def scene_mem_mb(scene, stage: str | None = None) -> int:
+    """``mem_mb`` of a ``stage`` job of ``scene`` (None: the larger of prepare and shear): stage_mem_mb x
+    RESOURCE_MEM_SAFETY, MB, rounded up to 100 MB."""
+    stages = RESOURCE_STAGES if stage is None else (stage,)
+    mb = max(stage_mem_mb(scene, s) for s in stages) * RESOURCE_MEM_SAFETY
     return int(-(-mb // 100) * 100)
 
 
@@ -135,7 +191,8 @@ def _check_stage(stage: str) -> None:
 
 
 def job_mem_mb(config: dict, name: str, stage: str) -> int:
-    """``mem_mb`` of the prepare/shear job of grid scene ``name`` (scene_mem_mb)."""
+    """``mem_mb`` of the prepare/shear job of grid scene ``name``: scene_mem_mb, the larger of the two stages,
+    as the rules ask (rw.run_mem_mb in workflow/rules/simulate.smk has no stage)."""
     _check_stage(stage)
     return scene_mem_mb(_resource_scene(config, name))
 
