@@ -20,15 +20,16 @@ snapshots 250 MB, +206 MB, the model says +206). The slopes below are the fitted
 chunk cache of the measured runs' snapshots (1 prepare, 2 shear), rounded up. Real jobs add
 snakemake's script preamble to the process (~25 MB: the default profile's 36 prepare and shear
 jobs peak at up to 1.12 x this model with a 230 MB base), a cold numba cache (the job compiles its
-kernels) up to 112 MB (5 300 particles, prepare), and a SLURM job holds two snakemake processes
+kernels) up to 222 MB (5 300 particles: prepare 429, shear 458 MB cold against 232 and 236 MB warm),
+and a SLURM job holds two snakemake processes
 besides (the jobstep executor and the one it starts with srun), 202 MB each measured.
 
 mem_mb = (RESOURCE_BASE_MB + RESOURCE_BYTES_PER_PARTICLE[stage] x N + chunk cache) x
 RESOURCE_MEM_SAFETY, the larger stage. The safety factor 1.25 is the largest ratio of a measured
 peak to the model without the preamble's 25 MB (1.12, over 47 jobs: the runs of the paper's
 geometry and the default profile's jobs, 15-degree wedge, 41 snapshots) times a margin of 1.1,
-rounded up; for the paper's largest scene (66 000 particles, 601 snapshots) it asks 1.8 GB where
-the old (300 MB + 110 kB x N) x 1.5 asked 11 GB.
+rounded up; config/paper.yaml's scenes (7 600-66 800 particles, 601 snapshots) ask 1.7-1.9 GB
+where the old (300 MB + 110 kB x N) x 1.5 asked 1.7-11 GB.
 """
 from __future__ import annotations
 
@@ -43,8 +44,8 @@ from .scenes import scene_json
 #: netCDF4, numba, the loaded kernels, snakemake's script preamble): the fits' intercepts, 227 and
 #: 230 MB, + 25 MB of preamble (the default profile's jobs), MB
 RESOURCE_PROCESS_BASE_MB = 255
-#: what compiling the kernels adds to that when the numba cache is cold (112 MB measured), MB
-RESOURCE_COMPILE_MB = 120
+#: what compiling the kernels adds to that when the numba cache is cold (222 MB measured), MB
+RESOURCE_COMPILE_MB = 230
 #: peak resident memory of one of the two snakemake processes of a SLURM job (the jobstep executor and
 #: the local snakemake it starts with srun; 202 MB measured), MB
 RESOURCE_SNAKEMAKE_MB = 210
