@@ -1,7 +1,13 @@
-"""The figures' shared look and plumbing: style, colours and markers per mu, the strain-rate and displacement
-classes, saving a figure with its caption, and small helpers for empty or missing data.
+"""The figures' shared look and plumbing: journal widths, style, colours and markers per mu, the strain-rate and
+displacement classes, figures with constrained layout and legends outside the data, saving a figure with its
+caption, and small helpers for empty or missing data.
 
-Contract: everything here is used by several figures of :mod:`analysis.figures`; nothing here draws data.
+Contract: everything here is used by several figures of :mod:`analysis.figures`; nothing here draws data. Every
+colour of the figures is defined here, once: mu = 0 and 0.4 have the same colour and marker in every figure
+(Okabe & Ito's colour-blind-safe blue and vermillion; the paper's crosses and circles), the ordered classes of
+strain rate a truncated viridis (ordered in lightness, colour-blind safe, no pale yellow on white), the
+displacement classes of Fig. 1 the paper's blue, green, orange and red in Okabe & Ito's shades. A figure is
+``COLUMN_WIDTH`` or ``PAGE_WIDTH`` wide and saved at exactly that width (constrained layout, no tight bbox).
 """
 from __future__ import annotations
 
@@ -12,18 +18,64 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.legend_handler import HandlerTuple  # noqa: E402
 
 from .paper_measures import PAPER_MU, open_output, rate_scale  # noqa: E402
 
-STYLE = {"font.size": 9, "axes.labelsize": 9, "axes.titlesize": 9, "legend.fontsize": 7, "xtick.labelsize": 8,
-         "ytick.labelsize": 8, "figure.dpi": 150, "savefig.dpi": 200, "axes.grid": False, "lines.linewidth": 1.2,
-         "savefig.bbox": "tight"}
-MU_COLOR = {0.0: "#0072B2", 0.4: "#D55E00"}
+COLUMN_WIDTH = 3.4   # in: one journal column
+PAGE_WIDTH = 7.0     # in: two columns
+STYLE = {"font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 7, "xtick.labelsize": 7,
+         "ytick.labelsize": 7, "figure.dpi": 150, "savefig.dpi": 300, "axes.grid": False, "lines.linewidth": 1.0,
+         "lines.markersize": 4, "axes.linewidth": 0.6, "xtick.major.width": 0.6, "ytick.major.width": 0.6,
+         "legend.frameon": False, "legend.handlelength": 1.6, "legend.columnspacing": 1.2,
+         "figure.constrained_layout.use": True, "savefig.bbox": "standard", "pdf.fonttype": 42,
+         "axes.formatter.use_mathtext": True}
+MU_COLOR = {0.0: "#0072B2", 0.4: "#D55E00"}   # Okabe-Ito blue, vermillion
 MU_MARKER = {0.0: "x", 0.4: "o"}            # paper Fig. 2: crosses without, circles with friction
 DISPLACEMENT_CLASSES_MM = (0.5, 2.0, 4.0)    # Fig. 1: r dphi per second <= 0.5, <= 2, <= 4, > 4 mm
-DISPLACEMENT_COLORS = ("#1f4e9c", "#2ca02c", "#ff7f0e", "#d62728")   # blue, green, orange, red
+DISPLACEMENT_COLORS = ("#0072B2", "#009E73", "#E69F00", "#D55E00")   # blue, green, orange, red (Okabe-Ito)
 RATE_CLASSES = (0.005, 0.01, 0.02, 0.04, 0.08)  # s-1 at f_o = 0.01 s-1: symbols of Figs. 3, 4 (gamma_dot >= g_i)
 RATE_MARKERS = ("o", "s", "^", "D", "*")
+RATE_COLORS = tuple(matplotlib.colors.to_hex(plt.cm.viridis(v)) for v in np.linspace(0.0, 0.85, len(RATE_CLASSES)))
+BELOW_CLASSES_COLOR = "0.65"   # cells below the lowest strain-rate class
+LAW_COLOR = "k"                # the paper's / the experiment's laws and reference slopes
+
+
+def subplots(nrows: int, ncols: int, height: float, width: float = PAGE_WIDTH, **kw):
+    """``plt.subplots`` at a journal width (in), constrained layout, axes always a 2-d array."""
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kw)
+    fig.get_layout_engine().set(w_pad=2 / 72, h_pad=2 / 72, wspace=0.04, hspace=0.04)
+    return fig, axes
+
+
+def _handles(axes):
+    """Handles and labels of the axes, each label once (first seen), '_'-labels left out."""
+    out = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab and not lab.startswith("_"):
+                out.setdefault(lab, h)
+    return list(out.values()), list(out)
+
+
+def legend_outside(fig, axes, ncol: int, where: str = "upper center", extra=(), before=()):
+    """One legend for the figure, outside every axes (constrained layout makes room: ``loc='outside ...'``),
+    from the (handle, label) pairs ``before``, the entries of ``axes`` (each label once) and the pairs
+    ``extra``, in that order (filled column by column); a handle may be a tuple of artists (a line over its
+    band). None when there is nothing to show."""
+    handles, labels = _handles(axes)
+    handles = [h for h, _ in before] + handles + [h for h, _ in extra]
+    labels = [lab for _, lab in before] + labels + [lab for _, lab in extra]
+    if not handles:
+        return None
+    return fig.legend(handles, labels, loc=f"outside {where}", ncol=min(ncol, len(handles)),
+                      handler_map={tuple: HandlerTuple(ndivide=1)})   # a tuple: its artists drawn over each other
+
+
+def marker_proxy(marker: str = "o", color: str = "0.2", filled: bool = True):
+    """A legend entry for a symbol alone (no data)."""
+    return plt.Line2D([], [], ls="", marker=marker, color=color, markerfacecolor=color if filled else "none",
+                      markeredgewidth=0.7)
 
 
 def _color(mu):
@@ -81,6 +133,12 @@ def _finite(*arrays):
     for a in arrays:
         ok &= np.isfinite(a)
     return ok
+
+
+def _settle(fig):
+    """One layout pass before saving, for a compressed layout (fixed-aspect axes): its second pass still moves
+    the axes (by a few points; the third by under one), and the saved draw would otherwise show the first."""
+    fig.draw_without_rendering()
 
 
 def _save(fig, stem, caption: str) -> list[Path]:

@@ -29,14 +29,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
 
 from simcore.azimuth import displacement_rate  # noqa: E402
 
 from . import ensemble as E  # noqa: E402
 from .figure_style import (  # noqa: E402  (the figures' shared style and helpers)
-    STYLE, DISPLACEMENT_CLASSES_MM, DISPLACEMENT_COLORS, RATE_MARKERS,
-    _color, _by_mu, _scatter_open, _missing_text, _ensemble_note, _empty,
-    _finite, _save, _rate_thresholds, _rate_class, _rate_legend_text,
+    STYLE, PAGE_WIDTH, DISPLACEMENT_CLASSES_MM, DISPLACEMENT_COLORS, RATE_MARKERS, RATE_COLORS,
+    BELOW_CLASSES_COLOR, LAW_COLOR, subplots, legend_outside, marker_proxy,
+    _color, _marker, _by_mu, _scatter_open, _missing_text, _ensemble_note, _empty,
+    _finite, _save, _settle, _rate_thresholds, _rate_class, _rate_legend_text,
 )
 from .products import FIGURE_NAMES  # noqa: E402
 from .paper_measures import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
@@ -71,35 +73,105 @@ def tangential_displacement_rate(snapshots, t_end: float | None = None, delta_t:
     return pos[-1], ds["radius"].values[mobile], rate, float(times[i1] - times[i0])
 
 
-def _discs(ax, x, y, radius, colors):
-    ax.add_collection(EllipseCollection(2 * radius, 2 * radius, np.zeros_like(radius), units="xy",
-                                        offsets=np.column_stack([x, y]), offset_transform=ax.transData,
-                                        facecolors=colors, edgecolors="none"))
+def _discs(ax, x, y, radius, colors, clip=None):
+    """Discs of true size (diameter 2 radius in data units) at (x, y), clipped to the patch ``clip`` if given."""
+    discs = EllipseCollection(2 * radius, 2 * radius, np.zeros_like(radius), units="xy",
+                              offsets=np.column_stack([x, y]), offset_transform=ax.transData,
+                              facecolors=colors, edgecolors="none")
+    ax.add_collection(discs)
+    if clip is not None:
+        discs.set_clip_path(clip)
+
+
+def _sector_aspect(R_i: float, R_o: float, wedge: float) -> float:
+    """Height / width of the annular sector R_i <= r <= R_o, 0 <= phi <= wedge (rad) seen from the top."""
+    phi = np.linspace(0.0, wedge, 91)
+    x = np.concatenate([R_o * np.cos(phi), R_i * np.cos(phi)])
+    y = np.concatenate([R_o * np.sin(phi), R_i * np.sin(phi)])
+    return float(np.ptp(y) / np.ptp(x))
+
+
+def _top_view(ax, g: dict, wedge: float, margin: float):
+    """The axes as the ring's sector R_i <= r <= R_o, 0 <= phi <= wedge (rad) seen from the top, to scale: the
+    walls and the periodic edges drawn, the slit R_s dotted, no frame; the edge phi = 0 is the r axis (ticks,
+    label), below it. Returns the sector as a patch (not drawn), to clip the discs to."""
+    R_i, R_s, R_o = (float(g[k]) for k in ("R_i", "R_s", "R_o"))
+    phi = np.linspace(0.0, wedge, 181)
+    for r, style in ((R_i, "-"), (R_o, "-"), (R_s, ":")):
+        ax.plot(r * np.cos(phi), r * np.sin(phi), style, color="0.2" if style == "-" else "0.3", lw=0.8,
+                zorder=3 if style == ":" else 2)
+    ax.plot([R_i * math.cos(wedge), R_o * math.cos(wedge)], [R_i * math.sin(wedge), R_o * math.sin(wedge)],
+            "-", color="0.2", lw=0.8)
+    x = np.concatenate([R_o * np.cos(phi), R_i * np.cos(phi)])
+    y = np.concatenate([R_o * np.sin(phi), R_i * np.sin(phi)])
+    ax.set(xlim=(x.min() - margin, x.max() + margin), ylim=(y.min() - margin, y.max() + margin), aspect="equal",
+           xlabel="r / m")
+    for side in ("left", "right", "top"):
+        ax.spines[side].set_visible(False)
+    ax.spines["bottom"].set_position(("data", y.min() - margin))
+    ax.spines["bottom"].set_bounds(R_i, R_o)
+    ax.set_xticks(np.linspace(R_i, R_o, 3) if R_o - R_i < 0.06 else
+                  [R_i] + [t for t in np.arange(0.0, R_o, 0.02) if R_i + 0.01 < t < R_o - 0.01] + [R_o])
+    ax.xaxis.set_major_formatter(plt.FormatStrFormatter("%.3g"))
+    ax.set_yticks([])
+    outline = np.column_stack([np.concatenate([R_o * np.cos(phi), R_i * np.cos(phi[::-1])]),
+                               np.concatenate([R_o * np.sin(phi), R_i * np.sin(phi[::-1])])])
+    return Polygon(outline, closed=True, transform=ax.transData)
+
+
+def _geometry(runs: dict) -> dict:
+    """R_i, R_s, R_o (m), wedge angle (rad) of the first run, the paper's cell where none."""
+    for item in runs.values():
+        g = scene_of(open_output(item, "shear")).get("geometry", {})
+        if "R_o" in g:
+            return {"R_i": float(g.get("R_i", 0.0147)), "R_s": float(g.get("R_s", 0.085)), "R_o": float(g["R_o"]),
+                    "wedge": math.radians(float(g.get("wedge_angle_deg", 90.0)))}
+    return {"R_i": 0.0147, "R_s": 0.085, "R_o": PAPER_R_O, "wedge": math.pi / 2}
 
 
 def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = None,
          scale_classes: bool = True, note: str = "") -> list[Path]:
-    """Fig. 1: top (x, y) and front (r, z, thin slab through the wedge's mid-plane) views, particles coloured
-    by |r dphi| per second in the paper's four classes (<= 0.5, <= 2, <= 4, > 4 mm s-1), those times
-    Omega_o R_o / (2 pi 0.01 s-1 0.110 m) if ``scale_classes``. ``slab``: thickness in m (default 3 mean
-    diameters)."""
+    """Fig. 1: top view (the ring's sector, to scale) and front view (r, z, thin slab through the wedge's
+    mid-plane), one column per mu, particles coloured by |r dphi| per second in the paper's four classes
+    (<= 0.5, <= 2, <= 4, > 4 mm s-1), those times Omega_o R_o / (2 pi 0.01 s-1 0.110 m) if ``scale_classes``.
+    ``slab``: thickness in m (default 3 mean diameters)."""
     runs = {float(mu): item for mu, item in (snapshots_by_mu or {}).items() if item is not None}
     mus = sorted(set(runs) | set(PAPER_MU))
     notes = []
+    geo = _geometry(runs)
+    res = {mu: tangential_displacement_rate(runs[mu], delta_t=delta_t) if mu in runs else None for mu in mus}
+    z_top = max([float(np.max(r[0][:, 2] + r[1])) for r in res.values() if r is not None] or [0.04])
+    width_r = geo["R_o"] - geo["R_i"]
+    margin = 1.5e-3   # m: the discs of the particles at the walls
+    a_top = _sector_aspect(geo["R_i"] - margin, geo["R_o"] + margin, geo["wedge"])
+    a_front = z_top / width_r
+    col = (PAGE_WIDTH - 0.45) / len(mus)   # in: a column's data width, less the tick labels
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(2, len(mus), figsize=(3.3 * len(mus), 5.6), squeeze=False,
-                                 gridspec_kw={"height_ratios": [2, 1]})
+        fig = plt.figure(figsize=(PAGE_WIDTH, col * (a_top + a_front) + 1.15), layout="compressed")
+        fig.get_layout_engine().set(w_pad=2 / 72, h_pad=2 / 72, wspace=0.05, hspace=0.02)
+        grid = fig.add_gridspec(2, len(mus), height_ratios=[a_top, a_front])
         cmap = ListedColormap(DISPLACEMENT_COLORS)
         legend_edges = np.array(DISPLACEMENT_CLASSES_MM) * 1e-3
+        front0 = None
         for j, mu in enumerate(mus):
-            top, front = axes[0, j], axes[1, j]
-            top.set(xlabel="x / m", ylabel="y / m", title=f"μ = {mu:g}, top view", aspect="equal")
-            front.set(xlabel="r / m", ylabel="z / m", title=f"μ = {mu:g}, front view", aspect="equal")
-            res = tangential_displacement_rate(runs[mu], delta_t=delta_t) if mu in runs else None
-            if res is None:
+            top = fig.add_subplot(grid[0, j])
+            front = fig.add_subplot(grid[1, j], sharey=front0)
+            front0 = front0 or front
+            sector = _top_view(top, geo, geo["wedge"], margin)
+            top.set_title(f"μ = {mu:g}: top view ({math.degrees(geo['wedge']):.3g}° wedge)")
+            front.set(xlabel="r / m", title=f"μ = {mu:g}: front view", aspect="equal",
+                      xlim=(geo["R_i"], geo["R_o"]), ylim=(0.0, z_top))
+            front.xaxis.set_major_locator(plt.MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
+            front.yaxis.set_major_locator(plt.MaxNLocator(4))
+            front.axvline(geo["R_s"], color="0.3", lw=0.8, ls=":")
+            if j == 0:
+                front.set_ylabel("z / m")
+            else:
+                front.tick_params(labelleft=False)
+            if res[mu] is None:
                 why = "no run passed in" if mu not in runs else "fewer than two snapshots"
-                _empty(top, why)
                 _empty(front, why)
+                _empty(top, why)
                 notes.append(f"μ = {mu:g}: {why}")
                 continue
             ds = open_output(runs[mu], "shear")
@@ -109,12 +181,11 @@ def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = No
             k = (f_o * R_o) / (PAPER_F_O * PAPER_R_O) if scale_classes else 1.0
             edges = np.array(DISPLACEMENT_CLASSES_MM) * 1e-3 * k
             legend_edges = edges
-            pos, rad, rate, dt = res
+            pos, rad, rate, dt = res[mu]
             cls = np.searchsorted(edges, np.abs(rate), side="left")  # <= edge belongs to the lower class
             colors = cmap(cls)
             order = np.argsort(pos[:, 2])  # top view: the highest particles on top
-            _discs(top, pos[order, 0], pos[order, 1], rad[order], colors[order])
-            top.autoscale_view()
+            _discs(top, pos[order, 0], pos[order, 1], rad[order], colors[order], clip=sector)
             wedge = math.radians(float(g.get("wedge_angle_deg", 90.0)))
             r = np.hypot(pos[:, 0], pos[:, 1])
             phi_mid = wedge / 2
@@ -122,21 +193,23 @@ def fig1(snapshots_by_mu, stem, *, delta_t: float = 1.0, slab: float | None = No
             thick = slab if slab is not None else 3 * 2 * float(np.mean(rad))
             sel = np.abs(dist) < thick / 2
             _discs(front, r[sel], pos[sel, 2], rad[sel], colors[sel])
-            front.autoscale_view()
             counts = np.bincount(cls, minlength=4)
             notes.append(f"μ = {mu:g}: {rate.size} mobile particles, Δt = {dt:.3g} s, classes ≤ "
                          + ", ≤ ".join(f"{e * 1e3:.3g}" for e in edges) + f" mm s-1, > {edges[-1] * 1e3:.3g}; "
                          f"counts {counts.tolist()}; front slab {thick * 1e3:.2g} mm, {int(sel.sum())} particles")
         handles = [plt.Line2D([], [], ls="", marker="o", color=c) for c in DISPLACEMENT_COLORS]
         e_mm = [f"{e * 1e3:.3g}" for e in legend_edges]
-        fig.legend(handles, [f"≤ {e_mm[0]} mm s-1", f"≤ {e_mm[1]}", f"≤ {e_mm[2]}", f"> {e_mm[2]}"],
-                   loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, -0.02))
-        caption = ("Fig. 1 (paper): top and front views of the shear runs, mobile particles coloured by the "
-                   "magnitude of the tangential displacement per second |r dφ|/Δt between two snapshots, in the "
-                   "paper's four classes (0.5, 2, 4 mm s-1" + (", scaled by the wall speed Ω_o R_o relative to "
-                                                                "the paper's" if scale_classes else "")
-                   + "). dφ is unwrapped across the periodic seam of the wedge. " + "; ".join(notes) + "."
-                   + _missing_text(runs) + (" " + note if note else ""))
+        fig.legend(handles, [f"|r dφ|/Δt ≤ {e_mm[0]} mm s-1", f"≤ {e_mm[1]} mm s-1", f"≤ {e_mm[2]} mm s-1",
+                             f"> {e_mm[2]} mm s-1"], loc="outside lower center", ncol=4)
+        caption = ("Fig. 1 (paper): top view (the sector of the ring, to scale; r tick labels along its edge) and "
+                   "front view (a slab through the wedge's mid-plane) of the shear runs, mobile particles coloured "
+                   "by the magnitude of the tangential displacement per second |r dφ|/Δt between two snapshots, "
+                   "in the paper's four classes (0.5, 2, 4 mm s-1" + (", scaled by the wall speed Ω_o R_o "
+                                                                      "relative to the paper's" if scale_classes
+                                                                      else "")
+                   + "); dotted: the slit R_s. dφ is unwrapped across the periodic seam of the wedge. "
+                   + "; ".join(notes) + "." + _missing_text(runs) + (" " + note if note else ""))
+        _settle(fig)   # the compressed layout's second pass is the one saved
         return _save(fig, stem, caption)
 
 
@@ -148,10 +221,10 @@ def fig2(fields_by_mu, stem) -> list[Path]:
     fields = _by_mu(fields_by_mu, "fields")
     notes = []
     with plt.rc_context(STYLE):
-        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
+        fig, ((a, b),) = subplots(1, 2, 3.0)
         a.set(xlabel="ν C / 1", ylabel="trF / 1")
         b.set(xlabel="trF / 1", ylabel="p / Pa")
-        drawn = False
+        drawn, thrs = False, []
         for mu, ds in fields.items():
             sel = window_mask(ds)
             nu, C, trF, p, gd = (_values(ds, n)[sel] for n in ("nu", "C", "trF", "p", "gamma_dot"))
@@ -163,22 +236,24 @@ def fig2(fields_by_mu, stem) -> list[Path]:
             x, y = nu[ok] * C[ok], trF[ok]
             g2, g2_se, n = fit_through_origin(x, y)
             c = _color(mu)
-            _scatter_open(a, x, y, mu, s=14, label=f"μ = {mu:g}")
+            _scatter_open(a, x, y, mu, s=12, label=f"μ = {mu:g}")
             xs = np.array([0, np.nanmax(x) * 1.05])
-            a.plot(xs, g2 * xs, "-", color=c, label=f"g2 = {g2:.3f} ± {g2_se:.2g} (μ = {mu:g})")
+            a.plot(xs, g2 * xs, "-", color=c, label=f"μ = {mu:g}: g2 = {g2:.3f} ± {g2_se:.2g}")
             thr = GAMMA_DOT_FIG2 * rate_scale(ds)
+            thrs.append(thr)
             okp = _finite(trF, p)
             hot = okp & (np.nan_to_num(gd, nan=-1) > thr)
-            b.scatter(trF[okp & ~hot], p[okp & ~hot], marker="o", s=14, facecolors="none", edgecolors=c, lw=0.8,
-                      label=f"μ = {mu:g}, γ̇ ≤ {thr:.3g} s-1")
-            b.scatter(trF[hot], p[hot], marker="o", s=14, color=c, label=f"μ = {mu:g}, γ̇ > {thr:.3g} s-1")
+            b.scatter(trF[okp & ~hot], p[okp & ~hot], marker="o", s=12, facecolors="none", edgecolors=c, lw=0.7)
+            b.scatter(trF[hot], p[hot], marker="o", s=12, color=c, lw=0)
             notes.append(f"μ = {mu:g}: {n} cells, window ×{paper_scale(ds):.3g}, g2 = {g2:.3f} ± {g2_se:.2g}, "
                          f"filled γ̇ > {thr:.3g} s-1")
         if drawn:
             lim = np.array(a.get_xlim())
-            a.plot(lim, lim, "--", color="0.3", label="identity")
-            a.legend(loc="upper left")
-            b.legend(loc="upper left")
+            (identity,) = a.plot(lim, lim, "--", color=LAW_COLOR, lw=0.8)
+            a.set_xlim(lim)
+            thr = f"{thrs[0]:.3g} s-1" if len(set(thrs)) == 1 else "0.08 s-1 × f_o/0.01 s-1"
+            legend_outside(fig, [a], 4, extra=[(marker_proxy(filled=False), f"right: γ̇ ≤ {thr}"),
+                                               (marker_proxy(), f"right: γ̇ > {thr}"), (identity, "identity")])
         else:
             _empty(a)
             _empty(b)
@@ -201,9 +276,10 @@ def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
     mus = sorted(set(fields) | set(bands) | set(PAPER_MU))
     notes = []
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
-        for ax, mu in zip(axes[0], mus, strict=True):
-            ax.set(xlabel="r / m", ylabel="z / m", title=f"μ = {mu:g}")
+        fig, axes = subplots(1, len(mus), 3.0, sharey=True)
+        for j, (ax, mu) in enumerate(zip(axes[0], mus, strict=True)):
+            ax.set(xlabel="r / m", ylabel="z / m" if j == 0 else "", title=f"μ = {mu:g}")
+            ax.xaxis.set_major_locator(plt.MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
             ds, bd = fields.get(mu), bands.get(mu)
             if ds is None and bd is None:
                 _empty(ax, "no run passed in")
@@ -218,25 +294,24 @@ def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
                     sel = cls == i
                     if sel.any():
                         finite = True
-                    ax.scatter(R[sel], Z[sel], marker=mk, s=8 + 8 * i, color=plt.cm.viridis(i / (len(th) - 1)),
+                    ax.scatter(R[sel], Z[sel], marker=mk, s=6 + 6 * i, color=RATE_COLORS[i], lw=0,
                                label=f"γ̇ ≥ {t:.3g} s-1")
                 ax.set_xlim(float(ds.attrs.get("R_i", R.min())), float(ds.attrs.get("R_o", R.max())))
                 notes.append(f"μ = {mu:g}: classes γ̇ ≥ {_rate_legend_text(th)} s-1")
                 if "R_s" in ds.attrs:
-                    ax.axvline(float(ds.attrs["R_s"]), color="0.6", lw=0.6, ls=":")
+                    ax.axvline(float(ds.attrs["R_s"]), color="0.3", lw=0.8, ls=":", label="slit R_s")
             if bd is not None and "usable" in bd:
                 u = bd["usable"].values.astype(bool)
                 z, Rc, W = bd["z"].values[u], bd["R_c"].values[u], bd["W"].values[u]
                 if u.any():
                     finite = True
-                    ax.plot(Rc, z, "k-", label="R_c")
-                    ax.plot(Rc - W, z, "k--", lw=0.8, label="R_c ± W")
-                    ax.plot(Rc + W, z, "k--", lw=0.8)
+                    ax.plot(Rc, z, "-", color=LAW_COLOR, label="R_c (erf fit)")
+                    ax.plot(Rc - W, z, "--", color=LAW_COLOR, lw=0.8, label="R_c ± W")
+                    ax.plot(Rc + W, z, "--", color=LAW_COLOR, lw=0.8)
                 notes.append(f"μ = {mu:g}: {int(u.sum())} of {u.size} heights with a usable fit")
-            if finite:
-                ax.legend(loc="upper right", fontsize=6)
-            else:
+            if not finite:
                 _empty(ax)
+        legend_outside(fig, axes[0], 4)
         caption = ("Fig. 3 (paper): strain rate γ̇ (tensor norm, eq. 3) against r and z; symbols by class "
                    "γ̇ ≥ γ̇_i (larger symbols, larger γ̇; the paper's classes are in an inset, these are 0.005–0.08 "
                    "s-1 times f_o/0.01 s-1). Solid: centre R_c(z), dashed: R_c ± W of eq. (2) at the heights "
@@ -254,7 +329,7 @@ def fig4(fields_by_mu, stem) -> list[Path]:
     mus = sorted(set(fields) | set(PAPER_MU))
     notes = []
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
+        fig, axes = subplots(1, len(mus), 3.0)
         for ax, mu in zip(axes[0], mus, strict=True):
             ax.set(xlabel="p / Pa", ylabel="|τ| / Pa", title=f"μ = {mu:g}")
             ds = fields.get(mu)
@@ -269,20 +344,21 @@ def fig4(fields_by_mu, stem) -> list[Path]:
                 continue
             th = _rate_thresholds(ds)
             cls = _rate_class(gd, th)
-            ax.scatter(p[ok & (cls < 0)], tau[ok & (cls < 0)], marker=".", s=6, color="0.6",
+            ax.scatter(p[ok & (cls < 0)], tau[ok & (cls < 0)], marker=".", s=6, color=BELOW_CLASSES_COLOR, lw=0,
                        label=f"γ̇ < {th[0]:.3g} s-1")
             for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
                 sel = ok & (cls == i)
-                ax.scatter(p[sel], tau[sel], marker=mk, s=8 + 6 * i, facecolors="none",
-                           edgecolors=plt.cm.viridis(i / (len(th) - 1)), lw=0.7, label=f"γ̇ ≥ {t:.3g} s-1")
+                ax.scatter(p[sel], tau[sel], marker=mk, s=8 + 5 * i, facecolors="none",
+                           edgecolors=RATE_COLORS[i], lw=0.7, label=f"γ̇ ≥ {t:.3g} s-1")
             thr = GAMMA_DOT_BAND * rate_scale(ds)
             bf = band_friction(ds, thr)
             if np.isfinite(bf.mu_eff):
                 xs = np.array([0, np.nanmax(p[ok])])
-                ax.plot(xs, bf.mu_eff * xs, "k-", label=f"|τ| = {bf.mu_eff:.3f} p")
+                ax.plot(xs, bf.mu_eff * xs, "-", color=LAW_COLOR, label="|τ| = μ_eff p (fit)")
+                ax.set_title(f"μ = {mu:g}: μ_eff = {bf.mu_eff:.3f}")
             notes.append(f"μ = {mu:g}: μ_eff = {bf.mu_eff:.3g} ± {bf.mu_eff_se:.2g} from {bf.n_cells} cells with "
                          f"γ̇ > {thr:.3g} s-1")
-            ax.legend(loc="upper left", fontsize=6)
+        legend_outside(fig, axes[0], 4)
         caption = ("Fig. 4 (paper): shear stress |τ| (eq. 5, normal forces) against pressure p; symbols by "
                    "strain-rate class as in Fig. 3; solid line |τ| = μ_eff p, least squares through the origin "
                    "over the band cells γ̇ > 0.02 s-1 (times f_o/0.01 s-1); paper μ_eff = 0.14 and 0.33. "
@@ -295,9 +371,9 @@ def fig5(fields_by_mu, stem) -> list[Path]:
     fields = _by_mu(fields_by_mu, "fields")
     notes = []
     with plt.rc_context(STYLE):
-        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
+        fig, ((a, b),) = subplots(1, 2, 3.0, sharey=True)
         a.set(xlabel="p / Pa", ylabel="|τ|/p / 1")
-        b.set(xlabel="I / 1", ylabel="|τ|/p / 1", xscale="log")
+        b.set(xlabel="I / 1", xscale="log")
         drawn = {a: False, b: False}
         for mu, ds in fields.items():
             p, tau, I, gd = (_values(ds, n) for n in ("p", "tau", "I", "gamma_dot"))
@@ -309,15 +385,14 @@ def fig5(fields_by_mu, stem) -> list[Path]:
                 ok = _finite(x, ratio)
                 if ok.any():
                     drawn[ax] = True
-                _scatter_open(ax, x[ok & ~band], ratio[ok & ~band], mu, s=10, label=f"μ = {mu:g}")
-                ax.scatter(x[ok & band], ratio[ok & band], marker="o", s=12, color=c,
+                _scatter_open(ax, x[ok & ~band], ratio[ok & ~band], mu, s=10, label=f"μ = {mu:g}, γ̇ ≤ {thr:.3g} s-1")
+                ax.scatter(x[ok & band], ratio[ok & band], marker="o", s=10, color=c, lw=0,
                            label=f"μ = {mu:g}, γ̇ > {thr:.3g} s-1")
             notes.append(f"μ = {mu:g}: filled γ̇ > {thr:.3g} s-1")
         for ax in (a, b):
-            if drawn[ax]:
-                ax.legend(fontsize=6)
-            else:
+            if not drawn[ax]:
                 _empty(ax)
+        legend_outside(fig, [a, b], 4)
         caption = ("Fig. 5 (paper): shear-stress intensity |τ|/p against pressure p (left) and inertial number "
                    "I = γ̇ d0 sqrt(ρ/p), eq. (6) (right); filled symbols: band cells. " + "; ".join(notes) + "."
                    + _missing_text(fields) + _ensemble_note(fields))
@@ -330,7 +405,7 @@ def fig6(fields_by_mu, stem) -> list[Path]:
     fields = _by_mu(fields_by_mu, "fields")
     mus = sorted(set(fields) | set(PAPER_MU))
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(mus), figsize=(3.4 * len(mus), 3.0), squeeze=False)
+        fig, axes = subplots(1, len(mus), 3.0)
         for ax, mu in zip(axes[0], mus, strict=True):
             ax.set(xlabel="I / 1", ylabel="|τ|/γ̇ / (Pa s)", title=f"μ = {mu:g}", xscale="log", yscale="log")
             ds = fields.get(mu)
@@ -350,10 +425,14 @@ def fig6(fields_by_mu, stem) -> list[Path]:
                     ax.plot(I[i, col], visc[i, col], "-", color=c, lw=0.4, alpha=0.6)
             _scatter_open(ax, I[ok], visc[ok], mu, s=10)
             x0, y0 = np.exp(np.median(np.log(I[ok]))), np.exp(np.median(np.log(visc[ok])))
-            xs = np.exp(np.linspace(np.log(I[ok].min()), np.log(I[ok].max()), 2))
-            ax.plot(xs, y0 * (xs / x0) ** -1, "k--", label="slope −1")
-            ax.plot(xs, y0 * (xs / x0) ** -2, "k:", label="slope −2")
-            ax.legend(fontsize=6)
+            for slope, ls in ((-1, "--"), (-2, ":")):   # over the data's I, within the data's |tau|/gamma_dot
+                lo = max(I[ok].min(), x0 * (visc[ok].max() / y0) ** (1 / slope))
+                hi = min(I[ok].max(), x0 * (visc[ok].min() / y0) ** (1 / slope))
+                xs = np.array([lo, hi])
+                ax.plot(xs, y0 * (xs / x0) ** slope, ls, color=LAW_COLOR, label=f"slope −{-slope}")
+        joined = plt.Line2D([], [], color="0.4", lw=0.4)
+        shown = [(marker_proxy(_marker(mu), _color(mu), filled=False), f"μ = {mu:g}") for mu in mus if mu in fields]
+        legend_outside(fig, axes[0], 5, before=shown, extra=[(joined, "cells at one r, joined")])
         caption = ("Fig. 6 (paper): shear 'viscosity' |τ|/γ̇ against I; dashed and dotted: slopes −1 and −2 "
                    "through the median point; thin lines join cells at the same r. Paper: |τ|/γ̇ ∝ I^-1 and ∝ p."
                    + _missing_text(fields) + _ensemble_note(fields))
@@ -362,60 +441,95 @@ def fig6(fields_by_mu, stem) -> list[Path]:
 
 # ----------------------------------------------------------------------------- scaling
 
+def _law_band(ax, R_s, hs, a_fit, lo, hi, color, label):
+    """R_c = R_s (1 - a (H/R_s)^(5/2)) of the fitted prefactor a, with its 95 % CI band [lo, hi]; returns the
+    legend handle (line over band)."""
+    x = (hs / R_s) ** 2.5
+    (line,) = ax.plot(hs, R_s * (1 - a_fit * x), "-", color=color, lw=0.9)
+    handle = (line,)
+    if np.isfinite(lo) and np.isfinite(hi):
+        band = ax.fill_between(hs, R_s * (1 - lo * x), R_s * (1 - hi * x), color=color, alpha=0.2, lw=0)
+        handle = (band, line)
+    return handle, label
+
+
 def fig_scaling(scaling_by_mu, stem) -> list[Path]:
-    """Surface R_c(H) with the experimental law R_c = R_s (1 − (H/R_s)^(5/2)) and W(H) with the fitted
-    W = c H^alpha, both mu; heights excluded from the fits drawn open with an x."""
+    """Surface R_c(H) against the measured H: per-height means with their errors across seeds (H and R_c),
+    the experimental law R_c = R_s (1 − (H/R_s)^(5/2)) and the fitted R_c = R_s (1 − a (H/R_s)^(5/2)) with
+    the 95 % CI band of a, per mu; W(H) with the fitted W = c H^alpha. Heights excluded from the fits are drawn
+    faded and open, without a fit through them."""
     scal = _by_mu(scaling_by_mu, "scaling")
     notes = []
     with plt.rc_context(STYLE):
-        fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0))
-        a.set(xlabel="H / m", ylabel="surface R_c / m")
-        b.set(xlabel="H / m", ylabel="surface W / m")
+        fig, ((a, b),) = subplots(1, 2, 3.2)
+        a.set(xlabel="measured H / m", ylabel="surface R_c / m")
+        b.set(xlabel="measured H / m", ylabel="surface W / m")
         drawn = False
         law_drawn = set()
+        entries, law, excluded = {}, [], False   # legend: per mu its data and fits, the law, the excluded
         for mu, s in scal.items():
             H = s["H"].values
             R_c, W = s["R_c"].values, s["W"].values
             R_c_se, W_se = s["R_c_se"].values, s["W_se"].values
             used = s["used"].values.astype(bool)
-            c = _color(mu)
+            c, m = _color(mu), _marker(mu)
             H_se = s["H_se"].values if "H_se" in s else np.zeros_like(H)
+            mine = entries.setdefault(mu, [])
             for ax, y, e in ((a, R_c, R_c_se), (b, W, W_se)):
-                ok = np.isfinite(y)
+                ok = np.isfinite(y) & np.isfinite(H)
                 drawn |= bool(ok.any())
                 u, x = ok & used, ok & ~used
-                ax.errorbar(H[u], y[u], yerr=np.nan_to_num(e[u]), xerr=np.nan_to_num(H_se[u]), fmt="o", color=c,
-                            ms=4, capsize=2, label=f"μ = {mu:g}")
+                bars = ax.errorbar(H[u], y[u], yerr=np.nan_to_num(e[u]), xerr=np.nan_to_num(H_se[u]), fmt=m,
+                                   color=c, ms=4, mew=0.9, capsize=2, elinewidth=0.7)
+                if ax is a and u.any():
+                    mine.append((bars, f"μ = {mu:g}: mean ± SE over seeds"))
                 if x.any():
-                    ax.plot(H[x], y[x], "x", color=c, ms=6, label=f"μ = {mu:g}, excluded")
+                    excluded = True
+                    ax.errorbar(H[x], y[x], yerr=np.nan_to_num(e[x]), xerr=np.nan_to_num(H_se[x]), fmt=m, color=c,
+                                mfc="none", ms=4, mew=0.7, capsize=2, elinewidth=0.5, alpha=0.4)
             R_s = float(s.attrs.get("R_s", math.nan))
-            if np.isfinite(R_s) and H.size and R_s not in law_drawn:
+            H_max = float(np.nanmax(H)) if np.isfinite(H).any() else math.nan
+            hs = np.linspace(0, H_max * 1.05, 100) if np.isfinite(H_max) else np.zeros(0)
+            if np.isfinite(R_s) and hs.size and R_s not in law_drawn:
                 law_drawn.add(R_s)
-                hs = np.linspace(0, max(H.max(), 1e-9) * 1.05, 100)
-                a.plot(hs, R_s * (1 - (hs / R_s) ** 2.5), "k-", lw=0.8, label="(R_s−R_c)/R_s = (H/R_s)^(5/2)")
+                (line,) = a.plot(hs, R_s * (1 - (hs / R_s) ** 2.5), "--", color=LAW_COLOR, lw=0.8)
+                law = [(line, "experiment: (R_s − R_c)/R_s = (H/R_s)^(5/2)")]
+            get = lambda k, s=s: float(s[k]) if k in s else math.nan  # noqa: E731
+            pf, lo, hi = get("prefactor"), get("prefactor_ci_low"), get("prefactor_ci_high")
+            if np.isfinite(R_s) and np.isfinite(pf) and hs.size:
+                mine.append(_law_band(a, R_s, hs, pf, lo, hi, c,
+                                      f"μ = {mu:g}: fit a (H/R_s)^(5/2), a = {pf:.3g} [{lo:.3g}, {hi:.3g}]"))
             alpha, cW = float(s["alpha"]), float(s["W_prefactor"])
             if np.isfinite(alpha) and np.isfinite(cW) and used.any():
-                hs = np.linspace(H[used].min(), H[used].max(), 50)
-                b.plot(hs, cW * hs ** alpha, "-", color=c, lw=0.8, label=f"W ∝ H^{alpha:.2f}")
-            get = lambda k, s=s: float(s[k]) if k in s else math.nan  # noqa: E731
+                hw = np.linspace(H[used].min(), H[used].max(), 50)
+                (line,) = b.plot(hw, cW * hw ** alpha, "-", color=c, lw=0.9)
+                mine.append((line, f"μ = {mu:g}, right: fit W ∝ H^α, α = {alpha:.2f}"))
             notes.append(f"μ = {mu:g}: β = {get('beta'):.3g} [{get('beta_ci_low'):.3g}, {get('beta_ci_high'):.3g}], "
-                         f"α = {alpha:.3g}, prefactor a = {get('prefactor'):.3g} [{get('prefactor_ci_low'):.3g}, "
-                         f"{get('prefactor_ci_high'):.3g}], agreement = {get('agreement'):.3g} over "
-                         f"{int(s['n_agreement']) if 'n_agreement' in s else 0} resolved heights, "
-                         f"{int(used.sum())} of {used.size} heights used; errors: {s.attrs.get('error_source', 'n/a')}")
+                         f"α = {alpha:.3g}, prefactor a = {pf:.3g} [{lo:.3g}, {hi:.3g}], agreement = "
+                         f"{get('agreement'):.3g} over {int(s['n_agreement']) if 'n_agreement' in s else 0} resolved "
+                         f"heights, {int(used.sum())} of {used.size} heights used; errors: "
+                         f"{s.attrs.get('error_source', 'n/a')}")
             for h, why in zip(H[~used], s["reason"].values[~used], strict=True):
                 notes.append(f"μ = {mu:g}, H = {h:.4g} m excluded: {why}")
         if drawn:
-            a.legend(fontsize=6)
-            b.legend(fontsize=6)
+            a.set_xlim(left=0.0)
+            for ax in (a, b):
+                ax.xaxis.set_major_locator(plt.MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
+            groups = list(entries.values())
+            groups[0] = groups[0] + law   # one column per mu (filled column by column), the rest after the first
+            if excluded:
+                groups[-1] = groups[-1] + [(marker_proxy("o", "0.3", filled=False), "excluded from the fits")]
+            legend_outside(fig, [], len(groups), before=[e for g in groups for e in g])
         else:
             _empty(a)
             _empty(b)
         caption = ("Scaling (paper section 3, experiment of Fenistein & van Hecke): surface shear-band centre R_c "
                    "and width W, means over the seeds of each height, against the measured fill height H (mean over "
                    "the seeds of the median free-surface height) from the erf fits of eq. (2); error bars: SE "
-                   "across seeds (within-run where one seed); black: the experimental law "
-                   "(R_s − R_c)/R_s = (H/R_s)^(5/2); crosses: heights excluded from the fits. " + "; ".join(notes)
+                   "across seeds in R_c (W) and in H (within-run where one seed); black dashed: the experimental "
+                   "law (R_s − R_c)/R_s = (H/R_s)^(5/2); solid with band: the fitted (R_s − R_c)/R_s = "
+                   "a (H/R_s)^(5/2) with the 95 % confidence band of a, per μ; right, solid: W = c H^α fitted; "
+                   "faded open symbols: heights excluded from the fits. " + "; ".join(notes)
                    + "." + _missing_text(scal))
         return _save(fig, stem, caption)
 

@@ -1,6 +1,8 @@
 """Every figure function writes a non-empty PNG, PDF and caption, also with one mu missing or all-NaN data."""
 import math
+from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
@@ -118,3 +120,86 @@ def test_displacement_rate_does_not_alias_when_particles_turn_more_than_half_the
     mobile = snaps["glued"].values == 0
     assert dt == pytest.approx(1.0)
     np.testing.assert_allclose(rate, (r * omega)[mobile], rtol=1e-9)
+
+
+# ----------------------------------------------------------------------------- layout: no text box overlaps another
+
+OVERLAP_PT = 0.75   # tolerance: boxes may touch, 0.75 pt (1 px at 96 dpi) of overlap allowed
+
+
+def _drawn_texts(fig):
+    """(artist, window extent) of every Text the renderer actually draws with non-empty text: titles, axis and
+    tick labels (only those of ticks in view: out-of-view ticks keep stale Text objects that are never drawn),
+    legend texts, annotations. Recorded by wrapping ``Text.draw`` during one ``canvas.draw``."""
+    import matplotlib.text as mtext
+
+    drawn, original = [], mtext.Text.draw
+
+    def record(self, renderer):
+        original(self, renderer)
+        if self.get_visible() and self.get_text().strip():
+            drawn.append((self, self.get_window_extent(renderer)))
+
+    mtext.Text.draw = record
+    try:
+        fig.canvas.draw()
+    finally:
+        mtext.Text.draw = original
+    return drawn
+
+
+def _hit(a, b, tol):
+    return min(a.x1, b.x1) - max(a.x0, b.x0) > tol and min(a.y1, b.y1) - max(a.y0, b.y0) > tol
+
+
+def _overlaps(fig):
+    """What a referee would flag in the layout, as messages: two drawn texts of different artists whose boxes
+    overlap by more than OVERLAP_PT in x and in y (tick labels of one axis included); a text of one axes (its
+    labels, ticks, title) on the data area of another axes; a legend on any data area; a text outside the
+    canvas. Data areas are the axes' patches (a polar sector's own extent)."""
+    tol = OVERLAP_PT * fig.dpi / 72
+    boxes = _drawn_texts(fig)
+    renderer = fig.canvas.get_renderer()
+    areas = [(ax, ax.patch.get_window_extent(renderer)) for ax in fig.axes if ax.get_visible()]
+    owner = {id(t): ax for ax in fig.axes for t in ax.findobj(lambda o: hasattr(o, "get_text"))}  # Text.axes is
+    # None for axis and tick labels
+    bad = []
+    for i, (a, ba) in enumerate(boxes):
+        for b, bb in boxes[i + 1:]:
+            if a is not b and _hit(ba, bb, tol):
+                bad.append(f"{a.get_text()!r} overlaps {b.get_text()!r}")
+        for ax, area in areas:
+            mine = owner.get(id(a))
+            if mine is not None and mine is not ax and _hit(ba, area, tol):
+                bad.append(f"{a.get_text()!r} (of the axes {mine.get_title()!r}) lies on the axes {ax.get_title()!r}")
+    W, H = fig.bbox.width, fig.bbox.height
+    for a, ba in boxes:
+        if ba.x0 < -tol or ba.y0 < -tol or ba.x1 > W + tol or ba.y1 > H + tol:
+            bad.append(f"{a.get_text()!r} reaches outside the figure")
+    legends = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    for leg in legends:
+        lb = leg.get_window_extent(renderer)
+        for ax, area in areas:
+            if _hit(lb, area, tol):
+                bad.append(f"legend {[t.get_text() for t in leg.get_texts()]} covers the axes {ax.get_title()!r}")
+    return bad
+
+
+def test_no_text_overlaps_in_any_figure_drawn_from_the_fixture(monkeypatch):
+    """Every workflow figure, drawn once from the committed report fixture (the outputs of a real tiny run): no
+    two text boxes overlap (matplotlib's own renderer extents), nothing leaves the canvas, no legend sits on
+    the data. The figures are drawn, not saved (the saving is tested above and in test_report_fixture)."""
+    from .fixture_data import ensemble_paths, scaling_paths, snapshot_paths
+
+    problems = {}
+
+    def check_instead_of_save(fig, stem, caption):
+        problems[Path(stem).name] = _overlaps(fig)
+        plt.close(fig)
+        return [Path(stem).with_suffix(s) for s in (".png", ".pdf", ".rst")]
+
+    monkeypatch.setattr(F, "_save", check_instead_of_save)
+    F.make_figures(ensemble_paths(), scaling_paths(), snapshot_paths(), "unused")
+    assert set(problems) == set(F.WORKFLOW_FIGURES)
+    bad = [f"{name}: {p}" for name, ps in problems.items() for p in ps]
+    assert not bad, "\n".join(bad)
