@@ -526,7 +526,7 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
         caption = ("Scaling (paper section 3, experiment of Fenistein & van Hecke): surface shear-band centre R_c "
                    "and width W, means over the seeds of each height, against the measured fill height H (mean over "
                    "the seeds of the median free-surface height) from the erf fits of eq. (2); error bars: SE "
-                   "across seeds in R_c (W) and in H (within-run where one seed); black dashed: the experimental "
+                   "across seeds of R_c (W) and of H (within-run where one seed); black dashed: the experimental "
                    "law (R_s − R_c)/R_s = (H/R_s)^(5/2); solid with band: the fitted (R_s − R_c)/R_s = "
                    "a (H/R_s)^(5/2) with the 95 % confidence band of a, per μ; right, solid: W = c H^α fitted; "
                    "faded open symbols: heights excluded from the fits. " + "; ".join(notes)
