@@ -13,6 +13,7 @@ from the study's reference at the slowest rate is the paired deviation plus the 
 rate offset of the reference rate (models.json ``rate_offset``), with their SEs in quadrature.
 Writes one JSON record (``--out``, default reports/accuracy/data/validation_<name>.json) and prints
 the comparison: wall time within 20 %, each deviation within its tolerance; a miss is reported as a miss.
+``validate_plan.py --table reports/accuracy/validation.md`` writes the table of all records.
 """
 from __future__ import annotations
 
@@ -73,19 +74,65 @@ def measured_deviations(workdir: Path, cfg: dict, models: dict) -> dict:
     return out
 
 
+def validation_table(records: list[dict]) -> str:
+    """Markdown of predicted against measured, one block of rows per planned run."""
+    lines = ["# The planner validated by running it", "",
+             "Each planned config (`python -m ringshear_workflow plan ...`, the command below) was run on this "
+             "machine with `benchmarks/validate_plan.py` (3 seeds, 2 cores). Deviations are from the study's "
+             "reference scene at the slowest rate: the seed-paired deviation from the study reference plus the "
+             "study's measured rate offset of the reference rate; ± is the SE (across the seed pairs, the rate "
+             "offset's in quadrature). A miss is a miss. Rounds: `round1_*` predicted with the first cost "
+             "model (job intercepts extrapolated from long jobs, wall/CPU from a study slowed by other load); "
+             "`round2_*` with the refitted cost model (measured fixed costs, snapshot term, quiet-machine "
+             "wall/CPU) and signed bias sums; `final_*` with the planner as committed (the knobs' |bias| "
+             "summed, which changed both plans), each a fresh run.", "",
+             "| plan | quantity | tolerance | predicted | measured | within tolerance |", "|---|---|---|---|---|---|"]
+    for r in records:
+        p, m = r["predicted"], r["measured"]
+        ratio = m["wall_s"] / p["wall_s"]
+        lines.append(f"| {r['name']} | wall time | ±20 % | {p['wall_s']:.0f} s | {m['wall_s']:.0f} s "
+                     f"(ratio {ratio:.2f}, load {m['load_average'][0]:.1f}) | "
+                     f"{'yes' if r['wall_within_20_percent'] else 'no'} |")
+        for q, tol in r["tolerances"].items():
+            scale, unit = (1e3, " mm") if q in ("R_c", "W") else (1.0, "")
+            b, bse = p["deviations"][q]
+            d, dse = m["deviations"][q]["deviation"]
+            lines.append(f"| {r['name']} | {q} | {scale * tol:.3g}{unit} | {scale * b:+.3g} ± {scale * bse:.2g}{unit} "
+                         f"| {scale * d:+.3g} ± {scale * dse:.2g}{unit} | "
+                         f"{'yes' if r['within_tolerance'][q] else 'no'} |")
+    lines.append("")
+    for r in records:
+        lines.append(f"- {r['name']}: `{r['command']}`; settings " + ", ".join(
+            f"{k} = {v:g}" for k, v in r["settings"].items()))
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     import yaml
 
     from ringshear_workflow.plan import prediction_path
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("config", type=Path)
-    ap.add_argument("--name", required=True)
+    ap.add_argument("config", type=Path, nargs="?")
+    ap.add_argument("--name")
+    ap.add_argument("--table", type=Path, help="only write this markdown table from the validation_*.json records "
+                                               "beside the models")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--workdir", type=Path)
     ap.add_argument("--out", type=Path)
     ap.add_argument("--models", type=Path, default=ROOT / "reports/accuracy/data/models.json")
     args = ap.parse_args(argv)
+    if args.table:
+        records = []
+        for p in sorted(args.models.parent.glob("*validation_*.json")):
+            r = json.loads(p.read_text())
+            r["name"] = p.stem.replace("validation_", "") if p.stem.startswith("round") else f"final_{r['name']}"
+            records.append(r)
+        args.table.write_text(validation_table(records))
+        print(f"wrote {args.table} from {len(records)} records")
+        return 0
+    if args.config is None or args.name is None:
+        ap.error("give a planned config and --name (or --table)")
     prediction = json.loads(prediction_path(args.config).read_text())
     models = json.loads(args.models.read_text())
     workdir = args.workdir or Path(f"/tmp/ringshear_plan_{args.name}")

@@ -1,13 +1,18 @@
 # ringshear default: a reduced-scale reproduction of every figure on a 2-core machine, in minutes.
 # Every key is documented in config/README.md. Write numbers as 1.0e-3, never 1e-3.
-# Chosen from the accuracy-cost study (reports/accuracy/combinations.md): its cheapest setting that meets
-# the goal (acc_comboslow: 15-degree wedge, dt = t_c,min/11, averaged over 0.25-1.05 s) held at the
-# study's scene (H = 0.012 m, mu = 0.4) but not in the grid's deepest layer (H = 0.03 m: the band had not
-# settled, R_c 3.7 mm outward of the standard profile's), so the default shears 2 s and averages 1-2 s.
-# Measured at the study's scene against its reference (dt = t_c,min/20, 30-degree wedge, 4 s): R_c
-# +0.13 +- 0.18 mm, W +0.31 +- 0.26 mm, |tau|/p +5.9 +- 3.6 %, at 0.09 of its CPU time (21.6 s vs
-# 241 s). config/standard.yaml is the former default (30-degree wedge, 4 s, 60 snapshots: about 25
-# min on 2 cores) for better statistics; config/paper.yaml the paper's scale.
+# Re-chosen with the planner of the seed-paired accuracy study (reports/accuracy/, README "Accuracy
+# against cost") for the default's goal, R_c within 2 mm and mu_eff within 10 % at <= 0.1 of the study
+# reference's cost, with the material and the window start held:
+#   python -m ringshear_workflow plan --tolerance R_c=2mm --tolerance mu_eff=10% --max-cost-ratio 0.1 \
+#       --fix k_n --fix t_start
+# It refuses the cost: the cheapest setting that meets both tolerances costs 0.16 of the reference
+# (32 CPU s per seed against 200 s; binding mu_eff) and is this profile's 15-degree wedge, f_o = 0.1 s-1,
+# 20-snapshot window from t = 1 s, with dt = t_c,min/10; this profile keeps t_c,min/11, one step inside
+# the stability limit, for 10 % more CPU time. f_o = 0.1 s-1 is justified by the study's rate table
+# (reports/accuracy/rate.md) for R_c, W, mu_eff and nu (rate-independent within tolerance up to
+# 0.1 s-1), not for C, which reads 0.40 +- 0.04 lower than at the paper's 0.01 s-1.
+# config/standard.yaml has better statistics (30-degree wedge, 4 s, 60 snapshots: about 25 min on
+# 2 cores); config/paper.yaml is the paper's scale.
 # What is reduced against the paper, and why:
 # - a 15-degree wedge instead of the quarter ring (periodic, so the physics is the same per unit
 #   angle; 6x fewer particles); R_i = 0.0314 m instead of 0.0147 m, because the periodic images
@@ -15,7 +20,7 @@
 # - three fill heights per friction coefficient (enough to fit the 5/2 law) up to 0.03 m;
 # - f_o = 0.1 s-1 instead of 0.01 s-1 (the flow is rate-independent in experiment), sheared for
 #   2 s (0.2 turns) and averaged over 1-2 s (21 snapshots);
-# - dt = 2e-5 s = t_c,min / 11 instead of 5e-6 s (the study: within tolerance at 55 % of the cost).
+# - dt = 2e-5 s = t_c,min / 11 instead of 5e-6 s (the study: t_c,min/10 is within noise of t_c,min/20).
 grid:
   fill_height: [0.012, 0.02, 0.03]   # m
   mu: [0.0, 0.4]                     # 1 (the paper's mu = 0 is run exactly frictionless)

@@ -99,7 +99,8 @@ def compare(records: list[dict], spec: StudySpec):
         rows.setdefault(name, []).append(value)
 
     for p in spec.points:
-        cost = {k: col(p, k) for k in ("cpu_time", "wall_time", "particle_steps", *(f"cpu_{s}" for s in COST_STAGES))}
+        cost = {k: col(p, k) for k in ("cpu_time", "wall_time", "particle_steps", "prepare_particle_steps",
+                                       "n_snapshots", "shear_overhead_seconds", *(f"cpu_{s}" for s in COST_STAGES))}
         for k, v in cost.items():
             put(k, _median(v))
         for k in ("n_particles", "overlap_rel", "energy_error", "overlap_max"):

@@ -14,10 +14,11 @@ JSON-able dict (written as reports/accuracy/data/models.json):
 - ``rate_inertial``: I = I_slow (f_o / f_o,slow)^b fitted over the rate axis (log-log), so a planned f_o
   maps to the I its rate model speaks of, and ``rate_offset``: the measured deviation of the reference
   rate on the rate axis from its slowest rate;
-- ``cost``: CPU seconds per job as a + b x (what the job scales with): shear with particle-steps,
-  packing with particles, fields with particles x snapshots in the window, bands a constant (median),
-  least squares over the points that ran their own shear job; ``wall_per_cpu``: median wall / CPU of
-  the points' jobs (1 when they ran alone on a core);
+- ``cost``: CPU seconds per job: shear = its measured fixed cost (wall time outside the stepping
+  loop) + b particle-steps + c particles x snapshots (the snapshots' measurement and writing),
+  packing = a + b particles x settling steps, fields = a + b particles x snapshots in the window,
+  bands a constant (median), fitted in relative error over the points that ran their own shear job;
+  ``wall_per_cpu``: the lower decile of the points' wall / CPU (other load only raises it);
 - ``noise_floor`` and ``quantities`` (units, tolerance keys, the reference values).
 """
 from __future__ import annotations
@@ -82,26 +83,50 @@ def window_of(ds, ref_settings: dict) -> np.ndarray:
     return np.array(out)
 
 
+def _fit_relative(columns, y) -> list[float]:
+    """Non-negative coefficients of y = sum_k c_k x_k by least squares in relative error (each residual
+    divided by y), so that short jobs weigh as much as long ones; NaN rows dropped."""
+    from scipy.optimize import nnls
+
+    X, y = np.column_stack([np.asarray(c, float) for c in columns]), np.asarray(y, float)
+    ok = np.all(np.isfinite(X), axis=1) & np.isfinite(y) & (y > 0)
+    if ok.sum() < X.shape[1]:
+        return [math.nan] * X.shape[1]
+    coef, _ = nnls(X[ok] / y[ok, None], np.ones(int(ok.sum())))
+    return [float(c) for c in coef]
+
+
 def cost_model(ds, ref_settings: dict) -> dict:
-    """The CPU seconds per job as a + b x (see the module docstring), and the wall per CPU second."""
+    """The CPU seconds per job (see the module docstring), and the wall per CPU second."""
     own = [str(p) for p, k in zip(ds["point"].values, ds["knob"].values, strict=True)
            if k in (REFERENCE_KNOB, RATE, "noise", "combination") or (k in KNOBS and not KNOBS[k].analysis_only)]
     sel = ds.sel(point=own)
     n = sel["n_particles"].values
     window = window_of(ds, ref_settings)[[list(ds["point"].values).index(p) for p in own]]
-    models = {"shear": ("particle_steps", _fit_linear(sel["particle_steps"].values, sel["cpu_shear"].values)),
-              "prepare": ("n_particles", _fit_linear(n, sel["cpu_prepare"].values)),
-              "fields": ("particle_snapshots", _fit_linear(n * window, sel["cpu_fields"].values)),
-              "bands": ("1", (float(np.nanmedian(ds["cpu_bands"].values)), 0.0))}
+    overhead = float(np.nanmedian(ds["shear_overhead_seconds"].values))
+    b, c = _fit_relative([sel["particle_steps"].values, n * sel["n_snapshots"].values],
+                         sel["cpu_shear"].values - overhead)
+    prep = _fit_relative([np.ones(len(own)), sel["prepare_particle_steps"].values], sel["cpu_prepare"].values)
+    fields = _fit_relative([np.ones(len(own)), n * window], sel["cpu_fields"].values)
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = ds["wall_time"].values / ds["cpu_time"].values
     ratio = ratio[np.isfinite(ratio)]
-    throughput = 1.0 / models["shear"][1][1] if models["shear"][1][1] > 0 else math.nan
-    return {"jobs": {stage: {"variable": var, "a": a, "b": b} for stage, (var, (a, b)) in models.items()},
-            "wall_per_cpu": float(np.median(ratio)) if ratio.size else 1.0,
-            "particle_steps_per_cpu_second": _finite(throughput),
-            "definition": "CPU seconds of one job = a + b x its variable; shear: particle-steps, prepare: "
-                          "particles, fields: particles x snapshots in the window, bands: constant"}
+    settle = float(np.nanmedian(sel["prepare_particle_steps"].values / n * sel["dt"].values))
+    return {"jobs": {"shear": {"a": overhead, "b": b, "c": c,
+                               "definition": "a (measured: the job's time outside its stepping loop, median) + "
+                                             "b particle-steps + c particles x snapshots"},
+                     "prepare": {"a": prep[0], "b": prep[1], "definition": "a + b particles x settle steps"},
+                     "fields": {"a": fields[0], "b": fields[1],
+                                "definition": "a + b particles x snapshots in the window"},
+                     "bands": {"a": float(np.nanmedian(ds["cpu_bands"].values)), "b": 0.0, "definition": "a"}},
+            "settle_time": settle,
+            "settle_time_definition": "median over the points of the settling time (s) the packings needed",
+            "wall_per_cpu": float(np.percentile(ratio, 10)) if ratio.size else 1.0,
+            "wall_per_cpu_definition": "10th percentile over the points of wall / CPU time: other load on the "
+                                       "machine only raises the ratio, so its lower tail is the quiet machine's",
+            "particle_steps_per_cpu_second": _finite(1.0 / b) if b and b > 0 else None,
+            "definition": "CPU seconds of one job, least squares in relative error with non-negative "
+                          "coefficients over the points that ran their own shear job"}
 
 
 def _rate_inertial(ds) -> dict:

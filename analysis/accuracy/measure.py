@@ -152,6 +152,9 @@ def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot
         out["n_particles"] = n
         out["particle_steps_run"] = n * round(float(t[-1] - t[0]) / float(s.attrs["dt"]))
         out["shear_wall_seconds"] = float(s.attrs.get("wall_seconds", math.nan))
+        out["n_snapshots"] = int(np.sum(t <= t_max + 1e-12))
+        # the shear job's fixed cost: its wall time outside the stepping loop (start-up, kernels, files)
+        out["shear_overhead_seconds"] = float(s.attrs.get("job_wall_seconds", math.nan)) - out["shear_wall_seconds"]
     return out
 
 
@@ -173,8 +176,20 @@ def job_seconds(output, benchmark) -> tuple[float, float]:
 
 def run_cost(cost_parts) -> dict:
     """A run's cost from its (output, benchmark, factor) parts: total CPU and wall seconds, and per stage."""
+    import json
+
+    import netCDF4
+
     stages = ("prepare", "shear", "fields", "bands")
-    out = {"cpu_time": 0.0, "wall_time": 0.0}
+    out = {"cpu_time": 0.0, "wall_time": 0.0, "prepare_particle_steps": math.nan}
+    try:   # the settling's particle-steps: particles x settle time / its time step
+        with netCDF4.Dataset(cost_parts[0][0]) as ds:
+            scene = json.loads(ds.getncattr("scene"))
+            dt = float(scene["numerics"]["dt"]) * float(scene.get("preparation", {}).get("dt_factor", 1.0))
+            n = int(ds.getncattr("n_mobile")) + int(ds.getncattr("n_glued"))
+            out["prepare_particle_steps"] = n * float(ds.getncattr("settle_time")) / dt
+    except (OSError, AttributeError, KeyError, ValueError):
+        pass
     for stage, (output, bench, factor) in zip(stages, cost_parts, strict=True):
         cpu, wall = job_seconds(output, bench)
         out[f"cpu_{stage}"] = cpu * factor

@@ -157,7 +157,15 @@ def _style():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    plt.rcParams.update({"font.size": 7, "axes.titlesize": 7, "legend.fontsize": 6})
     return plt
+
+
+def _log_x(ax) -> None:
+    import matplotlib.ticker
+
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())   # minor labels overlap the major ones
 
 
 def plot_study(ds: Dataset, models: dict, path) -> Path:
@@ -191,15 +199,18 @@ def plot_study(ds: Dataset, models: dict, path) -> Path:
                 ax.plot(cost[order], scale * np.asarray(m.predict(xs))[order], "-", lw=0.8,
                         color=colours[j % len(colours)])
         ax.plot([float(ref["cpu_time"])], [0.0], "k*", ms=8)
-        ax.set_xscale("log")
+        if not np.isfinite(float(ref[q])):
+            ax.text(0.5, 0.5, f"{QUANTITIES[q].symbol} not measurable in this scene", transform=ax.transAxes,
+                    ha="center", va="center")
+        _log_x(ax)
         ax.set_xlabel("CPU time per seed / s")
         ax.set_ylabel(f"Δ{QUANTITIES[q].symbol}" + (f" / {unit}" if unit else " / 1"))
     for ax in axes.flat[len(qs):]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=min(6, max(1, len(labels))), fontsize=7)
-    fig.suptitle("seed-paired deviation from the reference against cost (★ reference; light band: tolerance, "
-                 "dark band: 2 SE noise floor; lines: fitted error models)", fontsize=8)
+    fig.suptitle("seed-paired deviation against cost (★ reference; bands: tolerance, 2 SE noise floor; "
+                 "lines: error models)")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=150)
@@ -220,10 +231,11 @@ def plot_rate(ds: Dataset, path) -> Path:
                 row = ds.sel(point=n)
                 ax.annotate(f"{fmt_number(float(row['value']), 2)} s⁻¹", (float(row["I_band"]), float(row[q])),
                             textcoords="offset points", xytext=(4, 4), fontsize=6)
-            ax.set_xscale("log")
+            _log_x(ax)
+            ax.margins(x=0.15)   # room for the last point's label
             ax.set_xlabel("band median inertial number I / 1")
             ax.set_ylabel(f"{QUANTITIES[q].symbol} / 1")
-    fig.suptitle("rate axis at constant strain (labels: f_o); mean ± SE across seeds", fontsize=8)
+    fig.suptitle("rate axis at constant strain (labels: f_o); mean ± SE across seeds")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=150)

@@ -56,6 +56,11 @@ ACCURACY = register(FileKind(
         _row("wall_cost_ratio", "1", "wall_time / wall_time of the reference"),
         _row("particle_steps", "1", "particle-steps of the shear run one seed needs (share for analysis-only points)"),
         _row("n_particles", "1", "particles (mobile + glued) of the run"),
+        _row("n_snapshots", "1", "snapshots of the shear run up to the time the point needs, median over seeds"),
+        _row("prepare_particle_steps", "1", "particle-steps of the settling (particles x settle time / its dt), "
+                                            "median over seeds"),
+        _row("shear_overhead_seconds", "s", "wall time of the shear job outside its stepping loop (start-up, "
+                                            "kernel loading, files), median over seeds"),
         _row("dt", "s", "time step"),
         _row("dt_over_tc", "1", "dt / t_c,min"),
         _row("R_i", "m", "inner cylinder radius"),

@@ -34,14 +34,16 @@ def point(name, knob, value, paired, seeds=SEEDS, pairs=None, combination=(), dt
                       settings=" ".join(f"{k}{v:g}" for k, v in combination), combination=combination)
 
 
-def records(name, seeds, shift, cpu, noise=0.0, rng=None, seed_of=lambda s: s):
-    """Runs whose values are REF + the packing's seed effect + ``shift`` (+ independent noise)."""
+def records(name, seeds, shift, cpu, noise=0.0, rng=None, seed_of=lambda s: s, snapshots=81):
+    """Runs whose values are REF + the packing's seed effect + ``shift`` (+ independent noise); the shear
+    job costs 1 s + 1e-7 s per particle-step (cpu x 1e7 of them) + 2e-5 s per particle-snapshot."""
     out = []
     for s in seeds:
         eff = seed_effect(seed_of(s))
         r = {"point": name, "seed": s, "cpu_time": cpu, "wall_time": 1.1 * cpu, "particle_steps": cpu * 1e7,
-             "cpu_prepare": 2.0, "cpu_shear": cpu - 6.0, "cpu_fields": 2.0, "cpu_bands": 2.0,
-             "n_particles": 5000.0, "overlap_rel": 0.01, "energy_error": 0.001}
+             "cpu_prepare": 2.0, "cpu_shear": 1.0 + cpu + 2e-5 * 5000 * snapshots, "cpu_fields": 2.0,
+             "cpu_bands": 2.0, "n_snapshots": snapshots, "shear_overhead_seconds": 1.0,
+             "prepare_particle_steps": 5000 * 3e4, "n_particles": 5000.0, "overlap_rel": 0.01, "energy_error": 0.001}
         for q in QS:
             r[q] = REF[q] + eff[q] + shift.get(q, 0.0) + (noise * SEED_SD[q] * rng.standard_normal() if noise else 0)
             r[q + "_se"] = 0.2 * SEED_SD[q]
@@ -67,7 +69,7 @@ def study():
             + records("acc_noise", [s + 6 for s in SEEDS], {}, 200.0)
             # dt: R_c deviation A (x^2 - x_ref^2) with A = 0.5 m: +3.75 mm at 1/10, +1.3 mm at 1/14
             + records("acc_dt10", SEEDS, {"R_c": 0.5 * (0.1 ** 2 - 0.05 ** 2)}, 100.0, 0.1, rng)
-            + records("acc_dt14", SEEDS, {"R_c": 0.5 * ((1 / 14) ** 2 - 0.05 ** 2)}, 140.0, 0.1, rng)
+            + records("acc_dt14", SEEDS, {"R_c": 0.5 * ((1 / 14) ** 2 - 0.05 ** 2)}, 140.0, 0.1, rng, snapshots=21)
             + records("acc_kn25", SEEDS, {"C": 0.6, "nu": 0.001}, 100.0, 0.1, rng)
             + records("acc_rate0.01", SEEDS, {"I_band": -0.009}, 500.0)
             + records("acc_rate0.1", SEEDS, {"C": -0.5, "mu_eff": 0.01}, 50.0, 0.1, rng))
@@ -125,7 +127,7 @@ def test_models_recover_the_dt_law(study):
         -0.5, abs=0.1)
     assert models["noise_floor"]["R_c"][1] > 0 and models["rate_offset"]["C"][0] == pytest.approx(-0.5, abs=0.1)
     shear = models["cost"]["jobs"]["shear"]
-    assert shear["b"] == pytest.approx(1e-7 * (194.0 / 200.0), rel=0.05)   # cpu_shear = cpu - 6 per 1e7 cpu steps
+    assert shear["a"] == 1.0 and shear["b"] == pytest.approx(1e-7, rel=1e-6) and shear["c"] == pytest.approx(2e-5)
     json.dumps(models, allow_nan=False)
 
 

@@ -42,14 +42,14 @@ def models(study_cfg):
             "I_band": fit_model("linear", [0.02], [0.01], [1e-4], 0.01).to_dict()}
     window = {q: fit_noise([4, ref["window_snapshots"]], [2.0, 1.0], ref["window_snapshots"]).to_dict()
               for q in QUANTITIES}
-    jobs = {"prepare": {"a": 3.0, "b": 0.0}, "shear": {"a": 2.0, "b": 1e-6}, "fields": {"a": 2.0, "b": 0.0},
+    jobs = {"prepare": {"a": 3.0, "b": 0.0}, "shear": {"a": 2.0, "b": 1e-6, "c": 0.0}, "fields": {"a": 2.0, "b": 0.0},
             "bands": {"a": 1.0, "b": 0.0}}
     return {"reference": {"settings": ref, "dt": acc.full_scene(study_cfg, "acc_ref_s1").numerics.dt,
                           "dt_over_tc": x_ref, "n_particles": 500.0, "wedge_particles": {"30.0": 500.0}},
             "quantities": QUANTITIES, "bias": {"dt_fraction": dt, "rate": rate}, "noise": {"window_snapshots": window},
             "values": {"dt_fraction": [10.0]},
             "rate_inertial": {"f_o_slow": 1.0, "I_slow": 0.01, "b": 1.0, "f_o_values": [1.0, 2.0]},
-            "cost": {"jobs": jobs, "wall_per_cpu": 1.0}}
+            "cost": {"jobs": jobs, "wall_per_cpu": 1.0, "settle_time": 0.3}}
 
 
 def test_parse_tolerance_and_budget():
@@ -126,3 +126,14 @@ def test_cost_ratio_budget(models, study_cfg):
     assert ok.feasible and ok.cpu_per_seed <= ref_cpu
     refused = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=0.01)
     assert not refused.feasible and "budget" in refused.message
+
+
+def test_knob_biases_do_not_cancel(models, study_cfg):
+    """Knobs measured one at a time: the tolerance check uses the sum of |bias|, the signed sum is beside it."""
+    opposite = copy.deepcopy(models)
+    opposite["bias"]["rate"]["R_c"] = fit_model("linear", [0.02], [-0.0008], [1e-5], 0.01).to_dict()
+    pred = P.Predictor(opposite, acc.reference_setup(study_cfg), seeds=3)
+    s = {**opposite["reference"]["settings"], "dt_fraction": 10.0, "f_o": 2.0}
+    dt_bias = 0.2 * (0.01 - (1 / 12) ** 2)
+    assert pred.predict(s)["R_c"][0] == pytest.approx(abs(dt_bias) + 0.0008, rel=1e-3)
+    assert pred.predict_signed(s)["R_c"][0] == pytest.approx(dt_bias - 0.0008, rel=1e-3)

@@ -24,7 +24,7 @@ rule accuracy_cost:
         "logs/accuracy/accuracy_cost.log",
     params:
         spec=rw.canonical_json(acc.study_spec(config)) if acc.enabled(config) else "",
-        code=rw.rule_code_hash(ROOT, "analysis.accuracy", "accuracy_cost.py"),
+        code=rw.rule_code_hash(ROOT, "analysis.accuracy.study", "accuracy_cost.py"),
     threads: 1
     conda:
         "../envs/ringshear.yaml"

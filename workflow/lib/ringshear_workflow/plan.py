@@ -10,19 +10,21 @@ combination of the knob values of :func:`candidates` (the values the study measu
 reference's, never outside the measured range) with analysis.accuracy.planner, and returns a
 :class:`Plan`. The prediction for a setting S, per quantity q:
 
-- bias = sum over the knobs of the knob's fitted model at S's value (0 at the reference's value) plus
-  the rate model at the band's inertial number I(f_o) (0 at the slowest rate): the deviation from the
-  reference scene sheared at the study's slowest rate (the paper's f_o = 0.01 s-1). Knob effects are
-  taken as additive (each was measured alone);
+- bias = the sum over the knobs of |the knob's fitted model at S's value| (0 at the reference's value),
+  the rate model at the band's inertial number I(f_o) included (0 at the slowest rate): a bound on the
+  deviation from the reference scene sheared at the study's slowest rate (the paper's f_o = 0.01 s-1).
+  Each knob was measured alone, so the bound does not let their signs cancel (the signed sum is
+  reported beside it);
 - se = sqrt(sum of the models' prediction SEs^2 + (sd_q(S)/sqrt(seeds))^2), with sd_q(S) the
   reference's across-seed sd scaled by sqrt(n_ref/n) for the window's snapshots and sqrt(N_ref/N) for
   the particle count (the 1/sqrt(samples) noise models);
 - a setting is feasible when |bias| + margin x se <= tolerance for every stated tolerance
   (margin 2 by default) and, with a budget, when its predicted wall time is within it.
 
-Cost: per seed, CPU seconds = the fitted job models (shear: a + particle-steps / throughput; packing,
-fields, bands: their measured overheads), particle-steps = N(wedge) x duration / dt, duration the
-window's end at the planned rate; wall time on this machine = the seeds' job chains scheduled on
+Cost: per seed, CPU seconds = the fitted job models of analysis.accuracy.fit (shear: its measured
+fixed cost + particle-steps / throughput + the snapshots' cost; packing: settling particle-steps;
+fields: particles x window snapshots; bands: a constant), particle-steps = N(wedge) x duration / dt,
+duration the window's end at the planned rate, settling steps scaled from the study's with dt; wall time on this machine = the seeds' job chains scheduled on
 ``cores`` workers, each job's CPU time times the measured wall/CPU ratio, plus the measured workflow
 overhead. ``planned_config`` is the plan as a ready-to-run workflow config (the reference scene with
 the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds);
@@ -32,6 +34,7 @@ benchmarks/validate_plan.py compares with a real run.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import heapq
 import json
 import math
@@ -46,8 +49,10 @@ from .errors import ConfigError
 
 MODELS = "reports/accuracy/data/models.json"
 STUDY_CONFIG = ("config/config.yaml", "config/accuracy.yaml")
-#: Snakemake start-up and DAG building plus the ensemble job of a one-scene config, s (measured: README)
-WORKFLOW_OVERHEAD_S = 15.0
+#: Snakemake start-up and DAG building plus the ensemble job of a one-scene config, s: a no-op
+#: `./run.sh -n` takes about 5 s without the SLURM plugin (benchmarks/README.md) and an ensemble job
+#: 2.3-2.9 s of wall time (reports/default/data/benchmarks/ensemble/)
+WORKFLOW_OVERHEAD_S = 8.0
 _UNITS = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "": 1.0}
 _TIME = {"s": 1.0, "": 1.0, "min": 60.0, "h": 3600.0}
 
@@ -56,12 +61,13 @@ _TIME = {"s": 1.0, "": 1.0, "min": 60.0, "h": 3600.0}
 class Plan:
     feasible: bool
     settings: dict | None
-    predictions: dict        # q -> (bias, se)
+    predictions: dict        # q -> (bias bound, se)
     cpu_per_seed: float      # s
     wall: float              # s, all seeds on ``cores`` cores
     message: str
     binding: str | None
     tolerances: dict         # q -> absolute tolerance
+    signed: dict = dataclasses.field(default_factory=dict)   # q -> (signed sum of the knobs' biases, se)
 
 
 def parse_tolerance(text: str, quantities: dict) -> tuple[str, float]:
@@ -143,12 +149,22 @@ class Predictor:
         return table[ref_angle] * angle / ref_angle   # unmeasured angle: particles scale with the angle
 
     def predict(self, s: dict) -> dict:
+        """Per quantity (bias bound, se): the bound is the sum of the knobs' |bias| (the knobs were
+        measured one at a time, so their signs are not trusted to cancel in a combination)."""
+        return {q: (bound, se) for q, (_, bound, se) in self.predict_terms(s).items()}
+
+    def predict_signed(self, s: dict) -> dict:
+        """Per quantity (signed sum of the knobs' biases, se): what the combination's deviation would be
+        if the knobs' effects added with their signs."""
+        return {q: (signed, se) for q, (signed, _, se) in self.predict_terms(s).items()}
+
+    def predict_terms(self, s: dict) -> dict:
         out = {}
         n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
         n_ref_win = float(self.ref_settings["window_snapshots"])
         scale_noise = math.sqrt(n_ref_win / n_win) * math.sqrt(self.ref["n_particles"] / self.particles(s))
         for q, info in self.quantities.items():
-            bias, var = 0.0, 0.0
+            bias, bound, var = 0.0, 0.0, 0.0
             for knob, per_q in self.bias.items():
                 key = "f_o" if knob == "rate" else knob
                 if key not in s or q not in per_q:
@@ -156,10 +172,11 @@ class Predictor:
                 model, x = per_q[q], self._x(knob, float(s[key]))
                 b, e = float(model.predict(x)), float(model.predict_se(x))
                 bias += b
+                bound += abs(b)
                 var += (e if math.isfinite(e) else 0.0) ** 2
             sd = info.get("reference_sd")
             sd = sd * scale_noise if sd is not None else math.nan
-            out[q] = (bias, math.sqrt(var + sd * sd / self.seeds))
+            out[q] = (bias, bound, math.sqrt(var + sd * sd / self.seeds))
         return out
 
     def job_cpu(self, s: dict) -> dict[str, float]:
@@ -173,9 +190,13 @@ class Predictor:
         t_start = float(s.get("t_start", self.ref_settings["t_start"]))
         duration = (t_start + n_win * self.snapshot_interval) * float(self.ref_settings["f_o"]) / float(
             s.get("f_o", self.ref_settings["f_o"]))
-        x = {"shear": n * duration / dt, "prepare": n, "fields": n * n_win, "bands": 1.0}
-        return {stage: max(0.0, jobs[stage]["a"] + jobs[stage]["b"] * x[stage]) for stage in ("prepare", "shear",
-                                                                                              "fields", "bands")}
+        interval = self.snapshot_interval * float(self.ref_settings["f_o"]) / float(s.get("f_o", self.ref_settings["f_o"]))
+        snapshots = round(duration / interval) + 1
+        settle_steps = n * self.models["cost"]["settle_time"] / dt
+        sh, pr, fi = jobs["shear"], jobs["prepare"], jobs["fields"]
+        return {"prepare": pr["a"] + pr["b"] * settle_steps,
+                "shear": sh["a"] + sh["b"] * n * duration / dt + sh["c"] * n * snapshots,
+                "fields": fi["a"] + fi["b"] * n * n_win, "bands": jobs["bands"]["a"]}
 
     def cpu_per_seed(self, s: dict) -> float:
         return sum(self.job_cpu(s).values())
@@ -217,29 +238,35 @@ def load_study_config(paths=STUDY_CONFIG, root: Path = Path(".")) -> dict:
 
 def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *, seeds: int = 3,
               budget: float | None = None, margin: float = 2.0, cores: int = 2,
-              max_cost_ratio: float | None = None) -> Plan:
+              max_cost_ratio: float | None = None, fixed: dict[str, float] | None = None) -> Plan:
     """The cheapest setting (module docstring); a refusal names the binding tolerance.
 
     ``budget``: the largest predicted wall time of the planned config (all seeds, ``cores`` cores), s;
     ``max_cost_ratio``: instead, the largest CPU time per seed as a fraction of the reference's (the
-    cheapest is then the cheapest in CPU time)."""
+    cheapest is then the cheapest in CPU time); ``fixed``: knobs held at a value (e.g. k_n at the
+    paper's material), not searched."""
     from analysis.accuracy.planner import plan
 
     from . import study
 
     predictor = Predictor(models, study.reference_setup(study_config), seeds)
+    options = candidates(models)
+    for knob, value in (fixed or {}).items():
+        if knob not in options:
+            raise ConfigError(f"--fix {knob}: allowed: {', '.join(options)}")
+        options[knob] = [float(value)]
     if max_cost_ratio is not None:
         ref_cpu = predictor.cpu_per_seed(dict(predictor.ref_settings))
-        result = plan(candidates(models), predictor.predict, predictor.cpu_per_seed, tolerances,
+        result = plan(options, predictor.predict, predictor.cpu_per_seed, tolerances,
                       margin_sigmas=margin, budget=max_cost_ratio * ref_cpu)
     else:
-        result = plan(candidates(models), predictor.predict, lambda s: predictor.wall(s, cores), tolerances,
+        result = plan(options, predictor.predict, lambda s: predictor.wall(s, cores), tolerances,
                       margin_sigmas=margin, budget=budget)
     if not result.feasible:
         return Plan(False, None, {}, math.nan, math.nan, result.message, result.binding, tolerances)
     s = result.settings
     return Plan(True, dict(s), predictor.predict(s), predictor.cpu_per_seed(s), predictor.wall(s, cores),
-                result.message, result.binding, tolerances)
+                result.message, result.binding, tolerances, predictor.predict_signed(s))
 
 
 def planned_config(study_config: dict, settings: dict, seeds: int) -> dict:
@@ -285,8 +312,9 @@ def report(plan: Plan, models: dict) -> str:
         for q, (b, se) in plan.predictions.items():
             info = models["quantities"][q]
             tol = plan.tolerances.get(q)
-            lines.append(f"  {q}: predicted deviation {_fmt(q, b, info)} ± {_fmt(q, se, info)}"
-                         + (f" (tolerance {_fmt(q, tol, info)})" if tol else ""))
+            signed = plan.signed.get(q, (math.nan,))[0]
+            lines.append(f"  {q}: predicted |deviation| <= {_fmt(q, b, info)} ± {_fmt(q, se, info)} "
+                         f"(signed sum {_fmt(q, signed, info)})" + (f", tolerance {_fmt(q, tol, info)}" if tol else ""))
         lines.append(f"predicted CPU time {plan.cpu_per_seed:.0f} s per seed; wall time {plan.wall:.0f} s "
                      f"({plan.wall / 60:.1f} min) on this 2-core machine")
     return "\n".join(lines)
@@ -299,6 +327,8 @@ def main(argv=None) -> int:
     parser.add_argument("--budget", help="largest wall time on this machine, e.g. 30min")
     parser.add_argument("--max-cost-ratio", type=float,
                         help="largest CPU time per seed as a fraction of the study reference's, e.g. 0.1")
+    parser.add_argument("--fix", action="append", default=[], metavar="KNOB[=VALUE]",
+                        help="hold a knob at VALUE (default: the reference's), e.g. --fix k_n to keep the material")
     parser.add_argument("--seeds", type=int, default=3, help="packing seeds of the planned run (default 3)")
     parser.add_argument("--margin", type=float, default=2.0, help="safety margin in predicted SEs (default 2)")
     parser.add_argument("--models", type=Path, default=Path(MODELS))
@@ -323,8 +353,16 @@ def main(argv=None) -> int:
         cfg = load_study_config(paths)
         if args.max_cost_ratio is not None and not 0 < args.max_cost_ratio:
             raise ConfigError(f"--max-cost-ratio {args.max_cost_ratio}: allowed: > 0")
+        fixed = {}
+        for text in args.fix:
+            knob, _, value = text.partition("=")
+            try:
+                fixed[knob] = float(value) if value else float(models["reference"]["settings"][knob])
+            except (KeyError, ValueError):
+                raise ConfigError(f"--fix {text!r}: allowed: KNOB or KNOB=NUMBER, KNOB one of "
+                                  f"{', '.join(models['reference']['settings'])}") from None
         result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin,
-                           max_cost_ratio=args.max_cost_ratio)
+                           max_cost_ratio=args.max_cost_ratio, fixed=fixed)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -339,6 +377,7 @@ def main(argv=None) -> int:
                       "settings": result.settings, "seeds": args.seeds, "margin": args.margin,
                       "tolerances": result.tolerances, "binding": result.binding,
                       "predictions": {q: list(v) for q, v in result.predictions.items()},
+                      "predictions_signed": {q: list(v) for q, v in result.signed.items()},
                       "cpu_per_seed_s": result.cpu_per_seed, "wall_s": result.wall,
                       "models": str(args.models)}
         side = prediction_path(args.output)
