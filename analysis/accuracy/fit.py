@@ -104,8 +104,12 @@ def cost_model(ds, ref_settings: dict) -> dict:
     n = sel["n_particles"].values
     window = window_of(ds, ref_settings)[[list(ds["point"].values).index(p) for p in own]]
     overhead = float(np.nanmedian(ds["shear_overhead_seconds"].values))
-    b, c = _fit_relative([sel["particle_steps"].values, n * sel["n_snapshots"].values],
-                         sel["cpu_shear"].values - overhead)
+    columns = [sel["particle_steps"].values, n * sel["n_snapshots"].values]
+    b, c = _fit_relative(columns, sel["cpu_shear"].values - overhead)
+    if not (math.isfinite(b) and math.isfinite(c)):
+        # jobs too short to tell their stepping from their fixed cost (a smoke study): no separate fixed cost
+        overhead = 0.0
+        b, c = _fit_relative(columns, sel["cpu_shear"].values)
     prep = _fit_relative([np.ones(len(own)), sel["prepare_particle_steps"].values], sel["cpu_prepare"].values)
     fields = _fit_relative([np.ones(len(own)), n * window], sel["cpu_fields"].values)
     with np.errstate(invalid="ignore", divide="ignore"):

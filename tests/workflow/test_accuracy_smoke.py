@@ -42,7 +42,9 @@ def test_smoke_study_and_plan(project, monkeypatch):
         per_seed = ds["C_per_seed"].sel(point="acc_ref").values
         assert per_seed[0] != per_seed[1]
     models = json.loads((project / acc.OUTPUTS["models"]).read_text())
-    assert set(models["bias"]) >= {"dt_fraction", "rate"} and models["cost"]["jobs"]["shear"]["b"] > 0
+    shear = models["cost"]["jobs"]["shear"]
+    assert set(models["bias"]) >= {"dt_fraction", "rate"} and min(shear["b"], shear["c"]) >= 0
+    assert shear["b"] + shear["c"] > 0      # a longer run costs more (the smoke's terms are nearly collinear)
     for key in ("table", "paragraph", "rate_table", "figure", "rate_figure", "data"):
         assert (project / acc.OUTPUTS[key]).stat().st_size > 0, key
     assert not list((project / "results").rglob("*.part"))
