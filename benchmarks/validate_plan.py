@@ -145,7 +145,8 @@ def main(argv=None) -> int:
                            "deviations": devs}}
     ratio = wall / prediction["wall_s"]
     record["wall_within_20_percent"] = bool(abs(ratio - 1) <= 0.2)
-    record["within_tolerance"] = {q: bool(abs(devs[q]["deviation"][0]) <= t) for q, t in prediction["tolerances"].items()}
+    record["within_tolerance"] = {q: bool(abs(devs[q]["deviation"][0]) <= t)
+                                  for q, t in prediction["tolerances"].items()}
     out = args.out or ROOT / f"reports/accuracy/data/validation_{args.name}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".part")

@@ -23,7 +23,8 @@ def _row(name, units, long_name, dtype="f8", dims=P) -> Var:
 def _quantity_rows(q: str) -> list[Var]:
     units, long = QUANTITIES[q].units, QUANTITIES[q].long_name
     return [_row(q + "_per_seed", units, "per pair index (seed): " + long, dims=PP),
-            _row(q, units, "mean over the seeds of " + long), _row(q + "_sd", units, "sd over the seeds (n - 1 dof) of " + long),
+            _row(q, units, "mean over the seeds of " + long),
+            _row(q + "_sd", units, "sd over the seeds (n - 1 dof) of " + long),
             _row(q + "_se", units, "across-seed standard error sd/sqrt(n) of " + long),
             _row(q + "_run_se", units, "mean within-run standard error of " + long),
             _row(q + "_dev", units, "mean seed-paired deviation from the paired point of " + long),

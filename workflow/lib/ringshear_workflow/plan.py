@@ -24,7 +24,8 @@ reference's, never outside the measured range) with analysis.accuracy.planner, a
 Cost: per seed, CPU seconds = the fitted job models of analysis.accuracy.fit (shear: its measured
 fixed cost + particle-steps / throughput + the snapshots' cost; packing: settling particle-steps;
 fields: particles x window snapshots; bands: a constant), particle-steps = N(wedge) x duration / dt,
-duration the window's end at the planned rate, settling steps scaled from the study's with dt; wall time on this machine = the seeds' job chains scheduled on
+duration the window's end at the planned rate, settling steps scaled from the study's with dt;
+wall time on this machine = the seeds' job chains scheduled on
 ``cores`` workers, each job's CPU time times the measured wall/CPU ratio, plus the measured workflow
 overhead. ``planned_config`` is the plan as a ready-to-run workflow config (the reference scene with
 the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds);
@@ -188,10 +189,9 @@ class Predictor:
                                                                                        self.ref_settings["dt_fraction"]))
         n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
         t_start = float(s.get("t_start", self.ref_settings["t_start"]))
-        duration = (t_start + n_win * self.snapshot_interval) * float(self.ref_settings["f_o"]) / float(
-            s.get("f_o", self.ref_settings["f_o"]))
-        interval = self.snapshot_interval * float(self.ref_settings["f_o"]) / float(s.get("f_o", self.ref_settings["f_o"]))
-        snapshots = round(duration / interval) + 1
+        time_scale = float(self.ref_settings["f_o"]) / float(s.get("f_o", self.ref_settings["f_o"]))  # strain kept
+        duration = (t_start + n_win * self.snapshot_interval) * time_scale
+        snapshots = round(duration / (self.snapshot_interval * time_scale)) + 1
         settle_steps = n * self.models["cost"]["settle_time"] / dt
         sh, pr, fi = jobs["shear"], jobs["prepare"], jobs["fields"]
         return {"prepare": pr["a"] + pr["b"] * settle_steps,

@@ -434,7 +434,7 @@ def study_point(config: dict, name: str) -> StudyPoint:
     p = _point(config, name)
     point_runs = runs(config, name)
     scene = full_scene(config, point_runs[0])
-    pairs = dict(zip(point_seeds(config, name), seeds(config)))  # the noise floor pairs by position
+    pairs = dict(zip(point_seeds(config, name), seeds(config), strict=True))  # the noise floor pairs by position
     return StudyPoint(
         name=name, knob=p.knob, value=p.value, analysis_only=p.analysis_only,
         unit=KNOBS[p.knob].unit if p.knob in KNOBS else ("s-1" if p.knob == RATE else ""),
