@@ -180,10 +180,11 @@ class Predictor:
             out[q] = (bias, bound, math.sqrt(var + sd * sd / self.seeds))
         return out
 
-    def job_cpu(self, s: dict) -> dict[str, float]:
-        """CPU seconds of each job of one seed."""
+    def job_cpu(self, s: dict, n_particles: float | None = None) -> dict[str, float]:
+        """CPU seconds of each job of one seed (of ``n_particles`` mobile particles; default: the study
+        scene's count in the planned wedge)."""
         jobs = self.models["cost"]["jobs"]
-        n = self.particles(s)
+        n = self.particles(s) if n_particles is None else float(n_particles)
         k_n = float(s.get("k_n", self.ref_settings["k_n"]))
         dt = self.t_c * math.sqrt(float(self.ref_settings["k_n"]) / k_n) / float(s.get("dt_fraction",
                                                                                        self.ref_settings["dt_fraction"]))
@@ -204,6 +205,52 @@ class Predictor:
     def wall(self, s: dict, cores: int = 2) -> float:
         return schedule_wall([list(self.job_cpu(s).values())] * self.seeds, cores,
                              self.models["cost"]["wall_per_cpu"]) + WORKFLOW_OVERHEAD_S
+
+
+#: the study-wide jobs after the scenes' chains (ensembles, scaling fits, figures, report), s of wall time:
+#: 41 s summed over the default profile's 9 such jobs (reports/default/data/benchmarks/), run one after another
+CAMPAIGN_TAIL_S = 45.0
+
+
+@dataclass(frozen=True)
+class CampaignCost:
+    scenes: dict          # grid scene -> (mobile particles, {job: CPU s})
+    cpu: float            # s, all jobs
+    wall: float           # s on ``cores`` cores, the workflow overhead and the study-wide jobs included
+
+
+def campaign_cost(predictor: Predictor, settings: dict, config: dict, cores: int = 2) -> CampaignCost:
+    """The predicted cost of a whole grid (a campaign config): every scene's jobs from the planner's cost
+    models with that scene's own particle count (simcore.prepare.mobile_count: fill height, wedge and
+    packing-fraction guess) in place of the study scene's; the chains scheduled on ``cores`` workers,
+    longest first (Snakemake runs the grid in its own order; longest-first bounds what a good order
+    reaches)."""
+    from simcore.prepare import mobile_count
+
+    from .grid import scene_names
+    from .scenes import full_scene
+
+    scenes = {}
+    for name in scene_names(config):
+        n = mobile_count(full_scene(config, name))
+        scenes[name] = (n, predictor.job_cpu(settings, n_particles=n))
+    chains = sorted((list(jobs.values()) for _, jobs in scenes.values()), key=sum, reverse=True)
+    cpu = sum(sum(jobs.values()) for _, jobs in scenes.values())
+    wall = schedule_wall(chains, cores, predictor.models["cost"]["wall_per_cpu"]) + WORKFLOW_OVERHEAD_S + \
+        CAMPAIGN_TAIL_S
+    return CampaignCost(scenes, cpu, wall)
+
+
+def campaign_report(cost: CampaignCost) -> str:
+    lines = [f"campaign: {len(cost.scenes)} scenes, predicted CPU time {cost.cpu:.0f} s, wall time "
+             f"{cost.wall:.0f} s ({cost.wall / 60:.0f} min) on this 2-core machine"]
+    by_ensemble: dict = {}
+    for name, (n, jobs) in cost.scenes.items():
+        by_ensemble.setdefault(name.rsplit("_s", 1)[0], []).append((n, sum(jobs.values())))
+    for ens, rows in by_ensemble.items():
+        lines.append(f"  {ens}: {rows[0][0]} mobile particles, {sum(c for _, c in rows) / len(rows):.0f} CPU s "
+                     f"per seed")
+    return "\n".join(lines)
 
 
 def schedule_wall(chains: list[list[float]], cores: int, wall_per_cpu: float = 1.0) -> float:
@@ -269,9 +316,11 @@ def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *,
                 result.message, result.binding, tolerances, predictor.predict_signed(s))
 
 
-def planned_config(study_config: dict, settings: dict, seeds: int) -> dict:
+def planned_config(study_config: dict, settings: dict, seeds: int, fill_heights: list[float] | None = None,
+                   mus: list[float] | None = None) -> dict:
     """A ready-to-run workflow config: the reference scene with ``settings`` applied by the study's knob
-    functions (ringshear_workflow.study_knobs), on the grid of the reference's (H, mu) x seeds 1..seeds."""
+    functions (ringshear_workflow.study_knobs), on the grid of the reference's (H, mu) x seeds 1..seeds,
+    or, for a campaign, of ``fill_heights`` x ``mus`` x seeds up to the report."""
     from . import study
     from .study_knobs import finish
 
@@ -290,10 +339,11 @@ def planned_config(study_config: dict, settings: dict, seeds: int) -> dict:
     analysis["t_start"], analysis["t_end"] = (round(t, 9) for t in setup.window)
     if setup.bin_size is not None:
         analysis["dr"] = analysis["dz"] = setup.bin_size
-    return {"grid": {"fill_height": [float(ref["fill_height"])], "mu": [float(ref["mu"])],
-                     "seeds": list(range(1, seeds + 1))},
+    campaign = fill_heights is not None or mus is not None
+    return {"grid": {"fill_height": [float(h) for h in fill_heights or [ref["fill_height"]]],
+                     "mu": [float(m) for m in mus or [ref["mu"]]], "seeds": list(range(1, seeds + 1))},
             "scene_defaults": part, "analysis": analysis,
-            "threads": {"simulation": 1, "analysis": 1}, "run_until": "ensemble"}
+            "threads": {"simulation": 1, "analysis": 1}, "run_until": "report" if campaign else "ensemble"}
 
 
 def prediction_path(config_path: Path) -> Path:
@@ -320,6 +370,29 @@ def report(plan: Plan, models: dict) -> str:
     return "\n".join(lines)
 
 
+def _floats(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed: numbers separated by commas, e.g. 0.01,0.02") from None
+    if not values:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed: at least one number")
+    return values
+
+
+def _study_reference(cfg: dict):
+    from . import study
+
+    return study.reference_setup(cfg)
+
+
+def validate_planned(config: dict) -> dict:
+    """A planned config as the workflow would read it (its grid's values checked with the config's rules)."""
+    from .config import validate_config
+
+    return validate_config(config)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ringshear_workflow plan", description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", action="append", required=True, metavar="Q=VALUE",
@@ -335,6 +408,10 @@ def main(argv=None) -> int:
     parser.add_argument("--study-config", action="append", type=Path,
                         help="the study's config files, merged in order (default: config/config.yaml "
                              "config/accuracy.yaml, as `snakemake --configfile config/accuracy.yaml` merges them)")
+    parser.add_argument("--fill-heights", type=_floats, metavar="H1,H2,...",
+                        help="a campaign: plan at the study's scene, write the config for this grid of fill "
+                             "heights / m (with --mu) up to the report, and predict the whole grid's cost")
+    parser.add_argument("--mu", type=_floats, metavar="MU1,MU2", help="the campaign's friction coefficients")
     parser.add_argument("-o", "--output", type=Path, help="write the planned config here")
     args = parser.parse_args(argv)
     try:
@@ -366,13 +443,24 @@ def main(argv=None) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(report(result, models))
+    text = report(result, models)
     if not result.feasible:
+        print(text)
         return 1
+    out = planned_config(cfg, result.settings, args.seeds, args.fill_heights, args.mu)
+    cost = None
+    if args.fill_heights is not None or args.mu is not None:
+        try:
+            cost = campaign_cost(Predictor(models, _study_reference(cfg), args.seeds), result.settings,
+                                 validate_planned(out))
+        except ConfigError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        text += "\n" + campaign_report(cost)
+    print(text)
     if args.output:
-        out = planned_config(cfg, result.settings, args.seeds)
         header = "# Planned by `python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]) + "`\n# " + \
-                 report(result, models).replace("\n", "\n# ") + "\n"
+                 text.replace("\n", "\n# ") + "\n"
         prediction = {"command": "python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]),
                       "settings": result.settings, "seeds": args.seeds, "margin": args.margin,
                       "tolerances": result.tolerances, "binding": result.binding,
@@ -380,6 +468,10 @@ def main(argv=None) -> int:
                       "predictions_signed": {q: list(v) for q, v in result.signed.items()},
                       "cpu_per_seed_s": result.cpu_per_seed, "wall_s": result.wall,
                       "models": str(args.models)}
+        if cost is not None:
+            prediction["campaign"] = {"cpu_s": cost.cpu, "wall_s": cost.wall,
+                                      "scenes": {k: {"n_mobile": n, "cpu_s": jobs} for k, (n, jobs) in
+                                                 cost.scenes.items()}}
         side = prediction_path(args.output)
         for path, text in ((args.output, header + yaml.safe_dump(out, sort_keys=False)),
                            (side, json.dumps(prediction, indent=1, sort_keys=True) + "\n")):
@@ -390,5 +482,5 @@ def main(argv=None) -> int:
     return 0
 
 
-__all__ = ["Plan", "Predictor", "candidates", "load_study_config", "make_plan", "parse_duration",
-           "parse_tolerance", "planned_config", "schedule_wall"]
+__all__ = ["CampaignCost", "Plan", "Predictor", "campaign_cost", "candidates", "load_study_config", "make_plan",
+           "parse_duration", "parse_tolerance", "planned_config", "schedule_wall"]
