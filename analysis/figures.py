@@ -540,8 +540,10 @@ def fig_scaling(scaling_by_mu, stem) -> list[Path]:
 WORKFLOW_FIGURES = FIGURE_NAMES
 
 
-def make_figures(ensembles: dict, scaling: dict, snapshots: dict, out_dir) -> dict[str, list[Path]]:
-    """Entry of the workflow's ``figures`` rule: draw every figure of WORKFLOW_FIGURES into ``out_dir``.
+def make_figures(ensembles: dict, scaling: dict, snapshots: dict, out_dir, names=WORKFLOW_FIGURES
+                 ) -> dict[str, list[Path]]:
+    """Entry of the workflow's ``figures`` rule: draw the figures ``names`` (default: every figure of
+    WORKFLOW_FIGURES) into ``out_dir``.
 
     ``ensembles``: (H, mu) id ('H0.02_mu0.4') -> ringshear.ensemble path (or Dataset); ``snapshots``: the same
     id -> the FIRST seed's shear.nc (Fig. 1 shows one run); ``scaling``: group ('mu<value>') -> path.
@@ -571,4 +573,7 @@ def make_figures(ensembles: dict, scaling: dict, snapshots: dict, out_dir) -> di
             "fig7_scaling": lambda stem: fig_scaling(s_mu, stem)}
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    return {name: draw[name](out_dir / name) for name in WORKFLOW_FIGURES}
+    unknown = [n for n in names if n not in draw]
+    if unknown:
+        raise ValueError(f"figures {unknown}: allowed: {', '.join(draw)}")
+    return {name: draw[name](out_dir / name) for name in names}

@@ -32,6 +32,7 @@ from .paper_measures import (
     open_output, paper_scale, paper_window_stats, plateau_onset, rate_scale, reference_scenes, scene_of,
     viscosity_exponent, viscosity_joint, viscosity_pressure_exponent,
 )
+from .causes import Finding, cause_lines, run_settings
 from .scaling import AGREEMENT_DEFINITION, PREFACTOR_DEFINITION
 from .timings import timing_lines
 from .verdicts import (
@@ -66,18 +67,26 @@ def _pm(st: E.Stat, digits: int = 3, scale: float = 1.0) -> str:
 
 
 def report_rows(mu: float, ens: xr.Dataset | None, scaling: xr.Dataset | None,
-                config_summary: dict | None = None, unresolved: list | None = None) -> list[Row]:
+                config_summary: dict | None = None, unresolved: list | None = None,
+                findings: list | None = None) -> list[Row]:
     """Rows (quantity, paper, ringshear ± SE (n), deviation, tolerance, verdict) for one friction coefficient
     from its reference ensemble ``ens`` and its ``scaling``; tolerances of TOLERANCES, verdicts of
     ``verdict`` with the ``E.stat`` SE; a trailing † marks a row that the reduced scale of the run makes not
-    comparable. Inconclusive rows are appended to ``unresolved`` (``Unresolved``) when it is given."""
+    comparable. Inconclusive rows are appended to ``unresolved`` (``Unresolved``) when it is given, every row
+    to ``findings`` (``analysis.causes.Finding``) when it is given."""
     paper = PAPER.get(float(mu), PAPER[0.4 if mu > 0.2 else 0.0])
     kinds = reduction_kinds(config_summary)
     rows: list[Row] = []
 
+    context = {"R_s": float(ens.attrs.get("R_s", math.nan)) if ens is not None else math.nan,
+               "H": E.stat(ens, "H_measured").mean if ens is not None else math.nan}
+
     def add(key, q, p, v, dev, value, se, ref, n=0, tol_key=None):
         tol, ver, excess = assess(tol_key or key, value, se, ref)
         rows.append((q, p, v, dev, tol, ver + (" †" if not_comparable(key, kinds) else "")))
+        if findings is not None:
+            value_1 = value if not isinstance(value, tuple) else math.nan
+            findings.append(Finding(float(mu), key, q, ver, excess, dict(context, value=value_1)))
         if ver == "inconclusive" and unresolved is not None:
             across = n >= 2
             unresolved.append(Unresolved((mu, q, n, seeds_to_resolve(excess, se, n) if across else None, se,
@@ -210,9 +219,11 @@ def friction_shifts(ensembles: dict) -> list[tuple[float, E.Stat, E.Stat, float,
     return out
 
 
-def _qualitative_rows(refs: dict[float, xr.Dataset], unresolved: list | None = None) -> list[Row]:
+def _qualitative_rows(refs: dict[float, xr.Dataset], unresolved: list | None = None,
+                      findings: list | None = None) -> list[Row]:
     """'Frictional band narrower and further inward' from the surface fits of the two reference ensembles:
-    the difference (μ = 0.4 minus μ = 0) of the means must be negative; its SE combines their SEs."""
+    the difference (μ = 0.4 minus μ = 0) of the means must be negative; its SE combines their SEs, and the
+    deviation column gives its significance |difference| / SE."""
     e0, e4 = refs.get(0.0), refs.get(0.4)
     if e0 is None or e4 is None:
         return []
@@ -225,26 +236,42 @@ def _qualitative_rows(refs: dict[float, xr.Dataset], unresolved: list | None = N
         n = min(s0.n, s4.n)
         across = s0.across_seeds and s4.across_seeds
         src = f"n = {s0.n}, {s4.n}" + ("" if across else f": {WITHIN_RUN_NOTE}")
+        sig = f"; {abs(diff) / se:.1f} SE" if np.isfinite(diff) and se > 0 else ""
         rows.append((what, "yes", f"{name}(0.4) = {fmt_number(s4.mean)} m, {name}(0) = {fmt_number(s0.mean)} m",
                      "not measured" if not np.isfinite(diff) else
-                     f"{name}(0.4) − {name}(0) = {fmt_pm(diff * 1e3, se * 1e3)} mm ({src})", tol, ver))
+                     f"{name}(0.4) − {name}(0) = {fmt_pm(diff * 1e3, se * 1e3)} mm ({src}{sig})", tol, ver))
         if ver == "inconclusive" and unresolved is not None:
             unresolved.append(Unresolved(("0.4 − 0", what, n, seeds_to_resolve(excess, se, n) if across else None,
                                           se, excess)))
+        if findings is not None:
+            findings.append(Finding("0.4 − 0", key, what, ver, excess,
+                                    {"R_s": float(e4.attrs.get("R_s", math.nan))}))
     return rows
 
 
-def _shift_lines(ensembles: dict) -> list[str]:
+def _shift_lines(ensembles: dict, scaling: dict | None = None) -> list[str]:
     shifts = friction_shifts(ensembles)
     if not shifts:
         return []
     out = ["Friction shift of the surface band centre, R_c(μ = 0.4) − R_c(μ = 0) at the same configured H "
-           "(ensemble means ± SE across seeds; within-run SE where one seed):", "",
-           "| H set / m | R_c(0) / mm | R_c(0.4) / mm | shift / mm | seeds (0, 0.4) |", "|---|---|---|---|---|"]
+           "(ensemble means ± SE across seeds; within-run SE where one seed), and its significance |shift| / SE:",
+           "", "| H set / m | R_c(0) / mm | R_c(0.4) / mm | shift / mm | significance | seeds (0, 0.4) |",
+           "|---|---|---|---|---|---|"]
     for H, r0, r4, d, se in shifts:
+        sig = f"{abs(d) / se:.1f} SE" if np.isfinite(d) and se > 0 else "n/a"
         out.append(f"| {fmt_number(H)} | {fmt_pm(r0.mean * 1e3, r0.se * 1e3)} | {fmt_pm(r4.mean * 1e3, r4.se * 1e3)} "
-                   f"| {fmt_pm(d * 1e3, se * 1e3)} | {r0.n}, {r4.n} |")
-    return out + [""]
+                   f"| {fmt_pm(d * 1e3, se * 1e3)} | {sig} | {r0.n}, {r4.n} |")
+    out.append("")
+    k0, k4 = (scaling or {}).get(0.0), (scaling or {}).get(0.4)
+    if k0 is not None and k4 is not None and "prefactor" in k0 and "prefactor" in k4:
+        a0, a4 = float(k0["prefactor"]), float(k4["prefactor"])
+        se = math.hypot(float(k0["prefactor_se"]), float(k4["prefactor_se"]))
+        sig = f", {abs(a4 - a0) / se:.1f} SE" if se > 0 else ""
+        out += ["At the same **measured** H (the 5/2-law fits use it; the frictional packing is looser, so the same "
+                f"particles fill a higher layer): a(0.4) − a(0) = {fmt_pm(a4 - a0, se)}{sig}, a > 0 of the "
+                "difference meaning a band further inward with friction. The paper compares equal particle "
+                "numbers, i.e. the rows above; this line is not a verdict.", ""]
+    return out
 
 
 # ----------------------------------------------------------------------------- header
@@ -337,7 +364,7 @@ def _unresolved_lines(items: list) -> list[str]:
 # ----------------------------------------------------------------------------- report
 
 def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, config_summary: dict | None = None,
-                 benchmarks=None) -> tuple[Path, Path]:
+                 benchmarks=None, accuracy_models=None, run_record: dict | None = None) -> tuple[Path, Path]:
     """Write the reproduction report ``out_md`` (Markdown) and ``out_md`` with suffix .html.
 
     ``ensembles``: (H, mu) id (``H0.02_mu0.4``) -> ringshear.ensemble (Dataset or path); ``scaling_by_mu``:
@@ -345,6 +372,10 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     ``reduced_scale_notes`` (N is filled in from the reference ensembles when absent); ``benchmarks``: Snakemake
     benchmark files results/benchmarks/<stage>/<job>.tsv. The numbers of the tables come from the reference
     ensemble of each mu (``reference_scenes``: fill height closest to 0.037 m × R_o/0.110).
+    ``accuracy_models``: the accuracy study's models.json (path or dict), which ``analysis.causes`` uses to
+    measure how much of each unreproduced claim the run's reductions explain (without it, the causes are the
+    table's hypotheses); ``run_record``: the measured cost of the whole run (``wall_s``, ``cpu_s``,
+    ``command``, ``load``; e.g. reports/reproduction/data/run.json), shown in the header.
     Returns (markdown path, html path).
     """
     out_md = Path(out_md)
@@ -357,7 +388,8 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
         c["N"] = int(round(max(n for n in counts if np.isfinite(n))))
     notes = reduced_scale_notes(c)
 
-    sections, all_rows, unresolved = [], [], []
+    models = _load_models(accuracy_models)
+    sections, all_rows, unresolved, findings = [], [], [], []
     for mu in sorted(set(refs) | set(scaling) | set(PAPER_MU)):
         name = refs.get(mu)
         e, s = (ens.get(name) if name else None), scaling.get(mu)
@@ -365,7 +397,7 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
         if e is None and s is None:
             sections += lines + [f"No ringshear output for μ = {mu:g}: nothing to compare.", ""]
             continue
-        rows = report_rows(mu, e, s, c, unresolved)
+        rows = report_rows(mu, e, s, c, unresolved, findings)
         all_rows += rows
         lines += _table(rows) + [""]
         if s is not None and "H" in s.coords:
@@ -375,11 +407,13 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
                 lines += ["Heights excluded from the scaling fits:", ""] + [f"- {x}" for x in excl] + [""]
             lines += [f"Scaling errors: {s.attrs.get('error_source', 'n/a')}; {s.attrs.get('ci_method', '')}.", ""]
         sections += lines
-    qual = _qualitative_rows({mu: ens[name] for mu, name in refs.items()}, unresolved)
+    qual = _qualitative_rows({mu: ens[name] for mu, name in refs.items()}, unresolved, findings)
     if qual:
         all_rows += qual
         sections += ["## Friction: qualitative findings", ""] + _table(qual) + [""]
-    sections += _shift_lines(ens)
+    sections += _shift_lines(ens, scaling)
+    ref_ds = ens.get(refs.get(0.4) or next(iter(refs.values()), ""))
+    sections += cause_lines(findings, models, _run_settings(ref_ds, models))
 
     title = "reduced-scale reproduction" if notes else "reproduction"
     n_text, seeds = _seed_counts(ens) if ens else ("0", [])
@@ -403,6 +437,8 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     table = _ensemble_lines(ens, refs)
     if table:
         lines += ["Ensembles:", ""] + table + [""]
+    if run_record:
+        lines += [_run_record_line(run_record), ""]
     timing = timing_lines(benchmarks)
     if timing:
         lines += ["Wall time of every stage, from the Snakemake benchmark files of the jobs that made these results "
@@ -444,6 +480,38 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     out_html = out_md.with_suffix(".html")
     out_html.write_text(markdown_to_html("\n".join(lines)))
     return out_md, out_html
+
+
+def _load_models(models) -> dict | None:
+    if models is None or isinstance(models, dict):
+        return models
+    import json
+
+    return json.loads(Path(models).read_text())
+
+
+def _run_settings(ds: xr.Dataset | None, models: dict | None) -> dict | None:
+    """The accuracy study's knob values of the run of reference ensemble ``ds`` (analysis.causes.run_settings)."""
+    if ds is None or models is None:
+        return None
+    window = (float(ds.attrs.get("window_start", math.nan)), float(ds.attrs.get("window_end", math.nan)),
+              int(ds.attrs.get("n_snapshots", 0)))
+    r = E.fields_view(ds)["r"].values if "r" in E.fields_view(ds).coords else np.array([])
+    return run_settings(scene_of(ds), window, models, float(np.median(np.diff(r))) if r.size > 1 else None)
+
+
+def _run_record_line(rec: dict) -> str:
+    wall, cpu = float(rec.get("wall_s", math.nan)), float(rec.get("cpu_s", math.nan))
+    text = f"**Cost of the whole run, measured**: {wall / 60:.0f} min of wall time"
+    if math.isfinite(cpu):
+        text += f", {cpu / 3600:.2f} h of CPU time"
+    if rec.get("cores"):
+        text += f" on {rec['cores']} cores"
+    if rec.get("load") is not None:
+        text += f" (load average {rec['load']} before the run)"
+    if rec.get("command"):
+        text += f": `{rec['command']}`"
+    return text + "."
 
 
 def _relative(p: Path, base: Path) -> str:

@@ -8,8 +8,8 @@
 # 20 snapshots to t = 4 s (0.2 turns); bins of 2.5 mm; material (k_n = 100 N/m) held.
 # Predicted at the study's scene (H = 12 mm, mu = 0.4), 3 seeds, deviation bound from the study
 # reference (the paper's f_o = 0.01 s-1, quarter-ring-like statistics) +- SE:
-#   R_c <= 0.069 +- 0.289 mm (tolerance 0.7 mm), mu_eff <= 0.0084 +- 0.0033 (tolerance 5 % = 0.015),
-#   W <= 0.21 +- 0.16 mm, nu <= 0.002 +- 0.005, C <= 0.27 +- 0.15 (the rate's C bias)
+#   R_c <= 0.069 +- 0.289 mm (tolerance 0.7 mm), mu_eff <= 0.0076 +- 0.0036 (tolerance 5 % = 0.015),
+#   W <= 0.20 +- 0.16 mm, nu <= 0.002 +- 0.005, C <= 0.26 +- 0.14 (the rate's C bias)
 # Predicted campaign cost (the planner's cost models with every scene's own particle count):
 #   36 scenes, 7 650 CPU s, 71 min wall time on 2 cores.
 # Why R_c = 0.7 mm and not the issue's 1 mm: the friction shift of the surface R_c at H = 30 mm was

@@ -137,3 +137,21 @@ def test_knob_biases_do_not_cancel(models, study_cfg):
     dt_bias = 0.2 * (0.01 - (1 / 12) ** 2)
     assert pred.predict(s)["R_c"][0] == pytest.approx(abs(dt_bias) + 0.0008, rel=1e-3)
     assert pred.predict_signed(s)["R_c"][0] == pytest.approx(dt_bias - 0.0008, rel=1e-3)
+
+
+def test_a_campaign_config_covers_its_grid_and_costs_each_scene_by_its_particles(models, study_cfg):
+    settings = {**acc.reference_settings(study_cfg), "dt_fraction": 10.0}
+    cfg = rw.validate_config(P.planned_config(study_cfg, settings, seeds=2, fill_heights=[0.004, 0.008],
+                                              mus=[0.0, 0.4]), SCHEMA)
+    assert cfg["run_until"] == "report" and cfg["grid"]["fill_height"] == [0.004, 0.008]
+    pred = P.Predictor(models, acc.reference_setup(study_cfg), seeds=2)
+    cost = P.campaign_cost(pred, settings, cfg)
+    assert sorted(cost.scenes) == sorted(rw.scene_names(cfg)) and len(cost.scenes) == 8
+    n_low, jobs_low = cost.scenes["H0.004_mu0.4_s1"]
+    n_high, jobs_high = cost.scenes["H0.008_mu0.4_s1"]
+    assert n_high > 1.8 * n_low                       # twice the height, about twice the particles
+    # shear = fixed cost + b x particle-steps: its variable part scales with the particle count
+    assert (jobs_high["shear"] - 2.0) / (jobs_low["shear"] - 2.0) == pytest.approx(n_high / n_low)
+    assert cost.cpu == pytest.approx(sum(sum(j.values()) for _, j in cost.scenes.values()))
+    # 8 chains on 2 cores: at least half the CPU time, at most all of it, plus the fixed overheads
+    assert cost.cpu / 2 - 1e-9 <= cost.wall - P.WORKFLOW_OVERHEAD_S - P.CAMPAIGN_TAIL_S <= cost.cpu + 1e-9

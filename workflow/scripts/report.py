@@ -13,7 +13,7 @@ def main(smk) -> None:
         summary = config_summary_from(open_output(smk.input.ensembles[0], "ensemble"))
         log(f"report of {len(ensembles)} ensembles (analysis {smk.params.code}); configuration {summary}")
         write_report(smk.output.report, ensembles, scaling, list(smk.input.figures), summary,
-                     benchmarks=list(smk.params.benchmarks))
+                     benchmarks=list(smk.params.benchmarks), accuracy_models=smk.params.accuracy_models or None)
 
 
 main(snakemake)  # noqa: F821 - injected by Snakemake

@@ -47,6 +47,7 @@ from .scenes import (  # noqa: F401
     FIELD_SETTING_NAMES, PREPARE_SECTIONS, RESERVED_SCENE_KEYS, band_settings, canonical_json, deep_merge, digest,
     drop_none, field_settings, full_scene, job_scene, scaling_settings, scene_dict, scene_json, stage_scene_json,
 )
+from .plan import MODELS as ACCURACY_MODELS  # noqa: F401  (the report measures causes with the study's models)
 from .targets import ensemble_path, figure_paths, scaling_path, scene_path, targets  # noqa: F401
 from .runs import (  # noqa: F401
     RUN_RE, is_study_point, packing_of, run_field_settings, run_mem_mb, run_runtime_minutes, run_scene_json,

@@ -1,5 +1,7 @@
 """``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does;
-``python -m ringshear_workflow plan --tolerance Q=V ...``: the planner (ringshear_workflow.plan).
+``python -m ringshear_workflow plan --tolerance Q=V ...``: the planner (ringshear_workflow.plan);
+``python -m ringshear_workflow rebuild-report reports/reproduction``: a committed report's figures 2-7 and
+report from its committed data/ (analysis.rebuild), without rerunning a simulation.
 
 Each file is validated alone (not merged over config/config.yaml, as
 ``snakemake --configfile`` would), so a missing ``grid`` is reported. Exit
@@ -40,6 +42,26 @@ def check_file(path: Path) -> tuple[bool, str]:
     return True, f"{path}: valid workflow config: {describe_grid(cfg)}"
 
 
+def rebuild(report_dir: Path, accuracy_models: Path | None) -> int:
+    from analysis.rebuild import rebuild_report
+
+    if not report_dir.is_dir():
+        print(f"error: {report_dir}: not a directory; allowed: a committed report such as reports/reproduction",
+              file=sys.stderr)
+        return 2
+    if accuracy_models is not None and not accuracy_models.is_file():
+        print(f"error: --accuracy-models {accuracy_models}: not found", file=sys.stderr)
+        return 2
+    try:
+        done = rebuild_report(report_dir, accuracy_models)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"rebuilt {done['report']}, {done['html']} and {len(done['figures'])} figures in "
+          f"{report_dir / 'figures'} from {report_dir / 'data'}")
+    return 0
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["plan"]:
@@ -51,7 +73,13 @@ def main(argv=None) -> int:
     val = sub.add_parser("validate", help="validate workflow config files")
     val.add_argument("configs", nargs="+", type=Path)
     sub.add_parser("plan", help="the cheapest settings for stated tolerances (plan --help)")
+    reb = sub.add_parser("rebuild-report", help="rebuild a committed report from its data/ (no simulation)")
+    reb.add_argument("report_dir", type=Path, help="e.g. reports/reproduction")
+    reb.add_argument("--accuracy-models", type=Path,
+                     help="the accuracy study's models.json (default: reports/accuracy/data/models.json)")
     args = parser.parse_args(argv)
+    if args.command == "rebuild-report":
+        return rebuild(args.report_dir, args.accuracy_models)
     ok = True
     for path in args.configs:
         good, message = check_file(path)

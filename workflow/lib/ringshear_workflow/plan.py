@@ -123,23 +123,12 @@ class Predictor:
     """Bias, SE and cost of a setting (the module docstring's formulas), from the fitted models."""
 
     def __init__(self, models: dict, reference_setup, seeds: int):
-        from analysis.accuracy.models import ErrorModel
-
         self.models, self.seeds = models, seeds
         self.ref = models["reference"]
         self.ref_settings = self.ref["settings"]
-        self.bias = {k: {q: ErrorModel.from_dict(m) for q, m in per.items()} for k, per in models["bias"].items()}
         self.t_c = self.ref["dt"] / self.ref["dt_over_tc"]
         self.snapshot_interval = reference_setup.snapshot_interval
         self.quantities = models["quantities"]
-
-    def _x(self, knob: str, value: float) -> float:
-        if knob == "dt_fraction":
-            return 1.0 / value
-        if knob == "rate":
-            ri = self.models["rate_inertial"]
-            return ri["I_slow"] * (value / ri["f_o_slow"]) ** ri["b"]
-        return value
 
     def particles(self, s: dict) -> float:
         table = {float(k): v for k, v in self.ref["wedge_particles"].items() if v}
@@ -164,20 +153,15 @@ class Predictor:
         n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
         n_ref_win = float(self.ref_settings["window_snapshots"])
         scale_noise = math.sqrt(n_ref_win / n_win) * math.sqrt(self.ref["n_particles"] / self.particles(s))
+        from analysis.accuracy.predict import bias_bound
+
+        biases = bias_bound(self.models, s)
         for q, info in self.quantities.items():
-            bias, bound, var = 0.0, 0.0, 0.0
-            for knob, per_q in self.bias.items():
-                key = "f_o" if knob == "rate" else knob
-                if key not in s or q not in per_q:
-                    continue
-                model, x = per_q[q], self._x(knob, float(s[key]))
-                b, e = float(model.predict(x)), float(model.predict_se(x))
-                bias += b
-                bound += abs(b)
-                var += (e if math.isfinite(e) else 0.0) ** 2
+            b = biases.get(q)
+            bias, bound, se = (b.signed, b.bound, b.se) if b is not None else (0.0, 0.0, 0.0)
             sd = info.get("reference_sd")
             sd = sd * scale_noise if sd is not None else math.nan
-            out[q] = (bias, bound, math.sqrt(var + sd * sd / self.seeds))
+            out[q] = (bias, bound, math.sqrt(se * se + sd * sd / self.seeds))
         return out
 
     def job_cpu(self, s: dict, n_particles: float | None = None) -> dict[str, float]:

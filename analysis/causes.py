@@ -1,0 +1,180 @@
+"""Why a claim is not reproduced: the cause of every verdict other than "agrees", measured where it can be.
+
+Contract: ``report_rows`` (analysis.report) records a :class:`Finding` per row; ``cause_lines(findings,
+models, settings)`` writes, for each finding that does not agree, its cause in one of three kinds —
+
+* ``reduction``: this run differs from the paper's (rate, wedge, time step, duration, window, particle
+  count); say which and by how much;
+* ``definition``: the quantity is defined or measured differently from the paper's; say how;
+* ``physics``: a real difference in the physics —
+
+and whether the cause is *measured* or a *hypothesis*. The measured part is the accuracy study's
+(reports/accuracy/data/models.json, analysis.accuracy.predict): the bias that the run's reductions
+(rate, wedge, dt, window start, window snapshots, cell size; each measured against the study reference
+at the paper's f_o = 0.01 s-1) predict for the quantity, compared with how far the value lies outside its
+tolerance. Reductions that can carry the value across the edge (|bias| + 2 SE >= the excess) explain it
+(measured); otherwise the table's cause of that row is given, marked a hypothesis unless it is a
+definition that the report itself measures (the viscosity exponent at fixed p). The study was measured
+at H = 12 mm and μ = 0.4: every line says so.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from .verdicts import fmt_number
+
+
+class Finding(NamedTuple):
+    mu: float | str       # the friction coefficient, or "0.4 − 0" for the friction rows
+    key: str              # the row's TOLERANCES key
+    quantity: str         # the row's quantity text
+    verdict: str          # agrees, disagrees, inconclusive, not measured
+    excess: float         # distance beyond the tolerance's edge (analysis.verdicts.assess), the value's units
+    context: dict         # what a cause needs of the row (e.g. the reference ensemble's H)
+
+
+class Cause(NamedTuple):
+    kind: str             # reduction, definition, physics
+    measured: bool        # False: a hypothesis
+    text: str
+
+
+#: per row key: the study quantity whose bias models measure it, and the factor from that quantity's units
+#: to the row's (a callable of the finding's context)
+STUDY_QUANTITY = {
+    "mu_eff": ("mu_eff", lambda c: 1.0),
+    "tau_over_p": ("mu_eff", lambda c: 1.0),
+    # psi = arcsin(mu) in degrees: d psi / d mu = (180/pi) / cos(psi)
+    "psi": ("mu_eff", lambda c: 180.0 / math.pi / math.cos(math.radians(c.get("value", math.nan)))),
+    "nu": ("nu", lambda c: 1.0),
+    "C": ("C", lambda c: 1.0),
+    # a = (R_s − R_c)/R_s / (H/R_s)^(5/2): dR_c moves a by −dR_c / (R_s (H/R_s)^(5/2)) at the reference H
+    "prefactor": ("R_c", lambda c: 1.0 / (c["R_s"] * (c["H"] / c["R_s"]) ** 2.5) if c.get("H") else math.nan),
+    "narrower": ("W", lambda c: math.sqrt(2.0)),   # a difference of two runs: twice the variance
+    "inward": ("R_c", lambda c: math.sqrt(2.0)),
+}
+
+#: the cause of a row that the run's measured reductions do not explain (or that the study cannot measure)
+TABLE = {
+    "nu": Cause("reduction", False, "noise per cell: the range of cell values widens with each cell's scatter; a "
+                "2.5 mm toroidal bin of this run's wedge holds wedge/90° of the paper's particles, averaged over "
+                "fewer snapshots than the paper's 40–60"),
+    "C": Cause("reduction", False, "the rate and the noise per cell: C falls with the inertial number in the band "
+               "(../shared/PHYSICS.md: about 6 at I < 1e-3, 4.5 at I > 1e-2), and a range of cell values widens "
+               "with each cell's scatter"),
+    "g2": Cause("definition", False, "C counts every contact of a particle and grows with its size (3.0 below a "
+                "= 0.75 mm, 8.3 above 1.25 mm); the fabric weights each particle by its volume, and the size "
+                "weighting alone gives ⟨a³C⟩/(⟨a³⟩⟨C⟩) = 1.28 for this size distribution (../shared/PHYSICS.md). "
+                "The paper's 1.1 may count C without rattlers or without the size weighting"),
+    "gamma_dot_c": Cause("definition", False, "ringshear fits the onset of the |τ|/p plateau (definition above); "
+                         "the paper reads γ̇_c off its Fig. 5"),
+    "tau_over_p": Cause("physics", False, "the stress ratio of a μ(I) rheology grows with the inertial number; "
+                        "the band here is at I of order 1e-2, the paper's at about 1e-3"),
+    "psi": Cause("physics", False, "as |τ|/p: ψ = arcsin(|τ|/p)"),
+    "mu_eff": Cause("physics", False, "as |τ|/p: the fit of |τ| against p over the band's cells"),
+    "viscosity": Cause("physics", False, "the paper's ∝ I^-1 is the rate-independent limit (|τ|/p constant); a "
+                       "μ(I) that grows with I makes the exponent less negative than −1"),
+    "viscosity_1var": Cause("definition", True, "the one-variable slope is confounded by p: ln I and ln p are "
+                            "anti-correlated across the band's cells (the correlation is in the joint row); the "
+                            "exponent at fixed p (the joint fit) is the number comparable with the paper's"),
+    "viscosity_p": Cause("physics", False, "the pressure dependence at fixed I; the paper states ∝ p without a fit"),
+    "A": Cause("definition", False, "the paper fits A and B of eq. (2) free; ringshear fits them to the "
+               "seed's angular velocity profile at the surface, in 2.5 mm bins"),
+    "B": Cause("definition", False, "as A"),
+    "AB": Cause("definition", False, "as A, and the median runs over the heights of the fit's usable layers"),
+    "H": Cause("reduction", True, "the fill height is set by the particle count of the configuration (its "
+               "configured H), not measured physics: the paper's 0.037 / 0.039 m is its N = 34518 in a "
+               "quarter ring"),
+    "beta": Cause("physics", False, "the band's centre shifts with H differently from the experiment's law in "
+                  "this geometry, or the band has not reached its steady position within the window"),
+    "alpha": Cause("definition", False, "the paper calls the width \"almost linear\" in H without a fit; the "
+                   "experiment finds W ∝ H^(2/3) (Fenistein et al. 2004), the tolerance is around 1"),
+    "prefactor": Cause("physics", False, "the band's centre follows the 5/2 law with another prefactor in "
+                       "this geometry, or has not reached its steady position within the window"),
+    "agreement": Cause("definition", True, "the paper's figure is its mean relative deviation over 9 heights "
+                       "with one run each; here over the heights whose shift the seeds resolve (named in the "
+                       "row), so the shallow heights, whose expected shift is below the seed scatter, are left out"),
+    "narrower": Cause("physics", False, "the friction effect on the width is smaller than the scatter at this "
+                      "scale"),
+    "inward": Cause("physics", False, "the friction effect on the centre is smaller than the scatter at this "
+                    "scale"),
+}
+
+
+def run_settings(scene: dict, window: tuple[float, float, int], models: dict, bin_size: float | None) -> dict:
+    """The study knobs' values of a run: wedge, dt as t_c,min / dt (t_c,min of the study's material, scaled
+    by sqrt(k_n)), f_o, the window's start in the study's time at its f_o (the strain kept), its snapshots,
+    the cell size and k_n; from the run's scene (simcore Scene as a dict) and window (start, end, n)."""
+    ref = models["reference"]
+    g, sh, num, mat = (scene.get(k, {}) for k in ("geometry", "shear", "numerics", "material"))
+    t_c = ref["dt"] / ref["dt_over_tc"] * math.sqrt(float(ref["settings"]["k_n"]) / float(mat.get("k_n", math.nan)))
+    f_o = float(sh.get("f_o", math.nan))
+    out = {"wedge_angle_deg": float(g.get("wedge_angle_deg", math.nan)), "dt_fraction": t_c / float(num["dt"]),
+           "f_o": f_o, "t_start": window[0] * f_o / float(ref["settings"]["f_o"]),
+           "window_snapshots": float(window[2]), "k_n": float(mat.get("k_n", math.nan))}
+    if bin_size is not None:
+        out["bin_size"] = float(bin_size)
+    return {k: v for k, v in out.items() if math.isfinite(v)}
+
+
+def describe_settings(s: dict) -> str:
+    parts = []
+    if "f_o" in s:
+        parts.append(f"f_o = {s['f_o']:g} s-1")
+    if "wedge_angle_deg" in s:
+        parts.append(f"{s['wedge_angle_deg']:g}° wedge")
+    if "dt_fraction" in s:
+        parts.append(f"dt = t_c,min/{s['dt_fraction']:.3g}")
+    if "window_snapshots" in s:
+        parts.append(f"{s['window_snapshots']:.0f} snapshots")
+    return ", ".join(parts)
+
+
+def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cause, str]:
+    """(cause, the measured line of the study's reductions or ''), for one finding."""
+    from .accuracy.predict import bias_bound
+
+    table = TABLE.get(f.key, Cause("physics", False, "not known"))
+    mapped = STUDY_QUANTITY.get(f.key)
+    if mapped is None or models is None or not settings:
+        return table, ""
+    q, factor_of = mapped
+    b = bias_bound(models, settings).get(q)
+    factor = factor_of(f.context)
+    if b is None or not math.isfinite(factor) or not math.isfinite(b.se):
+        return table, ""
+    bound, signed, se = (abs(factor) * b.bound, factor * b.signed, abs(factor) * b.se)
+    largest = max(b.terms.items(), key=lambda kv: abs(kv[1][0]))[0] if b.terms else "none"
+    line = (f"the run's reductions ({describe_settings(settings)}; the accuracy study's models, measured at "
+            f"H = 12 mm, μ = 0.4) predict |bias| ≤ {fmt_number(bound, 2)} ± {fmt_number(se, 2)} "
+            f"(signed {fmt_number(signed, 2)}; largest: {largest}), against {fmt_number(abs(f.excess), 2)} "
+            "beyond the tolerance")
+    if math.isfinite(f.excess) and bound + 2.0 * se >= abs(f.excess):
+        knobs = ", ".join(k for k, (v, _) in sorted(b.terms.items(), key=lambda kv: -abs(kv[1][0]))
+                          if abs(v) >= 0.1 * b.bound) or largest
+        return Cause("reduction", True, f"the reductions can carry it across the edge ({knobs})"), line
+    return table, line + ": the measured reductions do not explain it"
+
+
+def cause_lines(findings: list[Finding], models: dict | None, settings: dict | None) -> list[str]:
+    """The report's section of causes, one line per finding that does not agree."""
+    todo = [f for f in findings if f.verdict not in ("agrees",)]
+    if not todo:
+        return []
+    out = ["## Why the claims that are not reproduced are not",
+           "", "Every verdict other than *agrees*, with its cause: a **reduction** of this run against the paper's "
+           "(which, and by how much), a **definition** that differs from the paper's (how), or the **physics**; "
+           "*measured* where the accuracy study (reports/accuracy/) or this report measures it, else a "
+           "*hypothesis*." + ("" if models is not None else " (No accuracy-study models were given: every cause "
+                               "is from the table of analysis/causes.py.)"), ""]
+    for f in todo:
+        cause, line = explain(f, models, settings)
+        mu = f"μ = {f.mu:g}" if isinstance(f.mu, float) else f"μ = {f.mu}"
+        status = "measured" if cause.measured else "hypothesis"
+        out.append(f"- {mu}, {f.quantity} ({f.verdict}): **{cause.kind}**, {status}: {cause.text}"
+                   + (f". Measured: {line}." if line else "."))
+    return out + [""]
+
+
+__all__ = ["Cause", "Finding", "STUDY_QUANTITY", "TABLE", "cause_lines", "explain", "run_settings"]

@@ -1,0 +1,83 @@
+"""Rebuild a committed report from its derived data, without rerunning a simulation.
+
+    python -m ringshear_workflow rebuild-report reports/reproduction
+
+Contract: ``rebuild_report(report_dir)`` reads ``<report_dir>/data/``:
+
+- ``ensemble/H<H>_mu<mu>.nc``: the seed ensembles (per-seed values, means, SEs, seed-averaged fields);
+- ``scaling/mu<mu>.nc``: the scaling fits against the measured H;
+- ``benchmarks/<stage>/<job>.tsv``: the jobs' Snakemake benchmark files (the stages' wall times);
+- optionally ``run.json``: the measured cost of the whole run (wall and CPU time, command, load);
+- optionally ``accuracy_models.json`` (else ``reports/accuracy/data/models.json`` beside ``report_dir``'s
+  parent, when present): the accuracy study's models, with which the report measures the causes;
+
+and writes ``<report_dir>/figures/`` (Figs. 2-7: PNG and caption) and ``report.md`` / ``report.html``.
+Fig. 1 draws particles, which are not committed: its committed PNG and caption are kept and shown as
+they are, and the report says that it was not redrawn. Every file is written to a temporary name and
+moved into place, so an interrupted rebuild leaves the previous files whole.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+#: figures a rebuild draws (Fig. 1 needs particle snapshots, which are not committed)
+REDRAWN = ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity", "fig7_scaling")
+SNAPSHOT_FIGURE = "fig1_snapshots"
+
+
+def data_files(report_dir: Path) -> tuple[dict, dict, list[Path]]:
+    """(ensemble id -> path, 'mu<mu>' -> scaling path, benchmark files) of ``report_dir/data``."""
+    data = Path(report_dir) / "data"
+    ensembles = {p.stem: p for p in sorted((data / "ensemble").glob("*.nc"))}
+    scaling = {p.stem: p for p in sorted((data / "scaling").glob("mu*.nc"))}
+    if not ensembles:
+        raise FileNotFoundError(f"{data / 'ensemble'}: no ensemble files (H<H>_mu<mu>.nc); a committed report "
+                                "keeps them in data/ensemble/")
+    if not scaling:
+        raise FileNotFoundError(f"{data / 'scaling'}: no scaling files (mu<mu>.nc)")
+    return ensembles, scaling, sorted((data / "benchmarks").glob("*/*.tsv"))
+
+
+def rebuild_report(report_dir, accuracy_models=None) -> dict:
+    """Rebuild ``report_dir``'s figures 2-7 and report from its ``data/`` (module docstring); returns
+    {"figures": [png paths], "report": md path, "html": html path}."""
+    from .figures import make_figures
+    from .paper_measures import open_output
+    from .report import config_summary_from, write_report
+
+    report_dir = Path(report_dir)
+    ensembles, scaling, benchmarks = data_files(report_dir)
+    record_path = report_dir / "data" / "run.json"
+    run_record = json.loads(record_path.read_text()) if record_path.exists() else None
+    if accuracy_models is None:
+        for cand in (report_dir / "data" / "accuracy_models.json",
+                     report_dir.parent / "accuracy" / "data" / "models.json"):
+            if cand.exists():
+                accuracy_models = cand
+                break
+    figures = report_dir / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=report_dir, prefix=".rebuild-") as tmp:
+        drawn = make_figures(ensembles=ensembles, scaling=scaling, snapshots={}, out_dir=tmp, names=REDRAWN)
+        for paths in drawn.values():
+            for p in paths:
+                if p.suffix != ".pdf":            # PDFs are not kept in committed reports
+                    shutil.move(str(p), figures / p.name)
+    pngs = [figures / f"{SNAPSHOT_FIGURE}.png"] if (figures / f"{SNAPSHOT_FIGURE}.png").exists() else []
+    pngs += [figures / f"{name}.png" for name in REDRAWN]
+    summary = config_summary_from(open_output(next(iter(ensembles.values())), "ensemble"))
+    tmp_md = report_dir / ".report.rebuild.md"
+    md, html = write_report(tmp_md, ensembles, scaling_by_mu={float(k.removeprefix("mu")): v
+                                                             for k, v in scaling.items()},
+                            figure_paths=pngs, config_summary=summary, benchmarks=benchmarks,
+                            accuracy_models=accuracy_models, run_record=run_record)
+    out_md, out_html = report_dir / "report.md", report_dir / "report.html"
+    md.replace(out_md)
+    html.replace(out_html)
+    return {"figures": pngs, "report": out_md, "html": out_html}
+
+
+__all__ = ["REDRAWN", "SNAPSHOT_FIGURE", "data_files", "rebuild_report"]

@@ -1,0 +1,57 @@
+"""Rebuilding a committed report from its data/ alone (python -m ringshear_workflow rebuild-report DIR)."""
+import shutil
+from pathlib import Path
+
+import pytest
+
+from analysis import ensemble as E
+from analysis.paper_measures import open_output
+from analysis.rebuild import REDRAWN, SNAPSHOT_FIGURE
+from ringshear_workflow.__main__ import main
+
+ROOT = Path(__file__).resolve().parents[2]
+COMMITTED = ROOT / "reports" / "default"      # a real run's committed data: 3 seeds per (H, mu)
+
+
+@pytest.fixture(scope="module")
+def rebuilt(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rebuilt") / "default"
+    shutil.copytree(COMMITTED / "data", out / "data")
+    (out / "figures").mkdir()
+    for p in (COMMITTED / "figures").glob(f"{SNAPSHOT_FIGURE}.*"):
+        shutil.copy(p, out / "figures" / p.name)
+    assert main(["rebuild-report", str(out), "--accuracy-models",
+                 str(ROOT / "reports" / "accuracy" / "data" / "models.json")]) == 0
+    return out
+
+
+def test_the_rebuild_draws_every_figure_but_the_particles_and_keeps_fig1(rebuilt):
+    for name in REDRAWN:
+        png = rebuilt / "figures" / f"{name}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (rebuilt / "figures" / f"{name}.rst").exists()
+    assert (rebuilt / "figures" / f"{SNAPSHOT_FIGURE}.png").read_bytes() == \
+        (COMMITTED / "figures" / f"{SNAPSHOT_FIGURE}.png").read_bytes()
+    assert not list(rebuilt.glob(".rebuild-*")) and not list(rebuilt.glob(".report.rebuild*"))
+
+
+def test_the_rebuilt_report_is_the_datas(rebuilt):
+    text = (rebuilt / "report.md").read_text()
+    ens = open_output(rebuilt / "data" / "ensemble" / "H0.03_mu0.4.nc", "ensemble")
+    H = E.stat(ens, "H_measured")
+    assert f"| H measured | 0.039 m | {H.mean:.3g} ± " in text
+    assert "| prepare | 18 |" in text                       # the committed benchmark files: 18 packings
+    # every verdict other than "agrees" of the tables has its cause
+    verdicts = [line.rsplit("|", 2)[-2].strip() for line in text.splitlines()
+                if line.startswith("| ") and line.rstrip().endswith(("agrees |", "disagrees |", "inconclusive |",
+                                                                     "agrees † |", "disagrees † |",
+                                                                     "inconclusive † |"))]
+    causes = [line for line in text.split("## Why the claims")[1].split("## Figures")[0].splitlines()
+              if line.startswith("- μ")]
+    assert len(causes) == sum(not v.startswith("agrees") for v in verdicts) > 0
+    assert (rebuilt / "report.html").read_text().startswith("<!DOCTYPE html>")
+
+
+def test_a_folder_without_data_is_refused_by_name(tmp_path, capsys):
+    assert main(["rebuild-report", str(tmp_path)]) == 2
+    assert "data/ensemble" in capsys.readouterr().err
+    assert main(["rebuild-report", str(tmp_path / "missing")]) == 2
