@@ -1,6 +1,7 @@
 """Rebuild a committed report from its derived data, without rerunning a simulation.
 
     python -m ringshear_workflow rebuild-report reports/reproduction
+    python -m ringshear_workflow collect-report reports/reproduction --from .   # after a run, to commit it
 
 Contract: ``rebuild_report(report_dir)`` reads ``<report_dir>/data/``:
 
@@ -39,6 +40,34 @@ def data_files(report_dir: Path) -> tuple[dict, dict, list[Path]]:
     if not scaling:
         raise FileNotFoundError(f"{data / 'scaling'}: no scaling files (mu<mu>.nc)")
     return ensembles, scaling, sorted((data / "benchmarks").glob("*/*.tsv"))
+
+
+def collect_report_data(workdir, report_dir) -> dict:
+    """Copy a finished run's derived files from ``workdir`` (results/ensemble, results/scaling,
+    results/benchmarks, and Fig. 1's PNG and caption from reports/figures) into ``report_dir``'s data/ and
+    figures/, the layout ``rebuild_report`` reads; the particle snapshots are not copied. Each file is copied
+    to a temporary name and moved into place. Returns {"ensemble": n, "scaling": n, "benchmarks": n}."""
+    workdir, report_dir = Path(workdir), Path(report_dir)
+    res = workdir / "results"
+    plan = {"ensemble": sorted((res / "ensemble").glob("*.nc")), "scaling": sorted((res / "scaling").glob("mu*.nc")),
+            "benchmarks": sorted((res / "benchmarks").glob("*/*.tsv"))}
+    if not plan["ensemble"] or not plan["scaling"]:
+        raise FileNotFoundError(f"{res}: no ensemble or scaling files; run the profile to its report first")
+    for kind, files in plan.items():
+        for src in files:
+            rel = src.relative_to(res / kind)
+            _copy(src, report_dir / "data" / kind / rel)
+    for src in sorted((workdir / "reports" / "figures").glob(f"{SNAPSHOT_FIGURE}.*")):
+        if src.suffix in (".png", ".rst"):
+            _copy(src, report_dir / "figures" / src.name)
+    return {k: len(v) for k, v in plan.items()}
+
+
+def _copy(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(f".{dst.name}.part")
+    shutil.copyfile(src, tmp)
+    tmp.replace(dst)
 
 
 def rebuild_report(report_dir, accuracy_models=None) -> dict:
@@ -80,4 +109,4 @@ def rebuild_report(report_dir, accuracy_models=None) -> dict:
     return {"figures": pngs, "report": out_md, "html": out_html}
 
 
-__all__ = ["REDRAWN", "SNAPSHOT_FIGURE", "data_files", "rebuild_report"]
+__all__ = ["REDRAWN", "SNAPSHOT_FIGURE", "collect_report_data", "data_files", "rebuild_report"]

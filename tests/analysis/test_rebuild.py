@@ -15,11 +15,16 @@ COMMITTED = ROOT / "reports" / "default"      # a real run's committed data: 3 s
 
 @pytest.fixture(scope="module")
 def rebuilt(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rebuilt") / "default"
-    shutil.copytree(COMMITTED / "data", out / "data")
-    (out / "figures").mkdir()
+    """The committed default run laid out as a finished run's working directory, collected into a report
+    folder (collect-report) and rebuilt from it (rebuild-report)."""
+    work, out = tmp_path_factory.mktemp("run"), tmp_path_factory.mktemp("rebuilt") / "default"
+    shutil.copytree(COMMITTED / "data", work / "results")
+    (work / "results" / "particles.nc").write_bytes(b"not copied")   # snapshots stay behind
+    (work / "reports" / "figures").mkdir(parents=True)
     for p in (COMMITTED / "figures").glob(f"{SNAPSHOT_FIGURE}.*"):
-        shutil.copy(p, out / "figures" / p.name)
+        shutil.copy(p, work / "reports" / "figures" / p.name)
+    assert main(["collect-report", str(out), "--from", str(work)]) == 0
+    assert sorted(p.name for p in (out / "data").iterdir()) == ["benchmarks", "ensemble", "scaling"]
     assert main(["rebuild-report", str(out), "--accuracy-models",
                  str(ROOT / "reports" / "accuracy" / "data" / "models.json")]) == 0
     return out
@@ -55,3 +60,5 @@ def test_a_folder_without_data_is_refused_by_name(tmp_path, capsys):
     assert main(["rebuild-report", str(tmp_path)]) == 2
     assert "data/ensemble" in capsys.readouterr().err
     assert main(["rebuild-report", str(tmp_path / "missing")]) == 2
+    assert main(["collect-report", str(tmp_path / "out"), "--from", str(tmp_path)]) == 2
+    assert "results" in capsys.readouterr().err

@@ -1,7 +1,9 @@
 """``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does;
 ``python -m ringshear_workflow plan --tolerance Q=V ...``: the planner (ringshear_workflow.plan);
 ``python -m ringshear_workflow rebuild-report reports/reproduction``: a committed report's figures 2-7 and
-report from its committed data/ (analysis.rebuild), without rerunning a simulation.
+report from its committed data/ (analysis.rebuild), without rerunning a simulation;
+``python -m ringshear_workflow collect-report reports/reproduction --from DIR``: copy a finished run's derived
+files (ensembles, scaling, benchmark files, Fig. 1) into that data/.
 
 Each file is validated alone (not merged over config/config.yaml, as
 ``snakemake --configfile`` would), so a missing ``grid`` is reported. Exit
@@ -77,7 +79,22 @@ def main(argv=None) -> int:
     reb.add_argument("report_dir", type=Path, help="e.g. reports/reproduction")
     reb.add_argument("--accuracy-models", type=Path,
                      help="the accuracy study's models.json (default: reports/accuracy/data/models.json)")
+    col = sub.add_parser("collect-report", help="copy a finished run's derived files into a report's data/")
+    col.add_argument("report_dir", type=Path, help="e.g. reports/reproduction")
+    col.add_argument("--from", dest="workdir", type=Path, default=Path("."),
+                     help="the run's working directory (with results/ and reports/figures/; default: .)")
     args = parser.parse_args(argv)
+    if args.command == "collect-report":
+        from analysis.rebuild import collect_report_data
+
+        try:
+            counts = collect_report_data(args.workdir, args.report_dir)
+        except FileNotFoundError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"copied {counts} into {args.report_dir / 'data'}; rebuild with "
+              f"python -m ringshear_workflow rebuild-report {args.report_dir}")
+        return 0
     if args.command == "rebuild-report":
         return rebuild(args.report_dir, args.accuracy_models)
     ok = True
