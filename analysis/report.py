@@ -184,12 +184,31 @@ def _scaling_rows(scaling, paper, add) -> None:
     ag, n_ag = get("agreement"), int(scaling["n_agreement"]) if "n_agreement" in scaling else 0
     hs = [f"{float(h) * 1e3:.3g}" for h, u in zip(scaling["H"].values, scaling["agreement_resolved"].values,
                                                     strict=True) if u] if "agreement_resolved" in scaling else []
+    ag_se = agreement_se(scaling)
     add("agreement", f"agreement (b): with (H/R_s)^(5/2), paper's definition over the {n_ag} heights whose "
         f"shift exceeds 2 SE (H = {', '.join(hs) or 'none'} mm)", f"{paper['agreement'] * 100:.0f} %",
-        "n/a" if not np.isfinite(ag) else f"{ag * 100:.0f} % (no SE; all heights: "
+        "n/a" if not np.isfinite(ag) else f"{ag * 100:.0f}" + (f" ± {ag_se * 100:.2g}" if np.isfinite(ag_se) else "")
+        + f" % ({src}" + ("" if np.isfinite(ag_se) else "; no SE") + "; all heights: "
         f"{fmt_number(get('agreement_all_heights') * 100, 2)} %)",
         "not measured" if not np.isfinite(ag) else f"{(ag - paper['agreement']) * 100:+.0f} points",
-        ag, math.nan, paper["agreement"], 0)
+        ag, ag_se, paper["agreement"], n_seeds)
+
+
+AGREEMENT_SE_DEFINITION = ("SE of agreement (b): sqrt(sum over its heights of (SE of the shift / expected shift)^2) / "
+                           "n, the SE of a mean of independent heights, each |relative deviation| moving one for one "
+                           "with its shift (delta method; the SE of the shift is that of R_c, across seeds)")
+
+
+def agreement_se(scaling: xr.Dataset) -> float:
+    """The SE of agreement (b) from the per-height SEs of the shift (AGREEMENT_SE_DEFINITION)."""
+    need = ("agreement_resolved", "shift_se", "shift_law")
+    if not all(k in scaling for k in need):
+        return math.nan
+    use = scaling["agreement_resolved"].values.astype(bool)
+    if not use.any():
+        return math.nan
+    rel = scaling["shift_se"].values[use] / scaling["shift_law"].values[use]
+    return float(np.sqrt(np.sum(rel ** 2)) / use.sum())
 
 
 def _table(rows) -> list[str]:
@@ -459,7 +478,8 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
               "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}.",
               "", "Scaling: H is the measured fill height (mean over seeds of the median free-surface height).",
               "", f"Agreement (a), prefactor (analysis/scaling.py): {PREFACTOR_DEFINITION}.",
-              "", f"Agreement (b), the paper's definition (analysis/scaling.py): {AGREEMENT_DEFINITION}.", "",
+              "", f"Agreement (b), the paper's definition (analysis/scaling.py): {AGREEMENT_DEFINITION}; "
+              f"{AGREEMENT_SE_DEFINITION}.", "",
               f"Verdicts ({VERDICT_RULE}); tolerances:", ""]
     lines += [f"- {t}" for t in tolerance_notes()] + [""]
     if all_rows:

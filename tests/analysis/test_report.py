@@ -129,7 +129,15 @@ def test_scaling_rows_beta_and_agreement():
     a_row = next(row for row in rows if row[0].startswith("agreement (a)"))
     assert a_row[2].startswith("1 [95 % CI") and "(n = 3)" in a_row[2] and a_row[5] == "agrees"
     b_row = next(row for row in rows if row[0].startswith("agreement (b)"))
-    assert b_row[2].startswith("100 %") and "H = 20, 30, 40 mm" in b_row[0]
+    assert b_row[2].startswith("100 ± ") and "H = 20, 30, 40 mm" in b_row[0]
+    # its SE: the heights' shift SEs over their expected shifts, in quadrature, over n
+    s = make_scaling(beta=2.5, seeds=(1, 2, 3))
+    s["shift_se"] = s["shift_se"] * 0 + 0.002       # SE of (R_s - R_c)/R_s at every height
+    use = s["agreement_resolved"].values.astype(bool)
+    expect = np.sqrt(np.sum((s["shift_se"].values[use] / s["shift_law"].values[use]) ** 2)) / use.sum()
+    assert R.agreement_se(s) == pytest.approx(expect) and expect > 0
+    b_row = next(row for row in R.report_rows(0.4, None, s) if row[0].startswith("agreement (b)"))
+    assert f"± {expect * 100:.2g} %" in b_row[2]
 
 
 def test_write_report_markdown_and_html(tmp_path):

@@ -273,7 +273,11 @@ def test_band_shape_and_scaling_verdicts_change(ref_bands, scaling):
     s["beta"] = s["beta"] * 0 + 3.5
     assert verdict_of(_rows(0.0, scaling=s), "β of") == "disagrees"
     s["agreement"] = s["agreement"] * 0 + 0.85
+    s["shift_se"] = s["shift_se"] * 0 + 1e-4        # the agreement's SE follows the heights' shift SEs
     assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "agrees"
+    s["shift_se"] = s["shift_se"] * 0 + 0.05
+    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "inconclusive"
+    s["shift_se"] = s["shift_se"] * 0 + 1e-4
     s["agreement"] = s["agreement"] * 0 + 0.5
     assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "disagrees"
     s["prefactor"], s["prefactor_se"] = s["prefactor"] * 0 + 1.05, s["prefactor_se"] * 0 + 0.02
