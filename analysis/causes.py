@@ -8,7 +8,8 @@ models, settings)`` writes, for each finding that does not agree, its cause in o
 * ``definition``: the quantity is defined or measured differently from the paper's; say how;
 * ``physics``: a real difference in the physics —
 
-and whether the cause is *measured* or a *hypothesis*. The measured part is the accuracy study's
+and whether the cause is *measured* or a *hypothesis*; an inconclusive finding is ``unresolved`` (its SE
+keeps it from a verdict), with the reductions' measured bias beside it. The measured part is the accuracy study's
 (reports/accuracy/data/models.json, analysis.accuracy.predict): the bias that the run's reductions
 (rate, wedge, dt, window start, window snapshots, cell size; each measured against the study reference
 at the paper's f_o = 0.01 s-1) predict for the quantity, compared with how far the value lies outside its
@@ -131,11 +132,24 @@ def describe_settings(s: dict) -> str:
     return ", ".join(parts)
 
 
+#: the scene of the accuracy study (config/accuracy.yaml): its models are measured there only
+STUDY_SCENE = "H = 12 mm, μ = 0.4"
+STUDY_MU = 0.4
+UNRESOLVED = Cause("unresolved", True, "the value lies within 2 SE of its tolerance's edge: neither reproduced nor "
+                   "refuted at this number of seeds (the seeds that would resolve it are listed above)")
+
+
 def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cause, str]:
-    """(cause, the measured line of the study's reductions or ''), for one finding."""
+    """(cause, the measured line of the study's reductions or ''), for one finding: an inconclusive one is
+    unresolved (its SE, not a cause, keeps it from a verdict); a disagreeing one gets the reductions'
+    measured bias when the study measures its quantity, and the table's cause when they do not explain it.
+    The study's models are measured at STUDY_SCENE: applied to another μ, an explanation by them is a
+    hypothesis, not a measurement."""
     from .accuracy.predict import bias_bound
 
     table = TABLE.get(f.key, Cause("physics", False, "not known"))
+    if f.verdict == "inconclusive":
+        table = UNRESOLVED
     mapped = STUDY_QUANTITY.get(f.key)
     if mapped is None or models is None or not settings:
         return table, ""
@@ -147,13 +161,17 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     bound, signed, se = (abs(factor) * b.bound, factor * b.signed, abs(factor) * b.se)
     largest = max(b.terms.items(), key=lambda kv: abs(kv[1][0]))[0] if b.terms else "none"
     line = (f"the run's reductions ({describe_settings(settings)}; the accuracy study's models, measured at "
-            f"H = 12 mm, μ = 0.4) predict |bias| ≤ {fmt_number(bound, 2)} ± {fmt_number(se, 2)} "
+            f"{STUDY_SCENE}) predict |bias| ≤ {fmt_number(bound, 2)} ± {fmt_number(se, 2)} "
             f"(signed {fmt_number(signed, 2)}; largest: {largest}), against {fmt_number(abs(f.excess), 2)} "
             "beyond the tolerance")
+    if f.verdict == "inconclusive":
+        return table, line
+    same_scene = isinstance(f.mu, float) and f.mu == STUDY_MU
     if math.isfinite(f.excess) and bound + 2.0 * se >= abs(f.excess):
         knobs = ", ".join(k for k, (v, _) in sorted(b.terms.items(), key=lambda kv: -abs(kv[1][0]))
                           if abs(v) >= 0.1 * b.bound) or largest
-        return Cause("reduction", True, f"the reductions can carry it across the edge ({knobs})"), line
+        where = "" if same_scene else f" if their effect at {STUDY_SCENE} holds here"
+        return Cause("reduction", same_scene, f"the reductions can carry it across the edge ({knobs}){where}"), line
     return table, line + ": the measured reductions do not explain it"
 
 
@@ -163,16 +181,18 @@ def cause_lines(findings: list[Finding], models: dict | None, settings: dict | N
     if not todo:
         return []
     out = ["## Why the claims that are not reproduced are not",
-           "", "Every verdict other than *agrees*, with its cause: a **reduction** of this run against the paper's "
-           "(which, and by how much), a **definition** that differs from the paper's (how), or the **physics**; "
-           "*measured* where the accuracy study (reports/accuracy/) or this report measures it, else a "
-           "*hypothesis*." + ("" if models is not None else " (No accuracy-study models were given: every cause "
-                               "is from the table of analysis/causes.py.)"), ""]
+           "", "Every verdict other than *agrees*. A disagreeing one gets its cause: a **reduction** of this run "
+           "against the paper's (which, and by how much), a **definition** that differs from the paper's (how), "
+           "or the **physics**; *measured* where the accuracy study (reports/accuracy/) or this report measures "
+           "it, else a *hypothesis*. An inconclusive one is **unresolved**: its across-seed SE, not a cause, "
+           "keeps it from a verdict; the reductions' measured bias is given beside it."
+           + ("" if models is not None else " (No accuracy-study models were given: every cause is from the "
+                                             "table of analysis/causes.py.)"), ""]
     for f in todo:
         cause, line = explain(f, models, settings)
         mu = f"μ = {f.mu:g}" if isinstance(f.mu, float) else f"μ = {f.mu}"
-        status = "measured" if cause.measured else "hypothesis"
-        out.append(f"- {mu}, {f.quantity} ({f.verdict}): **{cause.kind}**, {status}: {cause.text}"
+        status = "" if cause is UNRESOLVED else (", measured" if cause.measured else ", hypothesis")
+        out.append(f"- {mu}, {f.quantity} ({f.verdict}): **{cause.kind}**{status}: {cause.text}"
                    + (f". Measured: {line}." if line else "."))
     return out + [""]
 

@@ -54,3 +54,10 @@ def test_run_settings_translate_the_scene_into_the_studys_knobs():
     softer = run_settings(dict(scene, material={"k_n": 25.0}), (2.0, 4.0, 21), MODELS, None)
     assert softer["dt_fraction"] == pytest.approx(20.0) and "bin_size" not in softer   # t_c grows as 1/sqrt(k_n)
     assert not math.isnan(softer["f_o"])
+
+
+def test_an_inconclusive_claim_is_unresolved_and_another_mus_explanation_a_hypothesis():
+    cause, line = explain(Finding(0.4, "C", "C range", "inconclusive", 0.05, {}), MODELS, {"f_o": 0.1})
+    assert cause.kind == "unresolved" and "0.09" in line
+    cause, _ = explain(Finding(0.0, "C", "C range", "disagrees", 0.05, {}), MODELS, {"f_o": 0.1})
+    assert cause.kind == "reduction" and not cause.measured and "μ = 0.4" in cause.text
