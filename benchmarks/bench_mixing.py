@@ -1,6 +1,7 @@
 """Does the step slow down as the shear band mixes the particles' memory order?
 
 Usage:  .venv/bin/python benchmarks/bench_mixing.py [--turns 0.3] [--steps 1000] [--repeats 5] [--threads 1]
+                                                     [--continue-turns 0.1]
 
 Prepares (once, cached under benchmarks/results/) a settled 30-degree wedge of the reproduction campaign's
 deepest reference height (H = 0.038 m, R_i = 0.016 m: about 14 000 mobile particles plus the glued ones,
@@ -13,7 +14,10 @@ of the outer wall (0.3 turns = 3 s: the band has mixed; cached too), and times t
   reordering at neighbour-list rebuilds would give).
 
 The three are timed in turns (fresh, sheared, re-sorted, fresh, ...) so that a drift of the machine's speed
-falls on all of them; medians over the repeats, and the ratios to fresh. Each timing starts a new Simulator
+falls on all of them; medians over the repeats, and the ratios to fresh. The timings run with the engine's
+reordering off (numerics.reorder_every = 0), so each state keeps the order it is given. ``--continue-turns``
+then shears the mixed state further with the reordering off and on (its default: every 20 rebuilds) and
+compares the wall times: what the reordering buys a run. Each timing starts a new Simulator
 (its contact springs start at zero), the same for all three. The load average is printed beside them.
 """
 from __future__ import annotations
@@ -36,7 +40,7 @@ from simcore.step import Simulator, State  # noqa: E402
 SCENE = {"name": "bench_mixing_wedge30", "filling": {"fill_height": 0.038, "seed": 1},
          "geometry": {"R_i": 0.016, "wedge_angle_deg": 30.0}, "material": {"mu": 0.4},
          "preparation": {"max_time": 0.6, "dt_factor": 1.0, "skin": 0.35},
-         "shear": {"f_o": 0.1}, "numerics": {"dt": 2.0e-5}}
+         "shear": {"f_o": 0.1}, "numerics": {"dt": 2.0e-5, "reorder_every": 0}}   # timings: the order as given
 
 
 def packing() -> Path:
@@ -98,12 +102,37 @@ def time_once(scene, state: State, steps: int, threads: int) -> float:
     return steps * state.n / (time.perf_counter() - t0)
 
 
+def continued_runs(state: State, turns: float, threads: int) -> dict:
+    """Wall seconds of shearing ``state`` (the mixed band) ``turns`` further, without and with the engine's
+    reordering at rebuilds (numerics.reorder_every = 0 and its default), in turns, the same steps."""
+    from simcore.neighbours import remap_half_list
+
+    # compile (or load from numba's cache) the renaming before any timing
+    remap_half_list(np.array([0, 1, 1]), np.array([1]), np.array([0], np.int8), np.zeros((1, 3)), np.array([1, 0]),
+                    0.5)
+    out = {}
+    for label, every in (("reorder on (default)", None), ("reorder off", 0)):
+        num = dict(SCENE["numerics"])
+        if every is None:
+            num.pop("reorder_every")
+        scene = load_scene({**SCENE, "numerics": num})
+        sim = Simulator(scene, copy_state(state), threads=threads)
+        steps = int(round(turns / scene.shear.f_o / scene.numerics.dt))
+        t0 = time.perf_counter()
+        sim.run(steps)
+        out[label] = (time.perf_counter() - t0, steps * state.n, sim.rebuilds, scene.numerics.reorder_every)
+    return out
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--turns", type=float, default=0.3, help="turns of the outer wall before timing")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--continue-turns", type=float, default=0.0,
+                    help="also shear the mixed state this many turns further with and without the engine's "
+                         "reordering, and compare the wall times")
     args = ap.parse_args(argv)
     fresh, _ = load_packing(packing())
     sheared = sheared_state(copy_state(fresh), args.turns, threads=2)
@@ -124,6 +153,15 @@ def main(argv=None) -> None:
     for name, r in rates.items():
         m = float(np.median(r))
         print(f"{name:<20} {m:>17.4g} {1e9 / m:>21.1f} {m / base:>9.3f}")
+    if args.continue_turns > 0:
+        load0 = os.getloadavg()[0]
+        res = continued_runs(sheared, args.continue_turns, args.threads)
+        print(f"\nthe mixed state sheared {args.continue_turns:g} turns further ({args.threads} thread(s), "
+              f"load average {load0:.2f} -> {os.getloadavg()[0]:.2f})")
+        off = res["reorder off"][0]
+        for label, (wall, psteps, rebuilds, every) in sorted(res.items(), reverse=True):
+            print(f"{label:<22} every {every:>3} rebuilds: {wall:7.1f} s, {psteps / wall:.4g} particle-steps/s, "
+                  f"{rebuilds} rebuilds, {off / wall:.3f}x of off")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ Cost O(N): each particle looks at the (2 REACH + 1)^3 cells around it (cell edge
 the largest possible cut-off 2 a_max + skin, divided by REACH), so any size ratio is handled.
 
 ``transfer_history`` carries the tangential springs of pairs (i, j, shift) that
-persist from the old list to the new one (rotating the owner's frame if it was wrapped).
+persist from the old list to the new one (rotating the owner's frame if it was wrapped);
+``remap_half_list`` renames the particles of a list (the memory reordering of simcore.step).
 """
 import math
 
@@ -251,6 +252,69 @@ def transfer_history(old_start, old_nbr, old_shift, old_spring, new_start, new_n
                 new_spring[e, 1] = y
                 new_spring[e, 2] = old_spring[e_old, 2]
     return new_spring
+
+
+@njit(cache=True)
+def remap_half_list(start, nbr, shift, spring, inv, theta):
+    """The half list (start, nbr, shift, spring) with particle k renamed inv[k] (a permutation), as a half list
+    again: an entry (i, j, s, xi) becomes (inv i, inv j, s, xi) when inv i < inv j, else (inv j, inv i, -s,
+    -R(-s theta) xi), the same contact seen from its other partner (d = x_i - R(s theta) x_j turns into
+    -R(-s theta) d, and the spring with it); rows sorted by (j, shift) as transfer_history needs.
+    ``spring`` may have no rows (no friction): the result then has none either."""
+    n = start.shape[0] - 1
+    m = nbr.shape[0]
+    with_spring = spring.shape[0] == m and m > 0
+    owner = np.empty(m, np.int64)
+    partner = np.empty(m, np.int64)
+    sh = np.empty(m, np.int8)
+    sp = np.zeros((m if with_spring else 0, 3))
+    for i in range(n):
+        for e in range(start[i], start[i + 1]):
+            a, b = inv[i], inv[nbr[e]]
+            if a < b:
+                owner[e], partner[e], sh[e] = a, b, shift[e]
+                if with_spring:
+                    sp[e, 0], sp[e, 1], sp[e, 2] = spring[e, 0], spring[e, 1], spring[e, 2]
+            else:
+                owner[e], partner[e], sh[e] = b, a, -shift[e]
+                if with_spring:
+                    x, y = spring[e, 0], spring[e, 1]
+                    if shift[e] != 0:
+                        x, y = rotate_z(x, y, math.cos(theta), -math.sin(theta) * shift[e])
+                    sp[e, 0], sp[e, 1], sp[e, 2] = -x, -y, -spring[e, 2]
+    counts = np.zeros(n + 1, np.int64)
+    for e in range(m):
+        counts[owner[e] + 1] += 1
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    fill = counts[:-1].copy()
+    new_nbr = np.empty(m, np.int64)
+    new_shift = np.empty(m, np.int8)
+    new_spring = np.zeros((m if with_spring else 0, 3))
+    for e in range(m):
+        f = fill[owner[e]]
+        fill[owner[e]] += 1
+        new_nbr[f], new_shift[f] = partner[e], sh[e]
+        if with_spring:
+            new_spring[f, 0], new_spring[f, 1], new_spring[f, 2] = sp[e, 0], sp[e, 1], sp[e, 2]
+    for i in range(n):   # insertion sort of each (short) row by (j, shift)
+        lo_e, hi_e = counts[i], counts[i + 1]
+        for e in range(lo_e + 1, hi_e):
+            jv, sv = new_nbr[e], new_shift[e]
+            s0 = s1 = s2 = 0.0
+            if with_spring:
+                s0, s1, s2 = new_spring[e, 0], new_spring[e, 1], new_spring[e, 2]
+            f = e - 1
+            while f >= lo_e and (new_nbr[f] > jv or (new_nbr[f] == jv and new_shift[f] > sv)):
+                new_nbr[f + 1], new_shift[f + 1] = new_nbr[f], new_shift[f]
+                if with_spring:
+                    new_spring[f + 1, 0], new_spring[f + 1, 1], new_spring[f + 1, 2] = \
+                        new_spring[f, 0], new_spring[f, 1], new_spring[f, 2]
+                f -= 1
+            new_nbr[f + 1], new_shift[f + 1] = jv, sv
+            if with_spring:
+                new_spring[f + 1, 0], new_spring[f + 1, 1], new_spring[f + 1, 2] = s0, s1, s2
+    return counts, new_nbr, new_shift, new_spring
 
 
 @njit(cache=True)

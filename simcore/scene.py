@@ -168,6 +168,8 @@ class Numerics:
     allow_unstable_dt: bool
     skin: float
     threads: int
+    reorder_every: int
+    reorder_min_mobile: int
 
 
 @dataclasses.dataclass(frozen=True)

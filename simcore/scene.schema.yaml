@@ -89,3 +89,5 @@ properties:
       allow_unstable_dt: {type: boolean, default: false, description: "run even if dt exceeds dt_max_fraction * t_c,min"}
       skin: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.3, description: "Verlet skin in units of the largest radius, 1"}
       threads: {type: integer, minimum: 1, maximum: 1024, default: 1}
+      reorder_every: {type: integer, minimum: 0, maximum: 100000, default: 20, description: "every this many neighbour-list rebuilds the mobile particles are sorted by cell again (memory order follows the flow; outputs stay in particle-id order); 0 = never, 1"}
+      reorder_min_mobile: {type: integer, minimum: 0, maximum: 100000000, default: 4096, description: "reorder only scenes with at least this many mobile particles (smaller ones fit in cache: the order costs nothing), 1"}

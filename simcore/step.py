@@ -10,7 +10,11 @@ Contract:
 - ``Simulator(scene, state, kernel_spec)`` advances the state: ``run(n_steps)``
   handles neighbour-list rebuilds, wedge wrapping, the NaN/escape guard (typed
   :class:`Status` codes from the kernel become :class:`SimulationError`), and
-  energy bookkeeping.
+  energy bookkeeping. Every ``numerics.reorder_every`` rebuilds (scenes of at least
+  ``reorder_min_mobile`` mobile particles) it re-sorts the mobile particles by cell, so
+  memory order follows the flow as the shear band mixes it; ``ids`` maps memory slots to
+  particle ids, ``snapshot_record`` is in id order and a checkpoint carries ``ids``, so a
+  resumed run restores the memory order and stays bitwise.
 """
 from __future__ import annotations
 
@@ -247,6 +251,9 @@ class Simulator:
         self.spring = np.zeros((0, 3))
         self.wall_spring = np.zeros((state.n_mobile if eff.friction else 0, 3, 3))
         self.pos_built = state.pos.copy()
+        # memory slot -> particle id: rebuild() re-sorts the mobile particles by cell every
+        # numerics.reorder_every rebuilds (scenes of >= reorder_min_mobile), the outputs are written in id order
+        self.ids = np.arange(n, dtype=np.int64)
         self.step_count = 0
         # time = time_origin + step_count * dt, one multiplication: not a sum of steps, whose rounding
         # would depend on how the run was split into calls
@@ -287,10 +294,49 @@ class Simulator:
         state.glued_turns[glued_moved] += turns[moved[moved >= state.n_mobile]]
         return turns
 
+    def reorder_due(self) -> bool:
+        """Whether this rebuild re-sorts the mobile particles by cell (numerics.reorder_every,
+        reorder_min_mobile; never the first build: the packing is written sorted)."""
+        num = self.scene.numerics
+        return (num.reorder_every > 0 and self.state.n_mobile >= max(num.reorder_min_mobile, 2)
+                and self.rebuilds > 0 and self.rebuilds % num.reorder_every == 0)
+
+    def _reorder(self, turns: np.ndarray) -> np.ndarray:
+        """Sort the mobile particles by cell (simcore.prepare.spatial_order's rule, cells of one largest
+        diameter): every per-particle array, the old neighbour list (renamed, simcore.neighbours.remap_half_list)
+        and ``turns`` follow; the glued particles keep their slots. Returns the permuted turns."""
+        from simcore.neighbours import remap_half_list
+        from simcore.prepare import spatial_order
+
+        state, nm = self.state, self.state.n_mobile
+        order = spatial_order(state.pos[:nm], 2.0 * self.scene.material.radius_max)
+        perm = np.concatenate([order, np.arange(nm, state.n)])   # new slot k holds old slot perm[k]
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(state.n)
+        for name in ("pos", "vel", "radius", "mass", "glued"):
+            setattr(state, name, getattr(state, name)[perm])
+        if state.spin.shape[0] == state.n:
+            state.spin = state.spin[perm]
+        self.force = self.force[perm]
+        if self.torque.shape[0] == state.n:
+            self.torque = self.torque[perm]
+        self.inv_mass = self.inv_mass[perm]
+        if self.inv_inertia.shape[0] == state.n:
+            self.inv_inertia = self.inv_inertia[perm]
+        if self.wall_spring.shape[0] == nm:
+            self.wall_spring = self.wall_spring[order]
+        self.ids = self.ids[perm]
+        if self.spec.effects.friction:   # the old list only carries springs into the new one
+            self.start, self.nbr, self.shift, self.spring = remap_half_list(
+                self.start, self.nbr, self.shift, self.spring, inv, self.scene.geometry.wedge_angle)
+        return turns[perm]
+
     def rebuild(self) -> None:
         from simcore.neighbours import build_verlet, transfer_history
 
         turns = self._wrap()
+        if self.reorder_due():
+            turns = self._reorder(turns)
         state = self.state
         start, nbr, shift = build_verlet(state.pos, state.radius, state.n_mobile, self.skin,
                                          self.scene.geometry.wedge_angle, self.spec.periodic)
@@ -419,14 +465,21 @@ class Simulator:
         mom_f = np.zeros((n if self.spec.effects.friction else 0, 9))
         self.kernels.measure(state.pos, state.radius, state.n_mobile, self.contacts(), self.P, cp, cw, fabric, mom_n,
                              mom_f)
-        rec = {"time": state.time, "position": state.pos.copy(), "velocity": state.vel.copy(), "contacts_particle": cp,
-               "contacts_wall": cw, "fabric": fabric, "stress_moment_normal": mom_n,
+        rec = {"time": state.time, "position": self.in_id_order(state.pos), "velocity": self.in_id_order(state.vel),
+               "contacts_particle": self.in_id_order(cp), "contacts_wall": self.in_id_order(cw),
+               "fabric": self.in_id_order(fabric), "stress_moment_normal": self.in_id_order(mom_n),
                "overlap_max": self.overlap_max}
         if self.spec.effects.rotation:
-            rec["spin"] = state.spin.copy()
+            rec["spin"] = self.in_id_order(state.spin)
         if self.spec.effects.friction:
-            rec["stress_moment"] = mom_f
+            rec["stress_moment"] = self.in_id_order(mom_f)
         return rec
+
+    def in_id_order(self, a: np.ndarray) -> np.ndarray:
+        """A copy of per-particle array ``a`` (memory order) with row k the particle of id k."""
+        out = np.empty_like(a)
+        out[self.ids] = a
+        return out
 
     # --- checkpoints ----------------------------------------------------------------------
     def checkpoint_arrays(self) -> dict:
@@ -438,10 +491,23 @@ class Simulator:
                 "shift": self.shift, "spring": self.spring, "wall_spring": self.wall_spring,
                 "pos_built": self.pos_built, "step_count": np.array(self.step_count),
                 "time_origin": np.array(self.time_origin),
-                "rebuilds": np.array(self.rebuilds)}
+                "rebuilds": np.array(self.rebuilds), "ids": self.ids}
 
     def restore(self, arrays: dict) -> None:
+        """Continue from ``checkpoint_arrays`` on a Simulator made from the same packing (id order): the
+        memory order of the checkpoint is restored with its ``ids``, so a resumed run is bitwise the same."""
         state = self.state
+        if "ids" in arrays:
+            ids = np.array(arrays["ids"], dtype=np.int64)
+            back = np.empty_like(ids)
+            back[self.ids] = np.arange(state.n)        # particle id -> its slot now
+            slot = back[ids]                           # the checkpoint's slot k holds what is in slot[k] now
+            for name in ("radius", "mass", "glued"):
+                setattr(state, name, getattr(state, name)[slot])
+            self.inv_mass = self.inv_mass[slot]
+            if self.inv_inertia.shape[0] == state.n:
+                self.inv_inertia = self.inv_inertia[slot]
+            self.ids = ids
         for name in ("pos", "vel", "spin", "glued_ref", "glued_turns"):
             setattr(state, name, np.array(arrays[name]))
         state.time = float(arrays["time"])

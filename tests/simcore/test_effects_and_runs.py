@@ -234,3 +234,65 @@ def test_damaged_partial_file_is_not_resumed_but_rerun(tiny_packing, tmp_path):
     ref = tmp_path / "ref2.nc"
     run_shear(sc, tiny_packing, ref, log=lambda *_: None)
     assert_same_variables(ref, out)
+
+
+REORDER = {"reorder_every": 1, "reorder_min_mobile": 0}   # re-sort at every rebuild, whatever the size
+
+
+def test_reordering_keeps_the_physics_and_writes_in_id_order(tiny_packing):
+    """Re-sorting the memory by cell at rebuilds changes only the order of floating-point sums: the
+    snapshots (in particle-id order) agree with an unsorted run to rounding, springs carried across."""
+    from simcore.prepare import load_packing
+    from simcore.step import Simulator
+
+    runs = {}
+    for label, num in (("plain", {"reorder_every": 0}), ("sorted", REORDER)):
+        sc = tiny(numerics=num)
+        state, _ = load_packing(tiny_packing)
+        sim = Simulator(sc, state)
+        sim.run(1500)           # about 0.004 s of shearing at f_o = 0.5 s-1: several rebuilds
+        runs[label] = (sim, sim.snapshot_record())
+    sim, rec = runs["sorted"]
+    assert sim.rebuilds > 2 and not np.array_equal(sim.ids, np.arange(sim.state.n))   # it did re-sort
+    assert np.array_equal(np.sort(sim.ids), np.arange(sim.state.n))
+    plain = runs["plain"][1]
+    np.testing.assert_allclose(rec["position"], plain["position"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rec["velocity"], plain["velocity"], rtol=0, atol=1e-6)
+    assert np.array_equal(rec["contacts_particle"], plain["contacts_particle"])
+    np.testing.assert_allclose(rec["stress_moment"], plain["stress_moment"], rtol=1e-6, atol=1e-12)
+    # without the springs carried through the renaming the tangential forces would restart from zero
+    assert runs["plain"][0].n_contacts == sim.n_contacts > 100
+
+
+def test_a_reordering_run_resumes_from_checkpoint_bitwise(tiny_packing, tmp_path):
+    sc = tiny(numerics=REORDER)
+    ref = tmp_path / "ref.nc"
+    run_shear(sc, tiny_packing, ref, log=lambda *_: None)
+    out = tmp_path / "resumed.nc"
+    with pytest.raises(KeyboardInterrupt):
+        run_shear(sc, tiny_packing, out, log=lambda *_: None, stop_after_steps=3000)
+    run_shear(sc, tiny_packing, out, log=lambda *_: None)
+    assert assert_same_variables(ref, out)["resumed"] == 1
+
+
+def test_remap_half_list_renames_and_flips_the_spring_to_the_other_partner():
+    from simcore.neighbours import remap_half_list
+
+    theta = np.pi / 6
+    # particles 0, 1, 2; entries (0 -> 1, shift 0) and (1 -> 2, shift +1), each with a spring
+    start, nbr, shift = np.array([0, 1, 2, 2]), np.array([1, 2]), np.array([0, 1], np.int8)
+    spring = np.array([[1.0, 2.0, 3.0], [1.0, 0.0, 0.5]])
+    inv = np.array([2, 0, 1])          # particle 0 becomes 2, 1 becomes 0, 2 becomes 1
+    s2, n2, sh2, sp2 = remap_half_list(start, nbr, shift, spring, inv, theta)
+    # (0 -> 1) became (2, 0): owner 0 now, the spring negated; (1 -> 2, +1) became (0 -> 1, +1), unchanged
+    assert list(s2) == [0, 2, 2, 2] and list(n2) == [1, 2] and list(sh2) == [1, 0]
+    np.testing.assert_allclose(sp2[0], [1.0, 0.0, 0.5])
+    np.testing.assert_allclose(sp2[1], [-1.0, -2.0, -3.0])
+    # a flipped entry across the seam: its spring is rotated by -shift theta and negated
+    s3, n3, sh3, sp3 = remap_half_list(np.array([0, 1, 1]), np.array([1]), np.array([1], np.int8),
+                                       np.array([[1.0, 0.0, 0.0]]), np.array([1, 0]), theta)
+    assert list(n3) == [1] and list(sh3) == [-1]
+    np.testing.assert_allclose(sp3[0], [-np.cos(theta), np.sin(theta), -0.0], atol=1e-15)
+    # renaming back gives the list again
+    back = remap_half_list(s3, n3, sh3, sp3, np.array([1, 0]), theta)
+    np.testing.assert_allclose(back[3], [[1.0, 0.0, 0.0]], atol=1e-15)
