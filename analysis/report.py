@@ -516,7 +516,8 @@ def _run_settings(ds: xr.Dataset | None, models: dict | None) -> dict | None:
         return None
     window = (float(ds.attrs.get("window_start", math.nan)), float(ds.attrs.get("window_end", math.nan)),
               int(ds.attrs.get("n_snapshots", 0)))
-    r = E.fields_view(ds)["r"].values if "r" in E.fields_view(ds).coords else np.array([])
+    fields = E.fields_view(ds)
+    r = fields["r"].values if "r" in fields.coords else np.array([])
     return run_settings(scene_of(ds), window, models, float(np.median(np.diff(r))) if r.size > 1 else None)
 
 

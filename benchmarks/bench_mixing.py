@@ -8,7 +8,7 @@ deepest reference height (H = 0.038 m, R_i = 0.016 m: about 14 000 mobile partic
 about 3 MB of particle data: more than this machine's L2 cache), shears it at f_o = 0.1 s-1 for ``--turns``
 of the outer wall (0.3 turns = 3 s: the band has mixed; cached too), and times the step (mu = 0.4) on
 
-- ``fresh``: the packing as prepared (mobile particles sorted by cell, simcore.prepare.spatial_order);
+- ``fresh``: the packing as prepared (mobile particles sorted by cell, simcore.neighbours.spatial_order);
 - ``sheared``: the sheared state in the order the run keeps (particle id order = the prepared order);
 - ``sheared, re-sorted``: the sheared state with its mobile particles sorted by cell again (what a
   reordering at neighbour-list rebuilds would give).
@@ -33,7 +33,9 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 
-from simcore.prepare import load_packing, prepare_packing, spatial_order  # noqa: E402
+from bench_engine import packing  # noqa: E402  (prepares once, cached under benchmarks/results/)
+from simcore.neighbours import spatial_order  # noqa: E402
+from simcore.prepare import load_packing  # noqa: E402
 from simcore.scene import load_scene  # noqa: E402
 from simcore.step import Simulator, State  # noqa: E402
 
@@ -41,16 +43,6 @@ SCENE = {"name": "bench_mixing_wedge30", "filling": {"fill_height": 0.038, "seed
          "geometry": {"R_i": 0.016, "wedge_angle_deg": 30.0}, "material": {"mu": 0.4},
          "preparation": {"max_time": 0.6, "dt_factor": 1.0, "skin": 0.35},
          "shear": {"f_o": 0.1}, "numerics": {"dt": 2.0e-5, "reorder_every": 0}}   # timings: the order as given
-
-
-def packing() -> Path:
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / f"packing_{SCENE['name']}.nc"
-    if not path.exists():
-        t0 = time.perf_counter()
-        prepare_packing(load_scene(SCENE), path, log=lambda m: print("  " + m, flush=True))
-        print(f"  prepared {path.name} in {time.perf_counter() - t0:.0f} s", flush=True)
-    return path
 
 
 def sheared_state(state: State, turns: float, threads: int) -> State:
@@ -134,7 +126,7 @@ def main(argv=None) -> None:
                     help="also shear the mixed state this many turns further with and without the engine's "
                          "reordering, and compare the wall times")
     args = ap.parse_args(argv)
-    fresh, _ = load_packing(packing())
+    fresh, _ = load_packing(packing(SCENE))
     sheared = sheared_state(copy_state(fresh), args.turns, threads=2)
     scene = load_scene(SCENE)
     cases = {"fresh": fresh, "sheared": sheared,

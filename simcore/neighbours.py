@@ -254,6 +254,15 @@ def transfer_history(old_start, old_nbr, old_shift, old_spring, new_start, new_n
     return new_spring
 
 
+def spatial_order(pos: np.ndarray, cell: float) -> np.ndarray:
+    """Permutation that sorts points by cell (z slowest): neighbours sit close in memory (the prepared
+    packing's order, and the reordering of simcore.step at rebuilds)."""
+    if len(pos) == 0:
+        return np.zeros(0, np.int64)
+    c = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
+    return np.lexsort((c[:, 0], c[:, 1], c[:, 2]))
+
+
 @njit(cache=True)
 def remap_half_list(start, nbr, shift, spring, inv, theta):
     """The half list (start, nbr, shift, spring) with particle k renamed inv[k] (a permutation), as a half list

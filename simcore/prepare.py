@@ -32,6 +32,7 @@ import numpy as np
 
 from simcore import ncio
 from simcore.geometry import wedge_volume
+from simcore.neighbours import spatial_order
 from simcore.scene import Scene, particle_mass, steps_for
 from simcore.step import Simulator, State
 
@@ -222,14 +223,6 @@ def measure_fill_height(pos, radius, scene: Scene) -> tuple[float, float]:
     z_a, z_b, n_a, n_b = z[k - 1], z[k], nu[k - 1], nu[k]
     H = z_a + (0.5 * bulk - n_a) * (z_b - z_a) / (n_b - n_a) if n_b != n_a else z_b
     return float(H), bulk
-
-
-def spatial_order(pos: np.ndarray, cell: float) -> np.ndarray:
-    """Permutation that sorts points by cell (z slowest): neighbours sit close in memory."""
-    if len(pos) == 0:
-        return np.zeros(0, np.int64)
-    c = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
-    return np.lexsort((c[:, 0], c[:, 1], c[:, 2]))
 
 
 def initial_state(scene: Scene) -> tuple[State, float]:

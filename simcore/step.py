@@ -302,34 +302,38 @@ class Simulator:
                 and self.rebuilds > 0 and self.rebuilds % num.reorder_every == 0)
 
     def _reorder(self, turns: np.ndarray) -> np.ndarray:
-        """Sort the mobile particles by cell (simcore.prepare.spatial_order's rule, cells of one largest
+        """Sort the mobile particles by cell (simcore.neighbours.spatial_order, cells of one largest
         diameter): every per-particle array, the old neighbour list (renamed, simcore.neighbours.remap_half_list)
         and ``turns`` follow; the glued particles keep their slots. Returns the permuted turns."""
-        from simcore.neighbours import remap_half_list
-        from simcore.prepare import spatial_order
+        from simcore.neighbours import remap_half_list, spatial_order
 
         state, nm = self.state, self.state.n_mobile
         order = spatial_order(state.pos[:nm], 2.0 * self.scene.material.radius_max)
         perm = np.concatenate([order, np.arange(nm, state.n)])   # new slot k holds old slot perm[k]
         inv = np.empty_like(perm)
         inv[perm] = np.arange(state.n)
-        for name in ("pos", "vel", "radius", "mass", "glued"):
-            setattr(state, name, getattr(state, name)[perm])
+        self._permute_fixed(perm)
+        state.pos, state.vel, self.force = state.pos[perm], state.vel[perm], self.force[perm]
         if state.spin.shape[0] == state.n:
             state.spin = state.spin[perm]
-        self.force = self.force[perm]
         if self.torque.shape[0] == state.n:
             self.torque = self.torque[perm]
-        self.inv_mass = self.inv_mass[perm]
-        if self.inv_inertia.shape[0] == state.n:
-            self.inv_inertia = self.inv_inertia[perm]
         if self.wall_spring.shape[0] == nm:
             self.wall_spring = self.wall_spring[order]
-        self.ids = self.ids[perm]
         if self.spec.effects.friction:   # the old list only carries springs into the new one
             self.start, self.nbr, self.shift, self.spring = remap_half_list(
                 self.start, self.nbr, self.shift, self.spring, inv, self.scene.geometry.wedge_angle)
         return turns[perm]
+
+    def _permute_fixed(self, perm: np.ndarray) -> None:
+        """Slot k takes what slot perm[k] held, for the arrays that do not change in a step (radius, mass,
+        group, inverse mass and inertia) and the slot -> id map; the reordering and a restore share it."""
+        state = self.state
+        state.radius, state.mass, state.glued = state.radius[perm], state.mass[perm], state.glued[perm]
+        self.inv_mass = self.inv_mass[perm]
+        if self.inv_inertia.shape[0] == state.n:
+            self.inv_inertia = self.inv_inertia[perm]
+        self.ids = self.ids[perm]
 
     def rebuild(self) -> None:
         from simcore.neighbours import build_verlet, transfer_history
@@ -406,6 +410,8 @@ class Simulator:
                 self._fail(Status(status), particle)
 
     def _fail(self, status: Status, particle: int) -> None:
+        """Raise SimulationError for the kernel's ``status`` at memory slot ``particle``, naming the particle
+        by its id (the slot changes when the memory is reordered)."""
         state = self.state
         if particle < 0:
             bad = np.nonzero(~np.isfinite(state.pos).all(axis=1) | ~np.isfinite(state.vel).all(axis=1))[0]
@@ -413,13 +419,14 @@ class Simulator:
         where = ""
         if particle >= 0:
             x = state.pos[particle]
-            where = (f" particle {particle} (radius {state.radius[particle]:.4g} m) at x = {x.tolist()} m, "
+            where = (f" particle id {int(self.ids[particle])} (memory slot {particle}, radius "
+                     f"{state.radius[particle]:.4g} m) at x = {x.tolist()} m, "
                      f"v = {state.vel[particle].tolist()} m s-1")
         what = {Status.NONFINITE: "a non-finite position or velocity (NaN/inf)",
                 Status.ESCAPED: "a particle outside the cell"}.get(status, status.name)
         raise SimulationError(f"simulation stopped at step {self.step_count} (t = {state.time:.6g} s): {what};{where}. "
                               "Usually the time step is too large for the stiffness, or overlaps were huge.",
-                              step=self.step_count, particle=particle)
+                              step=self.step_count, particle=int(self.ids[particle]) if particle >= 0 else particle)
 
     # --- measurements -----------------------------------------------------------------
     def contact_state(self) -> tuple[float, float, int]:
@@ -501,13 +508,7 @@ class Simulator:
             ids = np.array(arrays["ids"], dtype=np.int64)
             back = np.empty_like(ids)
             back[self.ids] = np.arange(state.n)        # particle id -> its slot now
-            slot = back[ids]                           # the checkpoint's slot k holds what is in slot[k] now
-            for name in ("radius", "mass", "glued"):
-                setattr(state, name, getattr(state, name)[slot])
-            self.inv_mass = self.inv_mass[slot]
-            if self.inv_inertia.shape[0] == state.n:
-                self.inv_inertia = self.inv_inertia[slot]
-            self.ids = ids
+            self._permute_fixed(back[ids])             # the checkpoint's slot k holds the particle of id ids[k]
         for name in ("pos", "vel", "spin", "glued_ref", "glued_turns"):
             setattr(state, name, np.array(arrays[name]))
         state.time = float(arrays["time"])

@@ -22,6 +22,20 @@ def test_exploding_run_stops_naming_particle_step_and_quantity():
     assert err.value.step is not None and err.value.step <= 2000
 
 
+def test_a_failure_names_the_particle_by_its_id_not_its_memory_slot():
+    """After a reordering the memory slot of a particle is not its id: the error gives the id."""
+    from simcore.step import Status
+
+    sc = free_space_scene(friction=False)
+    c = at_azimuth(0.06, 0.5, 0.02)
+    sim = make_sim(sc, [c, c + [0.0, 0.0, 0.01]], 1e-3)
+    sim.ids = np.array([1, 0])               # as if reordered: slot 0 holds particle 1
+    sim.state.pos[0] = np.nan
+    with pytest.raises(SimulationError) as err:
+        sim._fail(Status.NONFINITE, -1)
+    assert err.value.particle == 1 and "particle id 1 (memory slot 0" in str(err.value)
+
+
 def test_strong_initial_overlaps_relax_without_explosion():
     """A lattice pressed to overlaps of 30 % of a radius relaxes under the settling damping: no energy is
     created, speeds stay bounded, and no particle leaves the cell."""

@@ -228,9 +228,11 @@ def campaign_cost(predictor: Predictor, settings: dict, config: dict, cores: int
 def campaign_report(cost: CampaignCost) -> str:
     lines = [f"campaign: {len(cost.scenes)} scenes, predicted CPU time {cost.cpu:.0f} s, wall time "
              f"{cost.wall:.0f} s ({cost.wall / 60:.0f} min) on this 2-core machine"]
+    from .names import ensemble_of
+
     by_ensemble: dict = {}
     for name, (n, jobs) in cost.scenes.items():
-        by_ensemble.setdefault(name.rsplit("_s", 1)[0], []).append((n, sum(jobs.values())))
+        by_ensemble.setdefault(ensemble_of(name), []).append((n, sum(jobs.values())))
     for ens, rows in by_ensemble.items():
         lines.append(f"  {ens}: {rows[0][0]} mobile particles, {sum(c for _, c in rows) / len(rows):.0f} CPU s "
                      f"per seed")
@@ -364,19 +366,6 @@ def _floats(text: str) -> list[float]:
     return values
 
 
-def _study_reference(cfg: dict):
-    from . import study
-
-    return study.reference_setup(cfg)
-
-
-def validate_planned(config: dict) -> dict:
-    """A planned config as the workflow would read it (its grid's values checked with the config's rules)."""
-    from .config import validate_config
-
-    return validate_config(config)
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ringshear_workflow plan", description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", action="append", required=True, metavar="Q=VALUE",
@@ -435,8 +424,11 @@ def main(argv=None) -> int:
     cost = None
     if args.fill_heights is not None or args.mu is not None:
         try:
-            cost = campaign_cost(Predictor(models, _study_reference(cfg), args.seeds), result.settings,
-                                 validate_planned(out))
+            from . import study
+            from .config import validate_config
+
+            cost = campaign_cost(Predictor(models, study.reference_setup(cfg), args.seeds), result.settings,
+                                 validate_config(out))
         except ConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
