@@ -5,8 +5,10 @@ CSR rows ``(start, nbr, shift)``: for every particle i the partners j > i with
 |x_i - R(shift_j theta) x_j| < a_i + a_j + skin, where ``shift`` in {-1, 0, +1}
 says by how many wedge angles j's image is rotated to sit next to i. Pairs of
 two glued particles (indices >= n_mobile) are left out. Rows are sorted by j.
-Cost O(N): each particle looks at the (2 REACH + 1)^3 cells around it (cell edge >=
-the largest possible cut-off 2 a_max + skin, divided by REACH), so any size ratio is handled.
+Cost O(N): cells are as wide as the largest possible cut-off 2 a_max + skin (divided by REACH), so any
+size ratio is handled, and each pair is found once, from the earlier of its two cells, which searches
+the cells ahead of it: half of the (2 REACH + 1)^3 around it (measured: 2.3-2.5x faster than every
+particle searching all 27 for partners j > i, 36 881 and 5 563 particles).
 
 ``transfer_history`` carries the tangential springs of pairs (i, j, shift) that
 persist from the old list to the new one (rotating the owner's frame if it was wrapped);
@@ -22,6 +24,9 @@ from simcore.geometry import rotate_z
 #: cells are 1/REACH of the largest cut-off wide and a search visits REACH cells each way; measured
 #: (5 563 particles, one rebuild): 1 -> 4.6 ms, 2 (5^3 half-size cells, 42 % fewer candidates) -> 6.2 ms
 REACH = 1
+#: partners a row of the search buffer holds before a rebuild searches again with wider rows (the half list
+#: has 6-15 per particle in a settled packing of radii 0.5-1.5 mm, skin 0.3 a_max)
+ROW_CAPACITY = 48
 
 
 @njit(cache=True)
@@ -60,8 +65,10 @@ def build_cells(pos, lo, cell, dims):
 
 
 @njit(cache=True)
-def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, need_greater, out, k0):
-    """Find partners of the point (x, y, z) of radius ai; write them to out[k0:] (if out is not None).
+def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, out, k0):
+    """Find the partners of the point (x, y, z) of radius ai (an image of particle i) in the (2 REACH + 1)^3
+    cells around it; write the first of them to out[k0:] (as many as fit)
+    and return k0 + how many there are.
 
     cell_pos[q] = (x, y, z, radius) of particle corder[q]: the particles in cell order, so each row of
     three neighbouring cells along x is one contiguous run of memory.
@@ -81,8 +88,6 @@ def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, cor
             row = (zz * dims[1] + yy) * dims[0]
             for q in range(cstart[row + x_lo], cstart[row + x_hi + 1]):
                 j = corder[q]
-                if need_greater and j <= i:
-                    continue
                 if j == i:
                     continue
                 if i >= n_mobile and j >= n_mobile:
@@ -92,8 +97,42 @@ def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, cor
                 ddz = z - cell_pos[q, 2]
                 rc = ai + cell_pos[q, 3] + skin
                 if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
-                    if out.shape[0] > 0:
+                    if k < out.shape[0]:
                         out[k] = j
+                    k += 1
+    return k
+
+
+@njit(cache=True)
+def _visit_forward(p, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, out):
+    """Partners of the particle in cell-order slot p among the particles after it in the search order: the
+    rest of its own cell and the cells ahead of it (x fastest, then y, then z), so that every pair in
+    neighbouring cells is found once, from the earlier of its two cells. Writes the partners' indices to out
+    (as many as fit) and returns how many there are."""
+    x, y, z, ai = cell_pos[p, 0], cell_pos[p, 1], cell_pos[p, 2], cell_pos[p, 3]
+    glued_i = corder[p] >= n_mobile
+    cx, cy, cz = _cell_of(x, y, z, lo, 1.0 / cell, dims)
+    x_lo, x_hi = max(cx - REACH, 0), min(cx + REACH, dims[0] - 1)
+    k = 0
+    for zz in range(cz, min(cz + REACH, dims[2] - 1) + 1):
+        for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
+            row = (zz * dims[1] + yy) * dims[0]
+            if zz == cz and yy < cy:
+                continue
+            if zz == cz and yy == cy:   # this row: after p, up to REACH cells ahead along x
+                q_lo, q_hi = p + 1, cstart[row + x_hi + 1]
+            else:
+                q_lo, q_hi = cstart[row + x_lo], cstart[row + x_hi + 1]
+            for q in range(q_lo, q_hi):
+                if glued_i and corder[q] >= n_mobile:
+                    continue
+                ddx = x - cell_pos[q, 0]
+                ddy = y - cell_pos[q, 1]
+                ddz = z - cell_pos[q, 2]
+                rc = ai + cell_pos[q, 3] + skin
+                if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
+                    if k < out.shape[0]:
+                        out[k] = corder[q]
                     k += 1
     return k
 
@@ -108,8 +147,7 @@ def _seam_pairs(pos, radius, cell_pos, n_mobile, skin, lo, cell, dims, cstart, c
     pi_ = np.empty(cap, np.int64)
     pj = np.empty(cap, np.int64)
     m = 0
-    buf = np.empty(4096, np.int64)
-    empty = np.empty(0, np.int64)
+    buf = np.empty(ROW_CAPACITY, np.int32)
     for i in range(n):
         # distance from the half-plane phi = 0 (x > 0) is y for phi in [0, pi)
         if pos[i, 1] >= reach or pos[i, 0] <= 0.0:
@@ -117,13 +155,11 @@ def _seam_pairs(pos, radius, cell_pos, n_mobile, skin, lo, cell, dims, cstart, c
         x, y = rotate_z(pos[i, 0], pos[i, 1], c, s)
         z = pos[i, 2]
         cnt = _visit(x, y, z, radius[i], i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder,
-                     False, empty, 0)
-        if cnt == 0:
-            continue
-        if cnt > buf.shape[0]:
-            buf = np.empty(2 * cnt, np.int64)
-        _visit(x, y, z, radius[i], i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder,
-               False, buf, 0)
+                     buf, 0)
+        if cnt > buf.shape[0]:   # more partners than the buffer holds: search again with a wider one
+            buf = np.empty(2 * cnt, np.int32)
+            _visit(x, y, z, radius[i], i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder,
+                   buf, 0)
         for q in range(cnt):
             if m >= cap:
                 cap *= 2
@@ -173,29 +209,43 @@ def build_verlet(pos, radius, n_mobile, skin, theta, periodic):
     for q in prange(n):
         j = corder[q]
         cell_pos[q, 0], cell_pos[q, 1], cell_pos[q, 2], cell_pos[q, 3] = pos[j, 0], pos[j, 1], pos[j, 2], radius[j]
-    empty = np.empty(0, np.int64)
-    counts = np.zeros(n + 1, np.int64)
-    for i in prange(n):
-        counts[i + 1] = _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, cell_pos, n_mobile, skin, lo,
-                               cell_eff, dims, cstart, corder, True, empty, 0)
+    # each pair is found once, searching forward from the earlier of its cells (half the cells of a full
+    # search, and no test "j > i"), into a row of `found` per cell-order slot (ROW_CAPACITY wide; a denser
+    # scene is searched again with rows as wide as its longest), then filed under its lower index
+    n_found = np.zeros(n, np.int64)
+    capacity = ROW_CAPACITY
+    while True:
+        found = np.empty((n, capacity), np.int32)
+        for p in prange(n):
+            n_found[p] = _visit_forward(p, cell_pos, n_mobile, skin, lo, cell_eff, dims, cstart, corder, found[p])
+        longest = n_found.max()
+        if longest <= capacity:
+            break
+        capacity = longest
     if periodic:
         si, sj = _seam_pairs(pos, radius, cell_pos, n_mobile, skin, lo, cell_eff, dims, cstart, corder, theta,
                              a_max)
     else:
         si, sj = np.empty(0, np.int64), np.empty(0, np.int64)
-    regular = counts.copy()
+    counts = np.zeros(n + 1, np.int64)
+    for p in range(n):
+        i = corder[p]
+        for k in range(n_found[p]):
+            counts[min(i, np.int64(found[p, k])) + 1] += 1
     for q in range(si.shape[0]):
         counts[min(si[q], sj[q]) + 1] += 1
     for i in range(n):
         counts[i + 1] += counts[i]
     nbr = np.empty(counts[n], np.int64)
     shift = np.zeros(counts[n], np.int8)
-    for i in prange(n):
-        _visit(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], i, cell_pos, n_mobile, skin, lo, cell_eff, dims,
-               cstart, corder, True, nbr[counts[i]:counts[i + 1]], 0)
-    fill = np.empty(n, np.int64)
-    for i in range(n):
-        fill[i] = counts[i] + regular[i + 1]
+    fill = counts[:-1].copy()
+    for p in range(n):
+        i = corder[p]
+        for k in range(n_found[p]):
+            j = np.int64(found[p, k])
+            a, b = min(i, j), max(i, j)
+            nbr[fill[a]] = b
+            fill[a] += 1
     for q in range(si.shape[0]):
         a, b = si[q], sj[q]  # image of a rotated by +theta is near b
         if b < a:

@@ -23,6 +23,7 @@ import enum
 import functools
 import hashlib
 import importlib.util
+import math
 import os
 import re
 import sys
@@ -236,6 +237,8 @@ class Simulator:
                                                         * state.radius[: state.n_mobile] ** 2)
         rot_groups = ROTATING_GROUPS if eff.rotating_walls else ()
         self.glued_rot = np.isin(state.glued[state.n_mobile:], rot_groups)
+        # who is brought back into [0, theta) at a rebuild: the mobile particles and the rotating glued ones
+        self.wraps = np.concatenate([np.ones(state.n_mobile, bool), self.glued_rot])
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n if eff.rotation else 0, 3))
         # per-thread force and torque buffers interleaved, one 64-byte row per particle: a contact's
@@ -270,16 +273,20 @@ class Simulator:
         if not self.spec.periodic or state.n == 0:
             return turns
         theta = self.scene.geometry.wedge_angle
-        phi = np.mod(np.arctan2(state.pos[:, 1], state.pos[:, 0]), 2 * np.pi)
+        x, y = state.pos[:, 0], state.pos[:, 1]
+        # only particles not clearly inside the wedge (1e-12 m from its faces) need their azimuth
+        outside = np.nonzero((y <= 1e-12) | (x * math.sin(theta) - y * math.cos(theta) <= 1e-12))[0] \
+            if theta < np.pi else np.arange(state.n)
+        phi = np.mod(np.arctan2(y[outside], x[outside]), 2 * np.pi)
         n_wedges = round(2 * np.pi / theta)
         k = np.floor(phi / theta).astype(np.int64)
         k = np.where(k > n_wedges // 2, k - n_wedges, k)
-        k[state.n_mobile:][~self.glued_rot] = 0
-        moved = np.nonzero(k)[0]
+        k[~self.wraps[outside]] = 0
+        moved = outside[k != 0]
         if moved.size == 0:
             return turns
-        turns[moved] = k[moved]
-        ang = -k[moved] * theta
+        turns[moved] = k[k != 0]
+        ang = -turns[moved] * theta
         vectors = [state.pos, state.vel, self.force]
         if self.spec.effects.rotation:
             vectors += [state.spin, self.torque]
@@ -354,6 +361,8 @@ class Simulator:
 
     def _blocks(self) -> np.ndarray:
         """Thread blocks of particles with equal work (list entries + wall checks)."""
+        if self.threads == 1:
+            return np.array([0, self.state.n], np.int64)
         work = np.diff(self.start) + 2
         work[self.state.n_mobile:] = 0
         cum = np.concatenate(([0], np.cumsum(work)))

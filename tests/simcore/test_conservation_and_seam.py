@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from simcore.neighbours import brute_force_pairs, build_verlet
+from simcore.neighbours import ROW_CAPACITY, brute_force_pairs, build_verlet
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene, tangential
 
 A = 1.0e-3
@@ -131,3 +131,15 @@ def test_neighbour_list_equals_brute_force_including_the_seam(rng, ratio):
     assert len(expected) > 500
     assert got == expected
     assert any(s != 0 for (_, _, s) in got)
+
+
+def test_neighbour_list_rows_wider_than_the_search_buffer(rng):
+    """A crowd in which every particle has more partners than a row of the search buffer holds: the list
+    is still complete (the search is repeated with wider rows) and each row is sorted by partner."""
+    n, n_mobile = 300, 260
+    radius = rng.uniform(0.5e-3, 1.5e-3, n)
+    pos = np.array([0.05, 0.01, 0.0]) + rng.uniform(0.0, 4e-3, (n, 3))
+    start, nbr, shift = build_verlet(pos, radius, n_mobile, 0.45e-3, math.pi / 2, False)
+    assert _pairs(start, nbr, shift) == set(brute_force_pairs(pos, radius, n_mobile, 0.45e-3, math.pi / 2, False))
+    assert np.diff(start).max() > ROW_CAPACITY
+    assert all(np.all(np.diff(nbr[start[i]:start[i + 1]]) > 0) for i in range(n))
