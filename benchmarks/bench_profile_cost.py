@@ -45,6 +45,11 @@ def run_timed(cmd: list[str], log_path: Path) -> dict:
             "cpu_s": usage.ru_utime + usage.ru_stime}
 
 
+def _values(rows: list[dict], key: str) -> list[float]:
+    """The column ``key`` of benchmark rows as numbers, without Snakemake's "NA" (nothing sampled)."""
+    return [float(r[key]) for r in rows if r.get(key) not in (None, "", "NA")]
+
+
 def benchmark_sums(results: Path) -> dict:
     """Per rule: jobs, sum of s and cpu_time, largest max_rss (MB), from results/benchmarks/<rule>/*.tsv."""
     out = {}
@@ -54,12 +59,9 @@ def benchmark_sums(results: Path) -> dict:
             with open(f) as fh:
                 rows += list(csv.DictReader(fh, delimiter="\t"))
 
-        def total(key):
-            return sum(float(r[key]) for r in rows if r.get(key) not in (None, "", "NA"))
-
-        out[rule_dir.name] = {"jobs": len(rows), "wall_s": total("s"), "cpu_time_s": total("cpu_time"),
-                              "max_rss_mb": max((float(r["max_rss"]) for r in rows
-                                                 if r.get("max_rss") not in (None, "", "NA")), default=0.0)}
+        out[rule_dir.name] = {"jobs": len(rows), "wall_s": sum(_values(rows, "s")),
+                              "cpu_time_s": sum(_values(rows, "cpu_time")),
+                              "max_rss_mb": max(_values(rows, "max_rss"), default=0.0)}
     return out
 
 
