@@ -110,7 +110,8 @@ def test_resources_follow_the_scene(monkeypatch):
     assert mem % 100 == 0
     assert mem >= (rw.RESOURCE_BASE_MB + rw.RESOURCE_BYTES_PER_PARTICLE["shear"] * n / 2**20) * rw.RESOURCE_MEM_SAFETY
     assert rw.job_mem_mb(SMOKE, big, "shear") >= mem
-    assert rw.job_mem_mb(SMOKE, small, "prepare") == mem  # the rules ask the larger of the two stages
+    # each stage asks its own: a prepare job writes one record, not the shear run's snapshots
+    assert rw.job_mem_mb(SMOKE, small, "prepare") == rw.scene_mem_mb(s_small, "prepare") <= mem
     # runtime: particle-steps / throughput x safety + start-up, shorter with more threads, capped
     minutes = rw.particle_steps(s_small, "shear") / rw.THROUGHPUT_PER_THREAD * rw.RUNTIME_SAFETY / 60
     assert rw.job_runtime_minutes(SMOKE, small, "shear", 1) == int(np.ceil(minutes)) + rw.RUNTIME_STARTUP_MINUTES

@@ -19,7 +19,7 @@ rule prepare:
     # derived from the scene (rw.run_mem_mb / rw.run_runtime_minutes; docs/cluster.md)
     resources:
         cpus_per_task=lambda wc, threads: threads,
-        mem_mb=lambda wc: rw.run_mem_mb(config, wc.run),
+        mem_mb=lambda wc: rw.run_mem_mb(config, wc.run, "prepare"),
         runtime=lambda wc, threads: rw.run_runtime_minutes(config, wc.run, "prepare", threads),
     conda:
         "../envs/ringshear.yaml"
@@ -44,7 +44,7 @@ rule shear:
     # derived from the scene (rw.run_mem_mb / rw.run_runtime_minutes; docs/cluster.md)
     resources:
         cpus_per_task=lambda wc, threads: threads,
-        mem_mb=lambda wc: rw.run_mem_mb(config, wc.run),
+        mem_mb=lambda wc: rw.run_mem_mb(config, wc.run, "shear"),
         runtime=lambda wc, threads: rw.run_runtime_minutes(config, wc.run, "shear", threads),
     conda:
         "../envs/ringshear.yaml"

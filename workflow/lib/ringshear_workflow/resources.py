@@ -1,6 +1,6 @@
 """Cluster resources of the simulation jobs, derived from the scene so that a job asks for what it needs.
 
-Contract: ``scene_mem_mb(scene)``, ``scene_runtime_minutes(scene, stage, threads)``
+Contract: ``scene_mem_mb(scene, stage)``, ``scene_runtime_minutes(scene, stage, threads)``
 and ``scene_attempts`` size one prepare or shear job of any validated Scene (a
 grid scene or an accuracy-study point); ``job_mem_mb(config, name, stage)`` and
 its siblings do the same for a grid scene by name. Used by ``resources:`` in
@@ -192,10 +192,10 @@ def _check_stage(stage: str) -> None:
 
 
 def job_mem_mb(config: dict, name: str, stage: str) -> int:
-    """``mem_mb`` of the prepare/shear job of grid scene ``name``: scene_mem_mb, the larger of the two stages,
-    as the rules ask (rw.run_mem_mb in workflow/rules/simulate.smk has no stage)."""
+    """``mem_mb`` of the prepare/shear job of grid scene ``name``: scene_mem_mb of that stage, as the rules ask
+    (rw.run_mem_mb in workflow/rules/simulate.smk)."""
     _check_stage(stage)
-    return scene_mem_mb(_resource_scene(config, name))
+    return scene_mem_mb(_resource_scene(config, name), stage)
 
 
 def job_runtime_minutes(config: dict, name: str, stage: str, threads: int, cap: int | None = None) -> int:

@@ -55,8 +55,8 @@ def run_field_settings(config: dict, run: str) -> dict:
     return study.field_settings(config, run) if is_study_point(run) else field_settings(config)
 
 
-def run_mem_mb(config: dict, run: str) -> int:
-    return scene_mem_mb(_scene(config, run))
+def run_mem_mb(config: dict, run: str, stage: str) -> int:
+    return scene_mem_mb(_scene(config, run), stage)
 
 
 def run_runtime_minutes(config: dict, run: str, stage: str, threads: int) -> int:
