@@ -64,6 +64,28 @@ def build_cells(pos, lo, cell, dims):
     return counts, order
 
 
+@njit(cache=True, inline="always")
+def _scan(x, y, z, ai, i, glued_i, cell_pos, corder, n_mobile, skin, q_lo, q_hi, out, k):
+    """The partners of the point (x, y, z) of radius ai among cell-order slots q_lo..q_hi - 1 (one run of
+    contiguous cells), skipping particle i itself (i >= 0) and, for a glued i (glued_i), the glued particles; written to
+    out[k:] as far as it reaches. Returns k + how many were found."""
+    screen = i >= 0 or glued_i   # (i < 0: no self to skip) the partner's index is read only when needed
+    for q in range(q_lo, q_hi):
+        if screen:
+            j = corder[q]
+            if j == i or (glued_i and j >= n_mobile):
+                continue
+        ddx = x - cell_pos[q, 0]
+        ddy = y - cell_pos[q, 1]
+        ddz = z - cell_pos[q, 2]
+        rc = ai + cell_pos[q, 3] + skin
+        if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
+            if k < out.shape[0]:
+                out[k] = corder[q]
+            k += 1
+    return k
+
+
 @njit(cache=True)
 def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, out, k0):
     """Find the partners of the point (x, y, z) of radius ai (an image of particle i) in the (2 REACH + 1)^3
@@ -86,20 +108,8 @@ def _visit(x, y, z, ai, i, cell_pos, n_mobile, skin, lo, cell, dims, cstart, cor
             if yy < 0 or yy >= dims[1]:
                 continue
             row = (zz * dims[1] + yy) * dims[0]
-            for q in range(cstart[row + x_lo], cstart[row + x_hi + 1]):
-                j = corder[q]
-                if j == i:
-                    continue
-                if i >= n_mobile and j >= n_mobile:
-                    continue
-                ddx = x - cell_pos[q, 0]
-                ddy = y - cell_pos[q, 1]
-                ddz = z - cell_pos[q, 2]
-                rc = ai + cell_pos[q, 3] + skin
-                if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
-                    if k < out.shape[0]:
-                        out[k] = j
-                    k += 1
+            k = _scan(x, y, z, ai, i, i >= n_mobile, cell_pos, corder, n_mobile, skin,
+                      cstart[row + x_lo], cstart[row + x_hi + 1], out, k)
     return k
 
 
@@ -123,17 +133,7 @@ def _visit_forward(p, cell_pos, n_mobile, skin, lo, cell, dims, cstart, corder, 
                 q_lo, q_hi = p + 1, cstart[row + x_hi + 1]
             else:
                 q_lo, q_hi = cstart[row + x_lo], cstart[row + x_hi + 1]
-            for q in range(q_lo, q_hi):
-                if glued_i and corder[q] >= n_mobile:
-                    continue
-                ddx = x - cell_pos[q, 0]
-                ddy = y - cell_pos[q, 1]
-                ddz = z - cell_pos[q, 2]
-                rc = ai + cell_pos[q, 3] + skin
-                if ddx * ddx + ddy * ddy + ddz * ddz < rc * rc:
-                    if k < out.shape[0]:
-                        out[k] = corder[q]
-                    k += 1
+            k = _scan(x, y, z, ai, -1, glued_i, cell_pos, corder, n_mobile, skin, q_lo, q_hi, out, k)
     return k
 
 
