@@ -88,12 +88,13 @@ def main(argv=None) -> None:
                            capture_output=True, text=True).stdout.strip()
     commit = git.stdout.strip() + (" + uncommitted changes" if dirty else "")
     if args.warm != "none":
-        print(f"warm-up: ./run.sh --workflow-profile {args.warm}", flush=True)
+        print(f"warm-up: ./run.sh --workflow-profile {args.warm} (progress: {logs / 'profile_cost_warm.log'})",
+              flush=True)
         run_timed(["./run.sh", "--workflow-profile", args.warm], logs / "profile_cost_warm.log")
         shutil.rmtree(results)
     load0 = os.getloadavg()
     print(f"measuring: ./run.sh --workflow-profile {args.profile} from empty results at {commit} "
-          f"(load average {load0[0]:.2f})", flush=True)
+          f"(load average {load0[0]:.2f}; progress: {logs / 'profile_cost_run.log'})", flush=True)
     run = run_timed(["./run.sh", "--workflow-profile", args.profile], logs / "profile_cost_run.log")
     load1 = os.getloadavg()
     rules = benchmark_sums(results)
