@@ -52,6 +52,7 @@ import numpy as np
 import xarray as xr
 
 from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+from simcore.spheres import sphere_volume
 
 from . import continuum as law
 from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, WEIGHTINGS, Grid, cylindrical_sym6, cylindrical_tens9,
@@ -241,7 +242,7 @@ class ContinuumFields:
         grid = make_grid(float(geom["R_i"]), float(geom["R_o"]), st.dr, z_bottom, z_top, st.dz, wedge)
         weights_fn = make_kernel(grid, st.method, st.width, st.weighting)
 
-        vol_p = 4.0 / 3.0 * math.pi * radius ** 3
+        vol_p = sphere_volume(radius)
         sums = np.zeros((sel.size, grid.n_cells, nq))
         q = np.zeros((radius.size, nq))
         q[:, layout["n"]] = 1.0

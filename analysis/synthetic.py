@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from simcore.ncio import SCHEMA_VERSION, VARIABLES
+from simcore.spheres import sphere_mass, sphere_volume
 
 from .cg import cartesian_from_cylindrical
 
@@ -96,12 +97,12 @@ def make_synthetic_snapshots(n_mobile: int = 5000, n_snapshots: int = 4, *, scen
     radius = rng.uniform(mat["radius_min"], mat["radius_max"], n_total)
     if positions is not None:
         radius[:n_mobile] = 0.5 * (mat["radius_min"] + mat["radius_max"])
-    mass = mat["density"] * 4.0 / 3.0 * math.pi * radius ** 3
+    mass = sphere_mass(radius, mat["density"])
     glued = np.zeros(n_total, dtype=np.int8)
     glued[n_mobile:] = 3
     stress_cyl = np.diag([100.0, 90.0, 120.0]) if stress_cyl is None else np.asarray(stress_cyl, dtype=float)
     domain = 0.5 * wedge * ((g["R_o"]) ** 2 - (g["R_i"]) ** 2) * height
-    nu_mean = np.sum(4.0 / 3.0 * math.pi * radius[:n_mobile] ** 3) / domain
+    nu_mean = np.sum(sphere_volume(radius[:n_mobile])) / domain
 
     shape = (n_snapshots, n_total)
     pos = np.zeros(shape + (3,))
@@ -122,7 +123,7 @@ def make_synthetic_snapshots(n_mobile: int = 5000, n_snapshots: int = 4, *, scen
         vel[t, :, 0], vel[t, :, 1] = -np.sin(phi) * vphi, np.cos(phi) * vphi
         vel[t, :n_mobile] += velocity_noise * rng.standard_normal((n_mobile, 3))
         vel[t, n_mobile:] = 100.0
-        scale = (4.0 / 3.0 * math.pi * radius ** 3 / nu_mean)[:, None, None]
+        scale = (sphere_volume(radius) / nu_mean)[:, None, None]
         m_cart = cartesian_from_cylindrical(np.broadcast_to(stress_cyl, (n_total, 3, 3)).copy(), phi) * scale
         m_cart[n_mobile:] = 1e9
         moment9[t] = m_cart.reshape(n_total, 9)
@@ -186,7 +187,7 @@ def fcc_positions(a: float, r_min: float, r_max: float, z_min: float, z_max: flo
 def snapshots_from_records(scene: dict, radius, glued, records, density: float | None = None) -> xr.Dataset:
     """A snapshot Dataset (schema ``ringshear.shear``) from per-snapshot records of the engine.
 
-    ``records``: dicts as ``simcore.step.Simulator.snapshot_record()`` returns them (time, position,
+    ``records``: dicts as ``simcore.simulator.Simulator.snapshot_record()`` returns them (time, position,
     velocity, contacts_particle, contacts_wall, fabric, stress_moment_normal, overlap_max, and
     optionally spin, stress_moment). Masses from ``density`` (default: the scene's material density).
     """
@@ -196,7 +197,7 @@ def snapshots_from_records(scene: dict, radius, glued, records, density: float |
     data = {
         "id": (("particle",), np.arange(n, dtype=np.int32)),
         "radius": (("particle",), radius),
-        "mass": (("particle",), density * 4.0 / 3.0 * math.pi * radius ** 3),
+        "mass": (("particle",), sphere_mass(radius, density)),
         "glued": (("particle",), np.asarray(glued, dtype=np.int8)),
         "time": (("time",), np.array([float(rec["time"]) for rec in records])),
         "overlap_max": (("time",), np.array([float(rec["overlap_max"]) for rec in records])),

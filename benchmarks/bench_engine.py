@@ -36,7 +36,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 from simcore.geometry import rotated_about_z  # noqa: E402
 from simcore.prepare import load_packing, prepare_packing  # noqa: E402
 from simcore.scene import load_scene  # noqa: E402
-from simcore.step import Simulator  # noqa: E402
+from simcore.simulator import Simulator  # noqa: E402
 
 PAPER_SCENE = {"name": "bench_paper", "filling": {"n_mobile": 34519, "seed": 1},
                "preparation": {"max_time": 1.5, "skin": 0.35}, "numerics": {"threads": 2}}  # skin: the wedge rule
@@ -61,7 +61,7 @@ def replicated_state(state, copies: int, wedge: float):
     """A packing periodic in a wedge of ``wedge`` rad, copied ``copies`` times around the z axis: a packing
     periodic in ``copies * wedge``, whose copies meet exactly as the original met its own images at the seam
     (mobile particles of all copies first, then the glued ones)."""
-    from simcore.step import State
+    from simcore.simulator import State
 
     blocks = (slice(0, state.n_mobile), slice(state.n_mobile, state.n))
     angles = [c * wedge for c in range(copies)]
@@ -93,7 +93,7 @@ def throughput(scene, state, threads: int, steps: int, repeats: int) -> tuple[fl
     """Median particle-steps per second of Simulator.run(steps) over repeats (after a warm-up)."""
     sim = Simulator(scene, state, threads=threads)
     rate = median_rate(sim, steps, repeats)
-    info = {"contacts_per_particle": 2.0 * sim.n_contacts / max(state.n, 1), "rebuilds": sim.rebuilds,
+    info = {"contacts_per_particle": 2.0 * sim.n_contacts() / max(state.n, 1), "rebuilds": sim.rebuilds,
             "list_entries_per_particle": sim.nbr.size / max(state.n, 1)}
     return rate, info
 
@@ -137,7 +137,7 @@ def quick(steps: int, repeats: int) -> float:
 def compile_times() -> dict:
     """Seconds to build + first-call the mu = 0.4 kernels in a new process: cold cache, then warm."""
     code = ("import time; t=time.perf_counter(); import numpy as np\n"
-            "from simcore.scene import load_scene\nfrom simcore.step import Simulator, State\n"
+            "from simcore.scene import load_scene\nfrom simcore.simulator import Simulator, State\n"
             "sc=load_scene({'effects':{'rough_walls':False}})\n"
             "state=State.from_particles([[0.05,0.02,0.01],[0.05,0.0225,0.01]],1e-3,2000.0)\n"
             "sim=Simulator(sc,state); sim.run(10); print(time.perf_counter()-t)")

@@ -37,7 +37,7 @@ from bench_engine import packing  # noqa: E402  (prepares once, cached under ben
 from simcore.neighbours import spatial_order  # noqa: E402
 from simcore.prepare import load_packing  # noqa: E402
 from simcore.scene import load_scene  # noqa: E402
-from simcore.step import Simulator, State  # noqa: E402
+from simcore.simulator import Simulator, State  # noqa: E402
 
 SCENE = {"name": "bench_mixing_wedge30", "filling": {"fill_height": 0.038, "seed": 1},
          "geometry": {"R_i": 0.016, "wedge_angle_deg": 30.0}, "material": {"mu": 0.4},

@@ -76,8 +76,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_engine import PAPER_SCENE, median_rate, packing  # noqa: E402
 from simcore.geometry import GRAVITY_ACCELERATION  # noqa: E402
 from simcore.prepare import load_packing  # noqa: E402
-from simcore.scene import particle_mass, scene_from_json  # noqa: E402
-from simcore.step import Simulator  # noqa: E402
+from simcore.scene import scene_from_json  # noqa: E402
+from simcore.spheres import sphere_mass  # noqa: E402
+from simcore.simulator import Simulator  # noqa: E402
 
 QUICK_SCENE = {"name": "lammps_quick", "geometry": {"R_i": 0.01, "R_s": 0.022, "R_o": 0.03},
                "filling": {"n_mobile": 2000, "seed": 3}, "preparation": {"max_time": 0.3},
@@ -90,7 +91,7 @@ def lammps_coefficients(scene) -> dict:
     """LAMMPS `units si` gran/hooke coefficients for the scene's material (see module docstring)."""
     m = scene.material
     a_ref = 0.5 * (m.radius_min + m.radius_max)
-    m_ref = 0.5 * particle_mass(a_ref, m.density)
+    m_ref = 0.5 * sphere_mass(a_ref, m.density)
     return {"Kn": m.k_n, "Kt": m.k_t, "gn": m.gamma_n / m_ref, "gt": m.gamma_t / m_ref, "m_ref": m_ref,
             "a_ref": a_ref}
 

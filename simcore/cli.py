@@ -187,31 +187,11 @@ def cmd_run(args) -> int:
     return EXIT_OK
 
 
-def energy_balance(ds) -> tuple[float, float, float, float]:
-    """(W, D, dE, residual) over the run from the energy records, J and 1.
-
-    residual = |W - D - dE| / max(|W|, |D|, |dE|): the largest of the three is the scale, because
-    over a short run from a fresh packing the wall work W is small next to the dissipation D and
-    the release of elastic and potential energy dE, and a residual relative to W alone reads large.
-    """
-    import numpy as np
-
-    def series(name):
-        return np.asarray(ds[name][:], dtype=float)
-
-    e = series("kinetic_energy") + series("potential_energy") + series("elastic_energy")
-    w, d = series("wall_work"), series("dissipated_energy")
-    if e.size < 2:
-        return math.nan, math.nan, math.nan, math.nan
-    W, D, dE = w[-1] - w[0], d[-1] - d[0], e[-1] - e[0]
-    scale = max(abs(W), abs(D), abs(dE))
-    res = abs(W - D - dE) / scale if scale > 0 else math.nan
-    return W, D, dE, res
-
-
 def run_summary(path) -> list[str]:
     import netCDF4
     import numpy as np
+
+    from simcore.energy import energy_balance
 
     with netCDF4.Dataset(path, "r") as ds:
         ds.set_auto_mask(False)
@@ -222,7 +202,7 @@ def run_summary(path) -> list[str]:
         ov = np.asarray(ds["overlap_max"][:], dtype=float)
         times = np.asarray(ds["time"][:], dtype=float)
         radius = np.asarray(ds["radius"][:], dtype=float)
-        W, D, dE, res = energy_balance(ds)
+        W, D, dE, res = energy_balance(ds.variables)
     ov_max = float(ov.max()) if ov.size else math.nan
     lines = [f"summary of {path}:",
              f"  snapshots: {times.size}, t = {times.min():g} .. {times.max():g} s" if times.size else
@@ -236,66 +216,13 @@ def run_summary(path) -> list[str]:
 
 # ---------------------------------------------------------------- validate
 
-#: top-level keys of a workflow config (workflow/schemas/config.schema.yaml; the engine cannot import the
-#: workflow, so they are named here, and a test holds them equal to the schema's)
-WORKFLOW_CONFIG_KEYS = ("grid", "scene_defaults", "scene_overrides", "analysis", "threads", "run_until",
-                        "accuracy_cost")
-#: the command that validates a workflow config (the workflow's ``validate`` target)
-CONFIG_VALIDATE_COMMAND = "python -m ringshear_workflow validate {path}"
-
-
-def _expected(scene_keys) -> str:
-    return (f"expected a scene (a mapping with the top-level sections {', '.join(scene_keys)}; all optional) "
-            f"or a workflow config (top-level keys {', '.join(WORKFLOW_CONFIG_KEYS)}; 'grid' required)")
-
-
-def classify_yaml(data) -> str:
-    """What a parsed YAML file is: 'scene', 'config', 'empty' or 'neither'.
-
-    A mapping with a scene section, or the empty mapping, is a scene (an unknown key among scene
-    sections is then the scene's error, naming the key); one with workflow-config keys and no scene
-    section is a config.
-    """
-    from simcore.scene import scene_schema
-
-    if data is None:
-        return "empty"
-    if not isinstance(data, dict):
-        return "neither"
-    keys = set(data)
-    if not keys or keys & set(scene_schema()["properties"]):
-        return "scene"
-    return "config" if keys & set(WORKFLOW_CONFIG_KEYS) else "neither"
-
-
 def cmd_validate(args) -> int:
-    import shlex
+    from simcore.cli_validate import NotAScene, validate_yaml_file
 
-    import yaml
-
-    from simcore.scene import load_scene, scene_schema
-
-    path = Path(args.file)
-    if not path.is_file():
-        raise CLIError(f"{path}: file not found")
     try:
-        data = yaml.safe_load(path.read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise CLIError(f"{path}: not valid YAML: {exc}") from exc
-    kind = classify_yaml(data)
-    expected = _expected(list(scene_schema()["properties"]))
-    if kind == "empty":
-        raise CLIError(f"{path}: empty (no YAML content), not valid; {expected}")
-    if kind == "config":
-        raise CLIError(f"{path}: a workflow config (top-level keys {', '.join(data)}), not a scene; "
-                       "ringshear validate checks scenes. Validate the config with: "
-                       + CONFIG_VALIDATE_COMMAND.format(path=shlex.quote(str(path))))
-    if kind == "neither":
-        what = f"top-level keys {', '.join(map(str, data))}" if isinstance(data, dict) else \
-            f"top level is a {type(data).__name__}"
-        raise CLIError(f"{path}: neither a scene nor a workflow config ({what}); {expected}")
-    scene = load_scene(path)  # schema, cross-field rules and the shear run's interval rule
-    _say(f"{path}: valid scene {scene.name!r} (hash {scene.hash}; effects on: {' '.join(scene.effects.names_on())})")
+        _say(validate_yaml_file(Path(args.file)))
+    except NotAScene as exc:
+        raise CLIError(str(exc)) from None
     return EXIT_OK
 
 
@@ -331,6 +258,8 @@ def cmd_export_vtk(args) -> int:
 # ---------------------------------------------------------------- main
 
 def build_parser() -> argparse.ArgumentParser:
+    from simcore import cli_validate
+
     p = argparse.ArgumentParser(prog="ringshear", description="DEM of the split-bottom ring shear cell: run one "
                                 "scene, validate inputs, inspect and export result files.")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -350,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a scene file", description="Check a scene file against its "
                        "schema and rules; exit status 0 when valid, 1 otherwise. A workflow config is "
                        "recognised and refused with the command that checks it: "
-                       + CONFIG_VALIDATE_COMMAND.format(path="FILE") + ".")
+                       + cli_validate.CONFIG_VALIDATE_COMMAND.format(path="FILE") + ".")
     v.add_argument("file", metavar="FILE.yaml")
     v.set_defaults(func=cmd_validate)
 
@@ -402,7 +331,7 @@ def _main(argv) -> int:
     from simcore.scene import SceneError
 
     try:
-        from simcore.step import SimulationError
+        from simcore.simulator import SimulationError
     except ImportError:  # pragma: no cover
         SimulationError = RuntimeError
     try:

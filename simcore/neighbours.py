@@ -12,7 +12,7 @@ particle searching all 27 for partners j > i, 36 881 and 5 563 particles).
 
 ``transfer_history`` carries the tangential springs of pairs (i, j, shift) that
 persist from the old list to the new one (rotating the owner's frame if it was wrapped);
-``remap_half_list`` renames the particles of a list (the memory reordering of simcore.step).
+``remap_half_list`` renames the particles of a list (the memory reordering of simcore.simulator).
 """
 import math
 
@@ -306,7 +306,7 @@ def transfer_history(old_start, old_nbr, old_shift, old_spring, new_start, new_n
 
 def spatial_order(pos: np.ndarray, cell: float) -> np.ndarray:
     """Permutation that sorts points by cell (z slowest): neighbours sit close in memory (the prepared
-    packing's order, and the reordering of simcore.step at rebuilds)."""
+    packing's order, and the reordering of simcore.simulator at rebuilds)."""
     if len(pos) == 0:
         return np.zeros(0, np.int64)
     c = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)

@@ -33,15 +33,9 @@ import numpy as np
 from simcore import ncio
 from simcore.geometry import wedge_volume
 from simcore.neighbours import spatial_order
-from simcore.scene import Scene, particle_mass, steps_for
-from simcore.step import Simulator, State
-
-
-def mean_particle_volume(a0: float, a1: float) -> float:
-    """<4/3 pi a^3> for radii uniform in [a0, a1], m3."""
-    if a1 == a0:
-        return 4.0 / 3.0 * math.pi * a0**3
-    return 4.0 / 3.0 * math.pi * (a1**4 - a0**4) / (4.0 * (a1 - a0))
+from simcore.scene import Scene, steps_for
+from simcore.simulator import Simulator, State
+from simcore.spheres import mean_sphere_volume, sphere_mass
 
 
 def mobile_count(scene: Scene) -> int:
@@ -49,7 +43,7 @@ def mobile_count(scene: Scene) -> int:
     if f.n_mobile is not None:
         return int(f.n_mobile)
     vol = wedge_volume(g.R_i, g.R_o, f.fill_height, g.wedge_angle)
-    return int(round(f.packing_fraction_guess * vol / mean_particle_volume(m.radius_min, m.radius_max)))
+    return int(round(f.packing_fraction_guess * vol / mean_sphere_volume(m.radius_min, m.radius_max)))
 
 
 def _radii(rng, n, scene):
@@ -231,7 +225,7 @@ def initial_state(scene: Scene) -> tuple[State, float]:
     m = scene.material
     n = mobile_count(scene)
     height = scene.filling.fill_height if scene.filling.n_mobile is None else \
-        n * mean_particle_volume(m.radius_min, m.radius_max) / (scene.filling.packing_fraction_guess * wedge_volume(
+        n * mean_sphere_volume(m.radius_min, m.radius_max) / (scene.filling.packing_fraction_guess * wedge_volume(
             scene.geometry.R_i, scene.geometry.R_o, 1.0, scene.geometry.wedge_angle))
     if scene.effects.rough_walls:
         gp, ga, gg = glued_particles(scene, rng, height)
@@ -244,7 +238,7 @@ def initial_state(scene: Scene) -> tuple[State, float]:
     mv = rng.normal(0.0, 0.01, (n, 3))
     pos = np.concatenate([mp, gp])
     radius = np.concatenate([ma, ga])
-    mass = particle_mass(1.0, m.density) * radius**3
+    mass = sphere_mass(radius, m.density)
     glued = np.concatenate([np.zeros(n, np.int8), gg])
     vel = np.concatenate([mv, np.zeros((len(ga), 3))])
     state = State(pos=pos, vel=vel, spin=np.zeros((len(radius), 3)), radius=radius, mass=mass, glued=glued,
@@ -266,7 +260,7 @@ def settle(scene: Scene, state: State, log=print) -> dict:
     while sim.step_count < max_steps:
         sim.run(min(check, max_steps - sim.step_count))
         ke, _ = sim.kinetic_potential()
-        el = sim.elastic_energy
+        el = sim.elastic_energy()
         ratio = ke / el if el > 0 else math.inf
         if state.n_mobile == 0:
             settled = True
@@ -279,7 +273,7 @@ def settle(scene: Scene, state: State, log=print) -> dict:
             last_log = now
             rate = sim.step_count * state.n / (now - wall0)
             log(f"settling: t = {state.time:.3f} s of at most {prep.max_time} s, E_kin/E_el = {ratio:.3g} "
-                f"(stop below {prep.ke_ratio}), contacts {sim.n_contacts}, {rate:.3g} particle-steps/s")
+                f"(stop below {prep.ke_ratio}), contacts {sim.n_contacts()}, {rate:.3g} particle-steps/s")
     state.vel[state.n_mobile:] = 0.0
     settle_time = state.time
     state.time = 0.0

@@ -27,64 +27,28 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import hashlib
 import json
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
-import jsonschema
 import yaml
 
+from simcore.closed_schema import SchemaError, fill_defaults, validate_against
+from simcore.spheres import sphere_mass
 
-class SceneError(ValueError):
+
+class SceneError(SchemaError):
     """Invalid scene input; the message names the key, the value and the allowed range."""
 
 
+@functools.lru_cache(maxsize=1)
 def scene_schema() -> dict:
-    """The closed JSON schema of a scene (a dict)."""
+    """The closed JSON schema of a scene (a dict), read once per process; read-only for every caller."""
     text = resources.files("simcore").joinpath("scene.schema.yaml").read_text()
     return yaml.safe_load(text)
-
-
-def fill_defaults(schema: dict, data: dict) -> dict:
-    """Return a copy of ``data`` with every schema default filled in, recursively."""
-    out = copy.deepcopy(data) if data is not None else {}
-    for key, sub in schema.get("properties", {}).items():
-        if key not in out and "default" in sub:
-            out[key] = copy.deepcopy(sub["default"])
-        if sub.get("type") == "object" and isinstance(out.get(key), dict):
-            out[key] = fill_defaults(sub, out[key])
-    return out
-
-
-def range_text(schema: dict) -> str:
-    """The allowed values of a JSON-schema node in words ("number, >= 0, <= 100"), for error messages."""
-    parts = [str(schema["type"])] if "type" in schema else []
-    for word, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
-        if word in schema:
-            parts.append(f"{sym} {schema[word]}")
-    if "enum" in schema:
-        parts.append(f"one of {schema['enum']}")
-    if "pattern" in schema:
-        parts.append(f"matching {schema['pattern']}")
-    if schema.get("additionalProperties") is False and "properties" in schema:
-        parts.append("known keys: " + ", ".join(sorted(schema["properties"])))
-    return ", ".join(parts) or "see the schema"
-
-
-def validate_against(schema: dict, data: Any, what: str) -> None:
-    """Validate ``data`` against ``schema``; raise SceneError with key, value and allowed range."""
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
-    if not errors:
-        return
-    lines = []
-    for err in errors:
-        key = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        lines.append(f"{what}: {key} = {err.instance!r}: {err.message}; allowed: {range_text(err.schema)}")
-    raise SceneError("\n".join(lines))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -287,10 +251,6 @@ def restitution(k: float, gamma: float, m_r: float) -> float:
     return 0.0 if math.isinf(tc) else math.exp(-gamma * tc / (2.0 * m_r))
 
 
-def particle_mass(radius: float, density: float) -> float:
-    return density * 4.0 / 3.0 * math.pi * radius**3
-
-
 def shortest_contact_time(scene: Scene) -> float:
     """t_c of two smallest particles (the stiffest, lightest contact; undamped bound), s.
 
@@ -298,7 +258,7 @@ def shortest_contact_time(scene: Scene) -> float:
     and a wall contact (m_r = m) is longer than a pair contact (m_r = m/2).
     """
     mat = scene.material
-    m = particle_mass(mat.radius_min, mat.density)
+    m = sphere_mass(mat.radius_min, mat.density)
     k = max(mat.k_n, mat.k_t * 3.5)  # tangential oscillation of a rolling contact: omega^2 ~ 3.5 k_t/m_r
     return math.pi * math.sqrt(0.5 * m / k)
 
@@ -399,7 +359,7 @@ def load_scene(source: str | Path | dict, *, unfitted_intervals: bool = False) -
         raise SceneError(f"{what}: top level must be a mapping, got {type(data).__name__}")
     data = copy.deepcopy(data)
     schema = scene_schema()
-    validate_against(schema, data, what)
+    validate_against(schema, data, what, SceneError)
     full = fill_defaults(schema, data)
     _check_cross_fields(full)
     full["effects"] = _effective_effects(full["effects"], full["material"], full["shear"])

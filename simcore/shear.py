@@ -29,7 +29,7 @@ import numpy as np
 from simcore import ncio
 from simcore.prepare import load_packing
 from simcore.scene import Scene, shear_steps
-from simcore.step import SimulationError, Simulator
+from simcore.simulator import SimulationError, Simulator
 
 CHECKPOINT_NAME = "checkpoint.npz"
 

@@ -1,6 +1,6 @@
 """The time-step kernels: a package written once and specialised per set of effects.
 
-Contract: this package is a template. ``simcore.step.make_kernels(spec)`` writes a copy of it with
+Contract: this package is a template. ``simcore.simulator.make_kernels(spec)`` writes a copy of it with
 the effect constants of :mod:`.effects` replaced by the spec's values and imports that copy, so all
 its modules are rewritten together, per spec; numba treats module globals as compile-time constants,
 so an effect that is off is removed from the machine code (not branched over), and ``cache=True``

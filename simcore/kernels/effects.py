@@ -1,4 +1,4 @@
-"""The effect constants of one kernel package: the only lines ``simcore.step.make_kernels`` rewrites.
+"""The effect constants of one kernel package: the only lines ``simcore.simulator.make_kernels`` rewrites.
 
 Numba reads module globals as compile-time constants, so in a package written for a spec
 whose effect is off the code under ``if EFFECT:`` is removed, not branched over. Here, in the

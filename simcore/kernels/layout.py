@@ -1,6 +1,6 @@
 """The data a kernel reads: the parameter vector's slots, the records ``advance`` takes, status codes.
 
-Contract: ``simcore.step.make_params`` fills a float64 vector ``P`` (slots below, SI units); every
+Contract: ``simcore.simulator.param_vector`` fills a float64 vector ``P`` (slots below, SI units); every
 kernel entry unpacks it once (``contact_law(P)``, ``cell_of(P)``) and hands the unpacked records to
 the functions it calls. ``advance`` takes the simulator's arrays grouped in four records
 (:class:`Particles`, :class:`Glued`, :class:`Contacts`, :class:`Buffers`), plain named tuples of
@@ -14,7 +14,7 @@ from numba import njit
 
 from simcore.contact import FASTMATH
 
-# slots of the parameter vector P (float64), filled by simcore.step.make_params:
+# slots of the parameter vector P (float64), filled by simcore.simulator.param_vector:
 # k_n N m-1, gamma_n kg s-1, k_t N m-1, gamma_t kg s-1, mu 1, g m s-2, R_i R_s R_o m, omega rad s-1,
 # theta rad, dt s, rebuild distance m, damping scale 1
 K_N, GAMMA_N, K_T, GAMMA_T, MU, G, R_I, R_S, R_O, OMEGA, THETA, DT, REBUILD_DISP, DAMP_SCALE = range(14)
@@ -24,7 +24,7 @@ N_PARAMS = 14
 # step: contact_state() computes them when they are asked for.
 A_DISSIPATION, A_WALL_POWER = range(2)
 N_ACC = 2
-# status codes returned by advance (mirrored by simcore.step.Status)
+# status codes returned by advance (mirrored by simcore.simulator.Status)
 OK, NEED_REBUILD, NONFINITE, ESCAPED = 0, 1, 2, 3
 #: the kicks, drifts and energy sums are plain IEEE arithmetic (no reassociation, FMA contraction or
 #: reciprocals, which LLVM applies differently in differently shaped loops): the fused kick pass gives

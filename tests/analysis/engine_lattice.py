@@ -1,6 +1,6 @@
 """Snapshots measured by the engine on static packings (no step is taken).
 
-``engine_snapshot(pos, radius, glued)`` builds a ``simcore.step.Simulator`` on the
+``engine_snapshot(pos, radius, glued)`` builds a ``simcore.simulator.Simulator`` on the
 paper's default scene (one thread) and returns its ``snapshot_record()`` as a
 one-snapshot Dataset in the snapshot schema: contact counts, fabric and stress
 moments come from the engine's own ``measure()``, independent of the analysis.
@@ -9,7 +9,7 @@ import numpy as np
 
 from analysis.synthetic import snapshots_from_records
 from simcore.scene import load_scene
-from simcore.step import Simulator, State
+from simcore.simulator import Simulator, State
 
 
 

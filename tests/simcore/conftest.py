@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from simcore.scene import load_scene
-from simcore.step import Simulator, State
+from simcore.simulator import Simulator, State
 
 DENSITY = 2000.0
 

@@ -269,7 +269,7 @@ def test_validate_refuses_an_empty_file_and_one_that_is_neither_saying_what_it_e
 
 
 def test_the_named_config_keys_are_the_workflow_schemas():
-    from simcore.cli import WORKFLOW_CONFIG_KEYS
+    from simcore.cli_validate import WORKFLOW_CONFIG_KEYS
 
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
     assert set(WORKFLOW_CONFIG_KEYS) == set(schema["properties"])
@@ -296,7 +296,7 @@ def test_the_engine_imports_nothing_of_the_workflow():
 def test_energy_balance_is_relative_to_the_largest_of_W_D_and_dE():
     """The issue's paper-size short run: W = 6.6e-6 J, D = 9.6e-5 J, dE = -8.8e-5 J (residual ~1.5 % of D,
     not 0.2 of W)."""
-    from simcore.cli import energy_balance
+    from simcore.energy import energy_balance
 
     zero = np.zeros(3)
     ds = {"kinetic_energy": np.array([1.0e-4, 5.0e-5, 2.0e-5]), "potential_energy": zero,

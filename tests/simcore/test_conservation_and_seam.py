@@ -12,7 +12,7 @@ A = 1.0e-3
 
 def total_energy(sim):
     ke, pe = sim.kinetic_potential()
-    return ke + pe + sim.elastic_energy
+    return ke + pe + sim.elastic_energy()
 
 
 def test_energy_is_conserved_without_damping_and_friction(rng):
@@ -32,7 +32,7 @@ def test_energy_is_conserved_without_damping_and_friction(rng):
         sim.run(1000)
         energies.append(total_energy(sim))
     drift = max(abs(e - e0) for e in energies) / e0
-    assert sim.n_contacts > 0 or sim.rebuilds > 1
+    assert sim.n_contacts() > 0 or sim.rebuilds > 1
     assert drift < 1e-5
 
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from simcore.geometry import GRAVITY_ACCELERATION as G
-from simcore.scene import contact_time, particle_mass, restitution
+from simcore.scene import contact_time, restitution
+from simcore.spheres import sphere_mass
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene, tangential
 
 A = 1.0e-3
@@ -35,7 +36,7 @@ def head_on(dt, gamma=GAMMA):
     pos = [at_azimuth(0.06, phi, 0.02) - 1.01 * A * ex, at_azimuth(0.06, phi, 0.02) + 1.01 * A * ex]
     sim = make_sim(sc, pos, A, vel=[v0 * ex, -v0 * ex])
     st = sim.state
-    m = particle_mass(A, sc.material.density)
+    m = sphere_mass(A, sc.material.density)
     t_in = t_out = None
     f_on = f_off = None
     prev_gap = np.linalg.norm(st.pos[0] - st.pos[1]) - 2 * A
@@ -61,7 +62,7 @@ def head_on(dt, gamma=GAMMA):
 
 @pytest.mark.parametrize("fraction", [50, 200])
 def test_head_on_collision_matches_analytic_contact_time_and_restitution(fraction):
-    m_r = particle_mass(A, 2000.0) / 2
+    m_r = sphere_mass(A, 2000.0) / 2
     tc = contact_time(K, GAMMA, m_r)
     res = head_on(tc / fraction)
     t_star, e_clamped = clamped_oscillator(K, GAMMA, m_r)
@@ -75,7 +76,7 @@ def test_head_on_collision_matches_analytic_contact_time_and_restitution(fractio
 
 
 def test_collision_converges_with_time_step():
-    m_r = particle_mass(A, 2000.0) / 2
+    m_r = sphere_mass(A, 2000.0) / 2
     tc = contact_time(K, GAMMA, m_r)
     _, e_exact = clamped_oscillator(K, GAMMA, m_r)
     errors = [abs(head_on(tc / f)["e"] - e_exact) for f in (20, 40, 80)]
@@ -84,7 +85,7 @@ def test_collision_converges_with_time_step():
 
 
 def test_undamped_collision_is_elastic():
-    res = head_on(contact_time(K, 0.0, particle_mass(A, 2000.0) / 2) / 100, gamma=0.0)
+    res = head_on(contact_time(K, 0.0, sphere_mass(A, 2000.0) / 2) / 100, gamma=0.0)
     assert res["e"] == pytest.approx(1.0, abs=1e-4)
 
 
@@ -106,7 +107,7 @@ def test_particle_at_rest_on_bottom_has_overlap_mg_over_k():
     pos = [at_azimuth(0.05, 0.5, A * 0.999)]
     sim = make_sim(sc, pos, A)
     sim.run(40000)  # 0.2 s, many damping times
-    m = particle_mass(A, 2000.0)
+    m = sphere_mass(A, 2000.0)
     overlap = A - sim.state.pos[0, 2]
     assert overlap == pytest.approx(m * G / K, rel=1e-2)
     assert abs(sim.state.vel[0, 2]) < 1e-6
@@ -116,7 +117,7 @@ def test_sliding_sphere_ends_rolling_at_five_sevenths():
     sc = scene(effects={"rough_walls": False}, material={"mu": 0.4})
     phi = 0.7
     v0 = 0.02
-    m = particle_mass(A, 2000.0)
+    m = sphere_mass(A, 2000.0)
     z0 = A - m * G / K
     sim = make_sim(sc, [at_azimuth(0.05, phi, z0)], A, vel=[v0 * tangential(phi)])
     sim.run(20000)  # 0.1 s; sliding lasts 2 v0 / (7 mu g) = 1.5 ms
@@ -130,7 +131,7 @@ def test_sliding_sphere_ends_rolling_at_five_sevenths():
 def test_coulomb_limit_holds_at_every_step_of_an_oblique_wall_impact(mu):
     sc = scene(effects={"rough_walls": False}, material={"mu": mu})
     phi = 0.7
-    m = particle_mass(A, 2000.0)
+    m = sphere_mass(A, 2000.0)
     vel = 0.05 * tangential(phi) + np.array([0, 0, -0.05])
     sim = make_sim(sc, [at_azimuth(0.05, phi, 1.02 * A)], A, vel=[vel], spin=[[30.0, -20.0, 5.0]])
     touched = 0
@@ -183,6 +184,6 @@ def test_particle_with_more_contacts_than_a_batch_gets_every_force():
     gaps = np.linalg.norm(pos[1:, None] - pos[None, 1:], axis=-1) + 3 * small * np.eye(n)
     assert gaps.min() > 2 * small  # the small ones touch only the big one
     sim = make_sim(sc, pos, np.r_[big, np.full(n, small)])
-    assert sim.n_contacts == n
+    assert sim.n_contacts() == n
     np.testing.assert_allclose(sim.force[1:], K * delta * u, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(sim.force[0], -K * delta * u.sum(axis=0), rtol=1e-9)

@@ -8,7 +8,7 @@ import pytest
 from simcore.prepare import prepare_packing
 from simcore.shear import run_shear
 from simcore.scene import Effects
-from simcore.step import KernelSpec, make_kernels
+from simcore.simulator import KernelSpec, make_kernels
 from tests.simcore.conftest import make_sim, scene
 
 TINY = {"name": "tiny", "geometry": {"R_i": 0.01, "R_s": 0.022, "R_o": 0.03, "wedge_angle_deg": 90.0},
@@ -50,7 +50,7 @@ def test_an_effect_off_equals_the_general_kernel_with_its_parameter_zero(effect,
     for _ in range(10):  # 30 ms: long enough for many contacts, short enough that chaos has not
         a.run(600)       # amplified the rounding differences of two different machine codes
         b.run(600)
-        most = max(most, a.n_contacts)
+        most = max(most, a.n_contacts())
     assert a.spec != b.spec
     assert most >= 5  # the pile lands and bounces: contacts with each other and with the bottom
     # equal to rounding: with spins compiled in, (w x n) . n is ~1e-19 rather than exactly 0
@@ -78,7 +78,7 @@ def test_a_run_gives_the_same_numbers_however_it_is_split_into_calls(friction):
     whole.run(2000)
     for _ in range(2000):
         pieces.run(1)
-    assert whole.n_contacts >= 5 and whole.rebuilds > 1  # it collided and rebuilt its list on the way
+    assert whole.n_contacts() >= 5 and whole.rebuilds > 1  # it collided and rebuilt its list on the way
     assert not np.allclose(whole.state.pos[-phi.size:], bottom)  # the glued particles turned
     for name in ("pos", "vel", "spin"):
         assert np.array_equal(getattr(whole.state, name), getattr(pieces.state, name)), name
@@ -243,7 +243,7 @@ def test_reordering_keeps_the_physics_and_writes_in_id_order(tiny_packing):
     """Re-sorting the memory by cell at rebuilds changes only the order of floating-point sums: the
     snapshots (in particle-id order) agree with an unsorted run to rounding, springs carried across."""
     from simcore.prepare import load_packing
-    from simcore.step import Simulator
+    from simcore.simulator import Simulator
 
     runs = {}
     for label, num in (("plain", {"reorder_every": 0}), ("sorted", REORDER)):
@@ -261,7 +261,7 @@ def test_reordering_keeps_the_physics_and_writes_in_id_order(tiny_packing):
     assert np.array_equal(rec["contacts_particle"], plain["contacts_particle"])
     np.testing.assert_allclose(rec["stress_moment"], plain["stress_moment"], rtol=1e-6, atol=1e-12)
     # without the springs carried through the renaming the tangential forces would restart from zero
-    assert runs["plain"][0].n_contacts == sim.n_contacts > 100
+    assert runs["plain"][0].n_contacts() == sim.n_contacts() > 100
 
 
 def test_a_reordering_run_resumes_from_checkpoint_bitwise(tiny_packing, tmp_path):

@@ -58,7 +58,7 @@ def test_energy_records_do_not_depend_on_alignment_or_thread_count():
     pos, radius = _pile(tiny(), rng)
     sim = make_sim(tiny(), pos, radius, vel=rng.normal(0, 0.02, pos.shape) + [0.0, 0.0, -0.1])
     sim.run(1500)
-    assert sim.n_contacts > 5
+    assert sim.n_contacts() > 5
     reference = sim.kinetic_potential() + sim.contact_state()
     state = sim.state
     threads = numba.get_num_threads()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from simcore.geometry import GRAVITY_ACCELERATION
-from simcore.step import SimulationError
+from simcore.simulator import SimulationError
 from tests.simcore.conftest import at_azimuth, free_space_scene, make_sim, radial, scene
 
 
@@ -24,7 +24,7 @@ def test_exploding_run_stops_naming_particle_step_and_quantity():
 
 def test_a_failure_names_the_particle_by_its_id_not_its_memory_slot():
     """After a reordering the memory slot of a particle is not its id: the error gives the id."""
-    from simcore.step import Status
+    from simcore.simulator import Status
 
     sc = free_space_scene(friction=False)
     c = at_azimuth(0.06, 0.5, 0.02)
@@ -48,20 +48,20 @@ def test_strong_initial_overlaps_relax_without_explosion():
            for k in range(5)]
     sim = make_sim(sc, pos, a, damp_scale=10.0)
     ke, pe = sim.kinetic_potential()
-    e0 = ke + pe + sim.elastic_energy
-    assert sim.overlap_max == pytest.approx(0.3 * a, rel=1e-6)
+    e0 = ke + pe + sim.elastic_energy()
+    assert sim.overlap_max() == pytest.approx(0.3 * a, rel=1e-6)
     vmax = 0.0
     for _ in range(40):
         sim.run(500)
         ke, pe = sim.kinetic_potential()
-        assert ke + pe + sim.elastic_energy <= e0 * (1 + 1e-9)
+        assert ke + pe + sim.elastic_energy() <= e0 * (1 + 1e-9)
         vmax = max(vmax, float(np.linalg.norm(sim.state.vel, axis=1).max()))
     r = np.hypot(sim.state.pos[:, 0], sim.state.pos[:, 1])
     assert np.all(np.isfinite(sim.state.pos))
     assert np.all((r > sc.geometry.R_i) & (r < sc.geometry.R_o) & (sim.state.pos[:, 2] > 0))
     # all the elastic energy of one particle's contacts in its own motion would give ~2 m/s
     assert vmax < 2.0
-    assert sim.overlap_max < 0.5 * 0.3 * a  # relaxing: at most half the initial overlap is left
+    assert sim.overlap_max() < 0.5 * 0.3 * a  # relaxing: at most half the initial overlap is left
 
 
 def test_stiffer_particles_with_scaled_step_keep_energy_bounded(rng):
@@ -75,11 +75,11 @@ def test_stiffer_particles_with_scaled_step_keep_energy_bounded(rng):
     vel = rng.normal(0, 0.05, (7, 3))
     sim = make_sim(sc, pos, 1e-3, vel=vel)
     ke0, _ = sim.kinetic_potential()
-    e0 = ke0 + sim.elastic_energy
+    e0 = ke0 + sim.elastic_energy()
     for _ in range(20):
         sim.run(2000)
         ke, _ = sim.kinetic_potential()
-        assert abs(ke + sim.elastic_energy - e0) < 1e-4 * e0
+        assert abs(ke + sim.elastic_energy() - e0) < 1e-4 * e0
 
 
 @pytest.mark.parametrize("mu", [0.0, 10.0])
@@ -97,7 +97,7 @@ def test_extreme_friction_is_stable(mu, rng):
     assert np.all(np.isfinite(sim.state.vel))
     # nothing can fall faster than from the top of the block: sqrt(2 g h) + the initial speeds
     assert float(np.linalg.norm(sim.state.vel, axis=1).max()) < math.sqrt(2 * GRAVITY_ACCELERATION * 8 * a) + 0.3
-    assert sim.overlap_max < 0.1 * a
+    assert sim.overlap_max() < 0.1 * a
 
 
 def test_high_rotation_rate_keeps_every_particle_inside():
@@ -128,7 +128,7 @@ def test_particles_on_the_seam_and_at_the_walls_start_cleanly():
     sim = make_sim(sc, pos, a)
     sim.run(5000)
     assert np.all(np.isfinite(sim.state.pos))
-    assert sim.n_contacts >= 1
+    assert sim.n_contacts() >= 1
 
 
 def test_single_particle_and_only_glued_particles_run():
@@ -157,10 +157,10 @@ def test_energy_balance_closes_over_a_million_steps():
     radius = np.concatenate([rng.uniform(1.0e-3, 1.2e-3, len(pos)), np.full(len(glued), 1.0e-3)])
     sim = make_sim(sc, np.concatenate([pos, glued]), radius, glued=[0] * len(pos) + [4] * len(glued))
     ke0, pe0 = sim.kinetic_potential()
-    e0 = ke0 + pe0 + sim.elastic_energy
+    e0 = ke0 + pe0 + sim.elastic_energy()
     sim.run(1_000_000)
     ke, pe = sim.kinetic_potential()
-    d_e = ke + pe + sim.elastic_energy - e0
+    d_e = ke + pe + sim.elastic_energy() - e0
     dissipated, wall_work = sim.energy
     assert wall_work > 0 and dissipated > 0
     assert abs(wall_work - dissipated - d_e) < 0.01 * wall_work

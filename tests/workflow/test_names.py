@@ -108,6 +108,27 @@ def test_source_hash_depends_on_contents_only(tmp_path):
     assert rw.source_hash(tmp_path, "pkg/a.py") != rw.source_hash(tmp_path, "pkg")
 
 
+def test_source_hash_ignores_docstrings_and_comments_but_not_code(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    module = pkg / "law.py"
+    module.write_text('"""A law."""\n\n\ndef f(x):\n    """Twice x."""\n    return 2 * x  # doubled\n')
+    (pkg / "s.yaml").write_text("k: 1  # one\n")
+    h0 = rw.source_hash(tmp_path, "pkg")
+    module.write_text('"""A law, reworded."""\ndef f(x):\n    # no docstring now\n    return 2 * x\n')
+    (pkg / "s.yaml").write_text("# header\nk: 1\n")
+    assert rw.source_hash(tmp_path, "pkg") == h0
+    for edit in ("def f(x):\n    return 3 * x\n", "def f(y):\n    return 2 * y\n",
+                 "def f(x):\n    return 2 * x\nNAME = 'doc'\n"):
+        module.write_text(edit)
+        assert rw.source_hash(tmp_path, "pkg") != h0, edit
+    module.write_text("def f(x):\n    return 2 * x\n")
+    (pkg / "s.yaml").write_text("k: 2\n")
+    assert rw.source_hash(tmp_path, "pkg") != h0
+    module.write_text("def f(x:\n")  # does not parse: hashed raw, still a change
+    assert rw.source_hash(tmp_path, "pkg") != h0
+
+
 def test_deep_merge_keeps_siblings():
     assert rw.deep_merge({"a": {"x": 1, "y": 2}, "b": [1]}, {"a": {"y": 3}, "b": [2]}) == {"a": {"x": 1, "y": 3},
                                                                                          "b": [2]}

@@ -183,17 +183,33 @@ def test_threads_rerun_nothing(finished):
     assert dry(project) == {}
 
 
-def test_simcore_edit_reruns_simulations(finished):
+def test_simcore_docstring_and_comment_edits_rerun_nothing(finished):
     project, _ = finished
-    path = project / "simcore" / "scene.py"
-    path.write_text(path.read_text() + "\n# an edit\n")
+    path = project / "simcore" / "kernels" / "forces.py"
+    text = path.read_text()
+    assert '"""One contact between i and a partner' in text
+    path.write_text(text.replace('"""One contact between i and a partner', '"""One contact (edited) between i and a partner')
+                    + "\n# a comment\n")
+    schema = project / "simcore" / "scene.schema.yaml"
+    schema.write_text(schema.read_text() + "\n# a comment\n")
+    assert dry(project) == {}
+
+
+def test_one_token_of_a_kernel_reruns_simulations(finished):
+    project, _ = finished
+    path = project / "simcore" / "kernels" / "forces.py"
+    text = path.read_text()
+    assert text.count("def _contact(dx, dy, dz, ai, aj,") == 1
+    path.write_text(text.replace("def _contact(dx, dy, dz, ai, aj,", "def _contact(dx, dy, dz, ai, a_j,"))
     assert dry(project) == chain(N, N_ENS, N_MU)
 
 
 def test_simcore_schema_edit_reruns_simulations(finished):
     project, _ = finished
     path = project / "simcore" / "scene.schema.yaml"
-    path.write_text(path.read_text() + "\n# an edit\n")
+    text = path.read_text()
+    assert text.count("default: 2000.0") == 1
+    path.write_text(text.replace("default: 2000.0", "default: 2001.0"))
     assert dry(project) == chain(N, N_ENS, N_MU)
 
 
@@ -202,7 +218,9 @@ def test_script_edit_reruns_its_rule_and_touch_does_not(finished):
     path = project / "workflow" / "scripts" / "bands.py"
     path.touch()
     assert dry(project) == {}
-    path.write_text(path.read_text() + "\n# an edit\n")
+    path.write_text(path.read_text() + "\n# a comment\n")
+    assert dry(project) == {}
+    path.write_text(path.read_text() + "\nEDITED = 1\n")
     expected = chain(N, N_ENS, N_MU, sims=False)
     del expected["fields"]
     assert dry(project) == expected
@@ -211,7 +229,7 @@ def test_script_edit_reruns_its_rule_and_touch_does_not(finished):
 def test_analysis_edit_reruns_analysis_only(finished):
     project, _ = finished
     path = project / "analysis" / "cg.py"  # imported by every analysis stage
-    path.write_text(path.read_text() + "\n# an edit\n")
+    path.write_text(path.read_text() + "\nEDITED = 1\n")
     assert dry(project) == chain(N, N_ENS, N_MU, sims=False)
 
 
@@ -219,5 +237,5 @@ def test_edit_of_a_module_no_rule_imports_reruns_nothing(finished):
     project, _ = finished
     (project / "analysis" / "new_module.py").write_text("X = 1\n")
     path = project / "analysis" / "accuracy" / "__init__.py"  # only the accuracy study imports it
-    path.write_text(path.read_text() + "\n# an edit\n")
+    path.write_text(path.read_text() + "\nEDITED = 1\n")
     assert dry(project) == {}

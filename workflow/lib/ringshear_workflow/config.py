@@ -14,7 +14,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import jsonschema
 import yaml
 
 from .errors import STRING_NUMBER_HINT, ConfigError
@@ -25,35 +24,13 @@ from .scenes import RESERVED_OWNERS, RESERVED_SCENE_KEYS, full_scene
 CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 
 
-def _path_text(path) -> str:
-    return ".".join(str(p) for p in path) or "(top level)"
-
-
 def _schema_errors(schema: dict, data: Any, what: str, prefix: tuple = ()) -> list[str]:
-    from simcore.scene import range_text
+    from simcore.closed_schema import SchemaError, schema_errors
 
-    validator = jsonschema.Draft202012Validator(schema)
     try:
-        found = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
-    except TypeError as exc:  # a bound of the schema itself is not a number
-        raise ConfigError(
-            f"{what}: the schema has a non-numeric bound ({exc}); PyYAML reads 1.0e5 as a string, "
-            "write 1.0e+5 in the schema") from exc
-    lines = []
-    for err in found:
-        value = err.instance
-        hint = STRING_NUMBER_HINT if isinstance(value, str) and _looks_numeric(value) else ""
-        lines.append(f"{what}: {_path_text((*prefix, *err.absolute_path))} = {value!r}: {err.message}; "
-                     f"allowed: {range_text(err.schema)}{hint}")
-    return lines
-
-
-def _looks_numeric(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+        return schema_errors(schema, data, what, prefix, string_number_hint=STRING_NUMBER_HINT)
+    except SchemaError as exc:  # the schema itself is broken
+        raise ConfigError(str(exc)) from exc
 
 
 def load_schema(path: str | Path = CONFIG_SCHEMA) -> dict:
@@ -100,7 +77,7 @@ def validate_config(config: dict, schema: dict | str | Path = CONFIG_SCHEMA, che
         errors = _grid_errors(schema, config)
     if errors:
         raise ConfigError("\n".join(errors))
-    from simcore.scene import fill_defaults
+    from simcore.closed_schema import fill_defaults
 
     cfg = fill_defaults(schema, config)
     names = list(grid(cfg))

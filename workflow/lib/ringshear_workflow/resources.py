@@ -90,7 +90,8 @@ def _resource_scene(config: dict, name: str):
 def estimated_glued_count(scene) -> int:
     """Glued wall particles of a scene: the target counts of simcore.prepare.glued_particles (an upper bound)."""
     from simcore.geometry import wedge_volume
-    from simcore.prepare import glued_wall_top, mean_particle_volume, mobile_count
+    from simcore.prepare import glued_wall_top, mobile_count
+    from simcore.spheres import mean_sphere_volume
 
     if not scene.effects.rough_walls:
         return 0
@@ -98,7 +99,7 @@ def estimated_glued_count(scene) -> int:
     if f.n_mobile is None:
         height = f.fill_height
     else:
-        height = mobile_count(scene) * mean_particle_volume(m.radius_min, m.radius_max) / (
+        height = mobile_count(scene) * mean_sphere_volume(m.radius_min, m.radius_max) / (
             f.packing_fraction_guess * wedge_volume(g.R_i, g.R_o, 1.0, g.wedge_angle))
     z_top = glued_wall_top(scene, height)
     theta = g.wedge_angle

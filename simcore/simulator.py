@@ -38,6 +38,7 @@ from simcore.kernels import layout
 from simcore.kernels.layout import Buffers, Contacts, Glued, Particles
 from simcore.ncio import GLUED_BOTTOM_ROTATING, GLUED_OUTER
 from simcore.scene import Effects, Scene
+from simcore.spheres import sphere_mass
 
 #: the template package; its copies per spec also depend on these modules, whose jitted laws they inline
 TEMPLATE_DIR = Path(simcore.kernels.__file__).parent
@@ -172,7 +173,7 @@ class State:
         n_mobile = int(np.sum(glued == 0))
         if np.any(glued[:n_mobile] != 0):
             raise ValueError("State.from_particles: glued particles must come after all mobile ones")
-        mass = density * 4.0 / 3.0 * np.pi * radius**3
+        mass = sphere_mass(radius, density)
         vel = np.zeros((n, 3)) if vel is None else np.array(vel, dtype=float).reshape(n, 3)
         spin = np.zeros((n, 3)) if spin is None else np.array(spin, dtype=float).reshape(n, 3)
         return cls(pos=pos, vel=vel, spin=spin, radius=radius, mass=mass, glued=glued, n_mobile=n_mobile,
@@ -187,7 +188,7 @@ class State:
         return self.n - self.n_mobile
 
 
-def make_params(scene: Scene, damp_scale: float = 1.0, dt: float | None = None,
+def param_vector(scene: Scene, damp_scale: float = 1.0, dt: float | None = None,
                 skin: float | None = None) -> np.ndarray:
     """The kernels' parameter vector (slots of :mod:`simcore.kernels.layout`, SI units) for ``scene``."""
     lay = layout
@@ -219,7 +220,7 @@ class Simulator:
         self.kernels = make_kernels(self.spec)
         self.threads = threads or scene.numerics.threads
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
-        self.P = make_params(scene, damp_scale, dt, skin)
+        self.P = param_vector(scene, damp_scale, dt, skin)
         if omega is not None:
             self.P[layout.OMEGA] = omega
         self.skin = (scene.numerics.skin if skin is None else skin) * scene.material.radius_max
@@ -444,16 +445,16 @@ class Simulator:
         e_el, ov_max, n_c = self.kernels.contact_state(state.pos, state.radius, state.n_mobile, self.contacts(), self.P)
         return float(e_el), float(ov_max), int(n_c)
 
-    @property
     def elastic_energy(self) -> float:
+        """Elastic energy of the contacts now, J (one pass over the contacts: ``contact_state``)."""
         return self.contact_state()[0]
 
-    @property
     def overlap_max(self) -> float:
+        """Largest overlap now, m (one pass over the contacts: ``contact_state``)."""
         return self.contact_state()[1]
 
-    @property
     def n_contacts(self) -> int:
+        """Number of contacts now (one pass over the contacts: ``contact_state``)."""
         return self.contact_state()[2]
 
     def kinetic_potential(self) -> tuple[float, float]:
@@ -484,7 +485,7 @@ class Simulator:
         rec = {"time": state.time, "position": self.in_id_order(state.pos), "velocity": self.in_id_order(state.vel),
                "contacts_particle": self.in_id_order(cp), "contacts_wall": self.in_id_order(cw),
                "fabric": self.in_id_order(fabric), "stress_moment_normal": self.in_id_order(mom_n),
-               "overlap_max": self.overlap_max}
+               "overlap_max": self.overlap_max()}
         if self.spec.effects.rotation:
             rec["spin"] = self.in_id_order(state.spin)
         if self.spec.effects.friction:
