@@ -31,8 +31,9 @@ import xarray as xr
 from scipy.optimize import OptimizeWarning, curve_fit
 from scipy.special import erf
 
-from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+from simcore.ncio import provenance_attrs, write_dataset_atomic
 
+from .files import open_output
 from .schema import BAND_PARAMS, annotate
 
 MIN_POINTS = 5
@@ -137,7 +138,7 @@ def _fit_fields_profile(r, v, v_se, omega_o, R_i, flat_threshold, sigma_floor) -
 
 def fit_bands(fields, *, flat_threshold: float = 0.1, sigma_floor: float = 1e-3) -> xr.Dataset:
     """Fit eq. (2) at every height z of ``fields`` (a ringshear.fields Dataset or path) and at the surface."""
-    ds = fields if isinstance(fields, xr.Dataset) else open_checked(Path(fields), "fields")
+    ds = open_output(fields, "fields")
     omega_o, R_i = float(ds.attrs["Omega_o"]), float(ds.attrs["R_i"])
     if not omega_o > 0:
         raise ValueError(f"fields: Omega_o = {omega_o!r} rad s-1, must be > 0 to normalise v_phi")

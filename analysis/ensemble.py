@@ -39,10 +39,10 @@ import xarray as xr
 
 from simcore.ncio import FileKind, Var, provenance_attrs, register, write_dataset_atomic
 
+from .files import mu_of, open_output, scene_of
 from .paper_measures import (
-    GAMMA_DOT_BAND, band_friction, band_shape, measured_height, mobile_count, mu_of, open_output,
-    paper_window_stats,
-    plateau_onset, rate_scale, scene_of, viscosity_exponent, viscosity_joint, viscosity_pressure_exponent,
+    band_friction, band_shape, measured_height, mobile_count, paper_window_stats, plateau_onset, viscosity_exponent,
+    viscosity_joint, viscosity_pressure_exponent,
 )
 from .schema import FIELDS, annotate
 
@@ -215,8 +215,7 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
     ws = paper_window_stats(fields)
     out.update(nu_min=(ws.nu_min, ws.nu_se), nu_max=(ws.nu_max, ws.nu_se), C_min=(ws.C_min, ws.C_se),
                C_max=(ws.C_max, ws.C_se), g2=(ws.g2, ws.g2_se), window_cells=(ws.n_cells, NAN))
-    thr = GAMMA_DOT_BAND * rate_scale(fields)
-    bf = band_friction(fields, thr)
+    bf = band_friction(fields)
     out.update(tau_over_p=(bf.tau_over_p, bf.tau_over_p_se), psi_deg=(bf.psi_deg, bf.psi_deg_se),
                mu_eff=(bf.mu_eff, bf.mu_eff_se), band_cells=(bf.n_cells, NAN))
     po = plateau_onset(fields)
@@ -226,9 +225,9 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
                ln_gamma_dot_c_paper=(ln_g, po.se_log),
                gamma_dot_c_bound=(float(po.bound) if np.isfinite(po.gamma_dot_c) else NAN, NAN),
                plateau_tau_over_p=(po.plateau, NAN))
-    ve, ve_se, _ = viscosity_exponent(fields, thr)
-    vp, vp_se, _ = viscosity_pressure_exponent(fields, thr)
-    vj = viscosity_joint(fields, thr)
+    ve, ve_se, _ = viscosity_exponent(fields)
+    vp, vp_se, _ = viscosity_pressure_exponent(fields)
+    vj = viscosity_joint(fields)
     out.update(viscosity_exponent=(ve, ve_se), viscosity_p_exponent=(vp, vp_se),
                viscosity_I_exponent_joint=(vj.I_exponent, vj.I_exponent_se),
                viscosity_p_exponent_joint=(vj.p_exponent, vj.p_exponent_se),

@@ -51,10 +51,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from simcore.ncio import open_checked, provenance_attrs, write_dataset_atomic
+from simcore.ncio import provenance_attrs, write_dataset_atomic
 from simcore.spheres import sphere_volume
 
 from . import continuum as law
+from .files import open_output
 from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, WEIGHTINGS, Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
@@ -150,12 +151,6 @@ def _layout(has_spin: bool, has_full: bool) -> dict[str, slice]:
     return out
 
 
-def _open(data, stage: str) -> xr.Dataset:
-    if isinstance(data, xr.Dataset):
-        return data
-    return open_checked(Path(data), stage)
-
-
 class ContinuumFields:
     """Coarse-grained fields in (r, z); freud-like: settings, ``compute(data)``, results."""
 
@@ -207,7 +202,7 @@ class ContinuumFields:
     def compute(self, data) -> "ContinuumFields":
         """Average the snapshots in ``data`` (xarray Dataset in the snapshot schema, or a path)."""
         st = self.settings
-        ds = _open(data, st.stage)
+        ds = open_output(data, st.stage)
         if "scene" not in ds.attrs:
             raise ValueError("snapshot dataset has no 'scene' global attribute")
         scene = json.loads(ds.attrs["scene"])

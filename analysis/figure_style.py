@@ -20,7 +20,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.legend_handler import HandlerTuple  # noqa: E402
 
-from .paper_measures import PAPER_MU, open_output, rate_scale  # noqa: E402
+from .files import open_output  # noqa: E402
+from .paper import PAPER_MU, rate_scale  # noqa: E402
 
 COLUMN_WIDTH = 3.4   # in: one journal column
 PAGE_WIDTH = 7.0     # in: two columns

@@ -14,7 +14,7 @@ the seeds, and their captions say so; Fig. 1 shows the first seed's run.
 
 Strain-rate thresholds (0.02, 0.08 s-1 and the classes of Fig. 3) and the
 displacement classes of Fig. 1 are the paper's, scaled by the run's driving
-(``report.rate_scale``; wall speed Omega_o R_o for Fig. 1), so that they keep
+(``analysis.paper.rate_scale``; wall speed Omega_o R_o for Fig. 1), so that they keep
 their meaning in reduced-scale runs; the captions state the values used.
 """
 from __future__ import annotations
@@ -41,9 +41,10 @@ from .figure_style import (  # noqa: E402  (the figures' shared style and helper
     _finite, _save, _settle, _rate_thresholds, _rate_class, _rate_legend_text,
 )
 from .products import FIGURE_NAMES  # noqa: E402
-from .paper_measures import (GAMMA_DOT_BAND, GAMMA_DOT_FIG2, PAPER_F_O, PAPER_MU, PAPER_R_O, _values,  # noqa: E402
-                     band_friction, fit_through_origin, mu_of, open_output, paper_scale, rate_scale,
-                     reference_scenes, scene_of, window_mask)
+from .files import cell_values, mu_of, open_output, scene_of  # noqa: E402
+from .paper import PAPER_F_O, PAPER_MU, PAPER_R_O, band_threshold, fig2_threshold, paper_scale  # noqa: E402
+from .paper_measures import (band_friction, fit_through_origin, in_band, reference_scenes,  # noqa: E402
+                             window_mask)
 
 # ----------------------------------------------------------------------------- Fig. 1
 
@@ -227,7 +228,7 @@ def fig2(fields_by_mu, stem) -> list[Path]:
         drawn, thrs = False, []
         for mu, ds in fields.items():
             sel = window_mask(ds)
-            nu, C, trF, p, gd = (_values(ds, n)[sel] for n in ("nu", "C", "trF", "p", "gamma_dot"))
+            nu, C, trF, p, gd = (cell_values(ds, n)[sel] for n in ("nu", "C", "trF", "p", "gamma_dot"))
             ok = _finite(nu, C, trF)
             if not ok.any():
                 notes.append(f"μ = {mu:g}: no finite cells in the window")
@@ -239,7 +240,7 @@ def fig2(fields_by_mu, stem) -> list[Path]:
             _scatter_open(a, x, y, mu, s=12, label=f"μ = {mu:g}")
             xs = np.array([0, np.nanmax(x) * 1.05])
             a.plot(xs, g2 * xs, "-", color=c, label=f"μ = {mu:g}: g2 = {g2:.3f} ± {g2_se:.2g}")
-            thr = GAMMA_DOT_FIG2 * rate_scale(ds)
+            thr = fig2_threshold(ds)
             thrs.append(thr)
             okp = _finite(trF, p)
             hot = okp & (np.nan_to_num(gd, nan=-1) > thr)
@@ -287,7 +288,7 @@ def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
             finite = False
             if ds is not None:
                 th = _rate_thresholds(ds)
-                gd = _values(ds, "gamma_dot")
+                gd = cell_values(ds, "gamma_dot")
                 R, Z = np.meshgrid(ds["r"].values, ds["z"].values, indexing="ij")
                 cls = _rate_class(gd, th)
                 for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
@@ -336,7 +337,7 @@ def fig4(fields_by_mu, stem) -> list[Path]:
             if ds is None:
                 _empty(ax, "no run passed in")
                 continue
-            p, tau, gd = _values(ds, "p"), _values(ds, "tau"), _values(ds, "gamma_dot")
+            p, tau, gd = cell_values(ds, "p"), cell_values(ds, "tau"), cell_values(ds, "gamma_dot")
             ok = _finite(p, tau)
             if not ok.any():
                 _empty(ax)
@@ -350,8 +351,8 @@ def fig4(fields_by_mu, stem) -> list[Path]:
                 sel = ok & (cls == i)
                 ax.scatter(p[sel], tau[sel], marker=mk, s=8 + 5 * i, facecolors="none",
                            edgecolors=RATE_COLORS[i], lw=0.7, label=f"γ̇ ≥ {t:.3g} s-1")
-            thr = GAMMA_DOT_BAND * rate_scale(ds)
-            bf = band_friction(ds, thr)
+            thr = band_threshold(ds)
+            bf = band_friction(ds)
             if np.isfinite(bf.mu_eff):
                 xs = np.array([0, np.nanmax(p[ok])])
                 ax.plot(xs, bf.mu_eff * xs, "-", color=LAW_COLOR, label="|τ| = μ_eff p (fit)")
@@ -376,10 +377,10 @@ def fig5(fields_by_mu, stem) -> list[Path]:
         b.set(xlabel="I / 1", xscale="log")
         drawn = {a: False, b: False}
         for mu, ds in fields.items():
-            p, tau, I, gd = (_values(ds, n) for n in ("p", "tau", "I", "gamma_dot"))
+            p, tau, I, gd = (cell_values(ds, n) for n in ("p", "tau", "I", "gamma_dot"))
             ratio = np.where(p > 0, tau / np.where(p > 0, p, 1), np.nan)
-            thr = GAMMA_DOT_BAND * rate_scale(ds)
-            band = np.nan_to_num(gd, nan=-1) > thr
+            thr = band_threshold(ds)
+            band = in_band(ds)
             c = _color(mu)
             for ax, x in ((a, p), (b, np.where(I > 0, I, np.nan))):
                 ok = _finite(x, ratio)
@@ -412,7 +413,7 @@ def fig6(fields_by_mu, stem) -> list[Path]:
             if ds is None:
                 _empty(ax, "no run passed in")
                 continue
-            I, tau, gd = _values(ds, "I"), _values(ds, "tau"), _values(ds, "gamma_dot")
+            I, tau, gd = cell_values(ds, "I"), cell_values(ds, "tau"), cell_values(ds, "gamma_dot")
             visc = np.where(gd > 0, tau / np.where(gd > 0, gd, 1), np.nan)
             ok = _finite(I, visc) & (np.nan_to_num(I) > 0) & (np.nan_to_num(visc) > 0)
             if not ok.any():

@@ -4,108 +4,22 @@ Contract: small pure functions turn ringshear outputs (``ringshear.fields``,
 ``ringshear.bands``, ``ringshear.scaling`` datasets) into the quantities the
 paper quotes (``paper_window_stats``, ``plateau_onset``, ``band_friction``,
 ``band_shape``, ``viscosity_exponent``, ``viscosity_pressure_exponent``,
-``viscosity_joint``, ``measured_height``), each with a standard error. The paper's values are the
-constants of ``PAPER`` (S. Luding, "The effect of friction on wide shear
-bands", text and Figs. 1–6).
-
-Scale conventions for runs that are smaller or faster than the paper's
-(R_o = 0.110 m, f_o = 0.01 s-1): the paper's analysis window is scaled by
-R_o/0.110 (``paper_scale``), the strain-rate thresholds (0.02 s-1 for the band,
-0.08 s-1 for Fig. 2) by Omega_o/(2 pi 0.01 s-1) (``rate_scale``), so that they
-keep their meaning relative to the driving.
+``viscosity_joint``, ``measured_height``), each with a standard error. The paper's values and
+the scaling of its window and thresholds to a run are in :mod:`analysis.paper`. "The band" is one
+selection everywhere: ``in_band(fields)``, the cells whose strain rate exceeds
+``analysis.paper.band_threshold`` (the paper's 0.02 s-1 scaled to the run's driving).
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from simcore.ncio import open_checked
-
-
-BETA_EXPERIMENT = 2.5      # exponent of the experimental law (R_s - R_c)/R_s = (H/R_s)^(5/2)
-PAPER_R_O = 0.110          # m, outer radius of the paper's cell
-PAPER_F_O = 0.01           # s-1, rotation rate of the paper's outer cylinder
-PAPER_WINDOW_R = (0.03, 0.10)    # m, Fig. 2 window in r
-PAPER_WINDOW_Z = (0.005, 0.030)  # m, Fig. 2 window in z
-GAMMA_DOT_BAND = 0.02      # s-1, threshold of the constant |tau|/p (text before Fig. 4)
-GAMMA_DOT_FIG2 = 0.08      # s-1, filled symbols of Fig. 2 (right)
-PAPER_MU = (0.0, 0.4)
-PAPER_N_MOBILE = 34518
-PAPER_DURATION = 50.0      # s, "more than 50 s"
-
-#: the paper's numbers, per mu (text, captions of Figs. 1, 2, 4 and section 3)
-PAPER = {
-    0.0: {"nu": (0.64, 0.68), "C": (6.3, 7.1), "g2": 1.1, "tau_over_p": 0.14, "psi_deg": 8.0, "A": (0.51, 0.01),
-          "B": (0.51, 0.01), "beta": BETA_EXPERIMENT, "alpha": 1.0, "agreement": 0.80, "H": 0.037,
-          "viscosity_exponent": -1.0, "viscosity_p_exponent": 1.0},
-    0.4: {"nu": (0.58, 0.66), "C": (5.2, 6.0), "g2": 1.1, "tau_over_p": 0.33, "psi_deg": 19.0, "A": (0.51, 0.01),
-          "B": (0.51, 0.01), "beta": BETA_EXPERIMENT, "alpha": 1.0, "agreement": 0.90, "H": 0.039,
-          "viscosity_exponent": -1.0, "viscosity_p_exponent": 1.0},
-}
-
-
-# ----------------------------------------------------------------------------- inputs
-
-#: stages whose files are read whole into memory and closed at once (small); others stay lazy (snapshots)
-EAGER_STAGES = ("fields", "bands", "ensemble", "scaling")
-
-
-def open_output(data, stage: str) -> xr.Dataset | None:
-    """A ringshear output as a Dataset: passes Datasets and None through, opens paths (schema checked).
-
-    Files of EAGER_STAGES are loaded and closed at once: xarray shares one netCDF4 handle between the
-    Datasets of a path, and a lazy one garbage-collected while another still read the handle made the next
-    open of that path crash netCDF4 (HDF error or segfault; seen when the figures and the report are made in
-    one process, as in the tests)."""
-    if data is None or isinstance(data, xr.Dataset):
-        return data
-    ds = open_checked(Path(data), stage)
-    if stage not in EAGER_STAGES:
-        return ds
-    with ds:
-        return ds.load()
-
-
-def scene_of(ds: xr.Dataset) -> dict:
-    """The scene dictionary stored in a dataset's ``scene`` attribute ({} if absent)."""
-    text = ds.attrs.get("scene", "")
-    return json.loads(text) if text else {}
-
-
-def mu_of(ds: xr.Dataset) -> float:
-    """Friction coefficient of a dataset: attribute ``mu`` or the scene's material.mu (NaN if unknown)."""
-    if "mu" in ds.attrs:
-        return float(ds.attrs["mu"])
-    return float(scene_of(ds).get("material", {}).get("mu", math.nan))
-
-
-def fill_height_of(ds: xr.Dataset) -> float:
-    """Configured fill height (m): attribute ``fill_height`` or the scene's filling.fill_height."""
-    if "fill_height" in ds.attrs:
-        return float(ds.attrs["fill_height"])
-    return float(scene_of(ds).get("filling", {}).get("fill_height", math.nan))
-
-
-def paper_scale(ds: xr.Dataset) -> float:
-    """Geometric scale of the run, R_o / 0.110 m (1 for the paper's cell)."""
-    return float(ds.attrs.get("R_o", PAPER_R_O)) / PAPER_R_O
-
-
-def rate_scale(ds: xr.Dataset) -> float:
-    """Driving scale of the run, Omega_o / (2 pi 0.01 s-1) (1 for the paper's f_o)."""
-    omega_o = float(ds.attrs.get("Omega_o", 2 * math.pi * PAPER_F_O))
-    return omega_o / (2 * math.pi * PAPER_F_O) if omega_o > 0 else 1.0
-
-
-#: depth below the free surface of the top of the paper's window: 0.037 m (its H at mu = 0) - 0.030 m
-PAPER_WINDOW_DEPTH = 0.007
-#: distance of the paper's window from its outer wall, 0.110 m - 0.10 m; kept from the inner wall too
-PAPER_WALL_GAP = 0.010
+from .files import cell_values, fill_height_of, mu_of
+from .paper import (PAPER_WALL_GAP, PAPER_WINDOW_DEPTH, PAPER_WINDOW_R,
+                    PAPER_WINDOW_Z, band_threshold, fig2_threshold, paper_scale, rate_scale)
 
 
 def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
@@ -130,11 +44,14 @@ def window_mask(fields: xr.Dataset, scale: float | None = None) -> np.ndarray:
             & (z >= PAPER_WINDOW_Z[0] * s) & (z <= top))
 
 
-def _values(ds: xr.Dataset, name: str) -> np.ndarray:
-    """Variable ``name`` as a float array of shape (r, z) (NaN everywhere if absent)."""
-    if name not in ds:
-        return np.full((ds.sizes["r"], ds.sizes["z"]), np.nan)
-    return ds[name].transpose("r", "z").values.astype(float)
+
+def in_band(fields: xr.Dataset, gamma_dot_min: float | None = None) -> np.ndarray:
+    """(r, z) mask of the band: cells with a finite gamma_dot above ``gamma_dot_min`` (s-1; default the run's
+    ``band_threshold``, the paper's 0.02 s-1 scaled to its driving). The one band selection of every measure."""
+    gd = cell_values(fields, "gamma_dot")
+    threshold = band_threshold(fields) if gamma_dot_min is None else float(gamma_dot_min)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(gd) & (gd > threshold)
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -191,11 +108,11 @@ def paper_window_stats(fields: xr.Dataset, scale: float | None = None) -> Window
     """nu and C ranges (min–max over cells) and fitted g2 in the paper's window, scaled by ``scale``
     (default R_o/0.110). Cells with a NaN in nu, C or trF are left out."""
     s = paper_scale(fields) if scale is None else float(scale)
-    nu, C, trF = _values(fields, "nu"), _values(fields, "C"), _values(fields, "trF")
+    nu, C, trF = cell_values(fields, "nu"), cell_values(fields, "C"), cell_values(fields, "trF")
     sel = window_mask(fields, s) & np.isfinite(nu) & np.isfinite(C) & np.isfinite(trF)
     g2, g2_se, n = fit_through_origin(nu[sel] * C[sel], trF[sel])
-    med_se = lambda name: (float(np.nanmedian(_values(fields, name + "_se")[sel]))  # noqa: E731
-                           if sel.any() and np.isfinite(_values(fields, name + "_se")[sel]).any() else math.nan)
+    med_se = lambda name: (float(np.nanmedian(cell_values(fields, name + "_se")[sel]))  # noqa: E731
+                           if sel.any() and np.isfinite(cell_values(fields, name + "_se")[sel]).any() else math.nan)
     return WindowStats(*_range(nu[sel]), med_se("nu"), *_range(C[sel]), med_se("C"), g2, g2_se, n, s)
 
 
@@ -213,11 +130,12 @@ class BandFriction:
     gamma_dot_min: float   # s-1, threshold used
 
 
-def band_friction(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> BandFriction:
-    """|tau|/p, psi = arcsin(|tau|/p) and the fitted mu_eff over the cells with gamma_dot > ``gamma_dot_min``
-    and p > 0 (paper: |tau|/p ~ 0.14 and 0.33, psi ~ 8 and 19 degrees, for mu = 0 and 0.4)."""
-    gd, p, tau = _values(fields, "gamma_dot"), _values(fields, "p"), _values(fields, "tau")
-    sel = np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(p) & (p > 0) & np.isfinite(tau)
+def band_friction(fields: xr.Dataset, gamma_dot_min: float | None = None) -> BandFriction:
+    """|tau|/p, psi = arcsin(|tau|/p) and the fitted mu_eff over the band cells (``in_band``) with p > 0
+    (paper: |tau|/p ~ 0.14 and 0.33, psi ~ 8 and 19 degrees, for mu = 0 and 0.4)."""
+    gamma_dot_min = band_threshold(fields) if gamma_dot_min is None else float(gamma_dot_min)
+    p, tau = cell_values(fields, "p"), cell_values(fields, "tau")
+    sel = in_band(fields, gamma_dot_min) & np.isfinite(p) & (p > 0) & np.isfinite(tau)
     ratio = tau[sel] / p[sel]
     m, se, n = _mean_se(ratio)
     psi = math.degrees(math.asin(m)) if np.isfinite(m) and abs(m) <= 1 else math.nan
@@ -227,11 +145,11 @@ def band_friction(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> 
     return BandFriction(m, se, psi, psi_se, k, k_se, n, float(gamma_dot_min))
 
 
-def _band_loglog_slope(fields: xr.Dataset, gamma_dot_min: float, x_name: str) -> tuple[float, float, int]:
+def _band_loglog_slope(fields: xr.Dataset, gamma_dot_min: float | None, x_name: str) -> tuple[float, float, int]:
     """Least-squares slope of log(|tau|/gamma_dot) against log(``x_name``) over the band cells
-    (gamma_dot > ``gamma_dot_min``, |tau| > 0, x > 0): (slope, SE from the residuals, n); NaN if n < 3."""
-    gd, tau, x = _values(fields, "gamma_dot"), _values(fields, "tau"), _values(fields, x_name)
-    sel = np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(x) & (x > 0)
+    (``in_band``, |tau| > 0, x > 0): (slope, SE from the residuals, n); NaN if n < 3."""
+    gd, tau, x = cell_values(fields, "gamma_dot"), cell_values(fields, "tau"), cell_values(fields, x_name)
+    sel = in_band(fields, gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(x) & (x > 0)
     n = int(sel.sum())
     if n < 3:
         return math.nan, math.nan, n
@@ -243,12 +161,12 @@ def _band_loglog_slope(fields: xr.Dataset, gamma_dot_min: float, x_name: str) ->
     return float(slope), float(math.sqrt(cov[0, 0] * np.sum(resid ** 2) / (n - 2))), n
 
 
-def viscosity_exponent(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> tuple[float, float, int]:
+def viscosity_exponent(fields: xr.Dataset, gamma_dot_min: float | None = None) -> tuple[float, float, int]:
     """Slope of log(|tau|/gamma_dot) vs log I over band cells (paper: ~ -1, Fig. 6): (slope, SE, n)."""
     return _band_loglog_slope(fields, gamma_dot_min, "I")
 
 
-def viscosity_pressure_exponent(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> tuple[float, float, int]:
+def viscosity_pressure_exponent(fields: xr.Dataset, gamma_dot_min: float | None = None) -> tuple[float, float, int]:
     """Slope of log(|tau|/gamma_dot) vs log p over band cells (paper: "|tau|/gamma_dot ∝ p", i.e. 1; text after
     Fig. 6): (slope, SE, n). One variable, like the I^-1 row: the band's cells vary in p and gamma_dot together."""
     return _band_loglog_slope(fields, gamma_dot_min, "p")
@@ -272,11 +190,11 @@ VISCOSITY_JOINT_DEFINITION = (
     "slope against ln I alone (Fig. 6) absorbs b × the regression of ln p on ln I")
 
 
-def viscosity_joint(fields: xr.Dataset, gamma_dot_min: float = GAMMA_DOT_BAND) -> ViscosityFit:
+def viscosity_joint(fields: xr.Dataset, gamma_dot_min: float | None = None) -> ViscosityFit:
     """The exponents of I and of p in |tau|/gamma_dot ∝ I^a p^b, fitted jointly over the band cells
     (VISCOSITY_JOINT_DEFINITION; paper: a ≈ −1); NaN with fewer than 4 cells or collinear ln I, ln p."""
-    gd, tau, I, p = (_values(fields, n) for n in ("gamma_dot", "tau", "I", "p"))
-    sel = (np.isfinite(gd) & (gd > gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(I) & (I > 0)
+    gd, tau, I, p = (cell_values(fields, n) for n in ("gamma_dot", "tau", "I", "p"))
+    sel = (in_band(fields, gamma_dot_min) & np.isfinite(tau) & (tau > 0) & np.isfinite(I) & (I > 0)
            & np.isfinite(p) & (p > 0))
     n = int(sel.sum())
     nan = ViscosityFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
@@ -353,13 +271,13 @@ def plateau_onset(fields: xr.Dataset, *, deviation: float = PLATEAU_DEVIATION, n
     """gamma_dot_c, the strain rate above which |tau|/p is on its plateau (paper: ≈ 0.02 s-1), over every cell
     of the fields (the paper's Figs. 4-5 show all cells); see PLATEAU_ONSET_DEFINITION. Deterministic (``seed``)."""
     s = rate_scale(fields)
-    gd, p, tau = _values(fields, "gamma_dot"), _values(fields, "p"), _values(fields, "tau")
+    gd, p, tau = cell_values(fields, "gamma_dot"), cell_values(fields, "p"), cell_values(fields, "tau")
     ok = np.isfinite(gd) & (gd > 0) & np.isfinite(p) & (p > 0) & np.isfinite(tau)
     gd, ratio = gd[ok], tau[ok] / p[ok]
     n = int(gd.size)
     if n < MIN_CLASS_CELLS:
         return PlateauOnset(math.nan, math.nan, math.nan, math.nan, 0, n, False)
-    g0, g_top = GAMMA_DOT_BAND * s, GAMMA_DOT_FIG2 * s
+    g0, g_top = band_threshold(fields), fig2_threshold(fields)
     g_c, plateau, n_top, bound = _onset(gd, ratio, g0, g_top, deviation)
     se_log = math.nan
     if np.isfinite(g_c) and n_boot >= 2:

@@ -74,7 +74,7 @@ def rebuild_report(report_dir, accuracy_models=None) -> dict:
     """Rebuild ``report_dir``'s figures 2-7 and report from its ``data/`` (module docstring); returns
     {"figures": [png paths], "report": md path, "html": html path}."""
     from .figures import make_figures
-    from .paper_measures import open_output
+    from .files import open_output
     from .report import config_summary_from, write_report
 
     report_dir = Path(report_dir)

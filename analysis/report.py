@@ -26,23 +26,20 @@ import numpy as np
 import xarray as xr
 
 from . import ensemble as E
+from .files import fill_height_of, mu_of, open_output, scene_of
+from .paper import (BETA_EXPERIMENT, GAMMA_DOT_BAND, PAPER, PAPER_MU, PAPER_N_MOBILE, band_threshold, paper_scale,
+                    rate_scale)
 from .paper_measures import (
-    BETA_EXPERIMENT, GAMMA_DOT_BAND, PAPER, PAPER_MU, PAPER_N_MOBILE, PLATEAU_ONSET_DEFINITION,
-    VISCOSITY_JOINT_DEFINITION, band_friction, band_shape, fill_height_of, measured_height, mobile_count, mu_of,
-    open_output, paper_scale, paper_window_stats, plateau_onset, rate_scale, reference_scenes, scene_of,
-    viscosity_exponent, viscosity_joint, viscosity_pressure_exponent,
+    PLATEAU_ONSET_DEFINITION, VISCOSITY_JOINT_DEFINITION, reference_scenes,
 )
 from .causes import Finding, cause_lines, run_settings
 from .scaling import AGREEMENT_DEFINITION, PREFACTOR_DEFINITION
 from .timings import timing_lines
 from .verdicts import (
-    RESOLVE_RULE, VERDICT_RULE, assess, deviation, fmt_number, fmt_pm, judge, not_comparable, range_agreement,
+    RESOLVE_RULE, VERDICT_RULE, assess, deviation, fmt_number, fmt_pm, not_comparable, range_agreement,
     SEEDS_ESTIMATE_LIMIT, reduced_scale_notes, reduction_kinds, seeds_to_resolve, tolerance_notes,
 )
 
-#: re-exported for the callers and tests that read the measures through the report
-REEXPORTED = (band_friction, band_shape, judge, measured_height, mobile_count, paper_window_stats, plateau_onset,
-              viscosity_exponent, viscosity_joint, viscosity_pressure_exponent, scene_of)
 
 
 # ----------------------------------------------------------------------------- rows
@@ -116,7 +113,7 @@ def report_rows(mu: float, ens: xr.Dataset | None, scaling: xr.Dataset | None,
             deviation(g, g * lg.se, GAMMA_DOT_BAND) + ("; upper bound: the plateau reaches the slowest class"
                                                        if bound else ""),
             g, lg.se, GAMMA_DOT_BAND, lg.n)
-        thr = GAMMA_DOT_BAND * s
+        thr = band_threshold(ens)
         band = f" (γ̇ > {thr:.3g} s-1, {fmt_number(st('band_cells').mean, 3)} cells)"
         for key, q, p_key, ref_text in (("tau_over_p", "|τ|/p in the band" + band, "tau_over_p", None),
                                         ("psi", "ψ = arcsin(|τ|/p) / °", "psi_deg", None),

@@ -44,7 +44,8 @@ from scipy.optimize import OptimizeWarning, curve_fit
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
 from . import ensemble as E
-from .paper_measures import BETA_EXPERIMENT, open_output
+from .files import open_output
+from .paper import BETA_EXPERIMENT
 from .schema import annotate
 
 Z95 = 1.959963984540054

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 
-from .paper_measures import PAPER_DURATION, PAPER_F_O, PAPER_N_MOBILE, PAPER_R_O
+from .paper import PAPER_DURATION, PAPER_F_O, PAPER_N_MOBILE, PAPER_R_O
 
 
 # ----------------------------------------------------------------------------- comparison

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from analysis import ensemble as E
-from analysis.paper_measures import open_output
+from analysis.files import open_output
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
 from .figure_data import make_bands, make_ensemble, make_fields

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from analysis import ensemble as E
-from analysis.paper_measures import open_output
+from analysis.files import open_output
 from analysis.rebuild import REDRAWN, SNAPSHOT_FIGURE
 from ringshear_workflow.__main__ import main
 

@@ -13,7 +13,7 @@ from .figure_data import make_bands, make_ensemble, make_fields, make_scaling
 
 
 def test_band_friction_tau_over_p_0_3_gives_psi_17_46_degrees():
-    bf = R.band_friction(make_fields(tau_over_p=0.3), 0.02)
+    bf = M.band_friction(make_fields(tau_over_p=0.3), 0.02)
     assert bf.n_cells > 10
     assert bf.tau_over_p == pytest.approx(0.3, abs=1e-12)
     assert bf.psi_deg == pytest.approx(17.4576, abs=1e-3)
@@ -25,14 +25,14 @@ def test_band_friction_uses_only_cells_above_threshold():
     tau = ds["tau"].values.copy()
     tau[ds["gamma_dot"].values <= 0.02] = 0.9 * ds["p"].values[ds["gamma_dot"].values <= 0.02]
     ds["tau"] = (("r", "z"), tau)
-    bf = R.band_friction(ds, 0.02)
+    bf = M.band_friction(ds, 0.02)
     assert bf.tau_over_p == pytest.approx(0.14, abs=1e-12)
     assert bf.psi_deg == pytest.approx(math.degrees(math.asin(0.14)), abs=1e-9)  # paper: about 8 degrees
 
 
 def test_window_stats_recover_g2_and_ranges():
     ds = make_fields(g2=1.1)
-    ws = R.paper_window_stats(ds)
+    ws = M.paper_window_stats(ds)
     assert ws.g2 == pytest.approx(1.1, rel=1e-12)
     assert ws.scale == pytest.approx(1.0)
     sel = M.window_mask(ds)
@@ -85,35 +85,35 @@ def test_viscosity_exponent_of_a_power_law():
     ds = make_fields()
     I = ds["I"].values
     ds["tau"] = (("r", "z"), 3.0 * ds["gamma_dot"].values * I ** -1.0)
-    slope, se, n = R.viscosity_exponent(ds, 0.02)
+    slope, se, n = M.viscosity_exponent(ds, 0.02)
     assert slope == pytest.approx(-1.0, abs=1e-9) and n > 3
 
 
 def test_band_shape_and_height():
-    bs = R.band_shape(make_bands(A=0.51, B=0.49))
+    bs = M.band_shape(make_bands(A=0.51, B=0.49))
     assert (bs.A, bs.B, bs.n_usable_z, bs.surface_usable) == (0.51, 0.49, 5, True)
-    H, _ = R.measured_height(make_fields(fill_height=0.039))
+    H, _ = M.measured_height(make_fields(fill_height=0.039))
     assert H == pytest.approx(0.039)
 
 
 def test_all_nan_inputs_give_nan_not_errors():
     f, b = make_fields(all_nan=True), make_bands(all_nan=True)
-    assert math.isnan(R.band_friction(f).psi_deg)
-    assert R.paper_window_stats(f).n_cells == 0
-    assert math.isnan(R.band_shape(b).A)
+    assert math.isnan(M.band_friction(f).psi_deg)
+    assert M.paper_window_stats(f).n_cells == 0
+    assert math.isnan(M.band_shape(b).A)
     rows = R.report_rows(0.4, make_ensemble(all_nan=True, seeds=(1,)), make_scaling(all_nan=True))
     assert any("not measured" in row[3] for row in rows)
     assert all(row[5] == "not measured" for row in rows)      # no verdict without a number
-    assert math.isnan(R.plateau_onset(f).gamma_dot_c)
+    assert math.isnan(M.plateau_onset(f).gamma_dot_c)
 
 
 def test_reduced_scale_notes_and_daggers():
     small = {"geometry": {"R_i": 0.01, "R_s": 0.03, "R_o": 0.04}, "N": 1395, "duration": 0.5, "f_o": 0.2,
              "dt": 5e-6, "wedge_angle_deg": 90.0}
-    kinds = R.reduction_kinds(small)
+    kinds = V.reduction_kinds(small)
     assert set(kinds) == {"geometry", "N", "duration", "rate"}
-    assert R.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
-    assert R.not_comparable("H", {"geometry"}) and not R.not_comparable("g2", {"geometry"})
+    assert V.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
+    assert V.not_comparable("H", {"geometry"}) and not V.not_comparable("g2", {"geometry"})
     ens = make_ensemble(seeds=(1,))
     rows = R.report_rows(0.4, ens, make_scaling(), {"geometry": {"R_o": 0.04}})
     assert all(row[5].endswith("†") for row in rows if row[0].startswith(("H measured", "agreement (a)")))
@@ -177,25 +177,25 @@ def test_plateau_onset_follows_a_kink_in_tau_over_p():
     gd = ds["gamma_dot"].values
     for g_star in (0.01, 0.03):
         ds["tau"] = (("r", "z"), 0.3 * ds["p"].values * np.minimum(1.0, gd / g_star))
-        po = R.plateau_onset(ds)
+        po = M.plateau_onset(ds)
         assert po.plateau == pytest.approx(0.3)
         assert 0.5 * g_star <= po.gamma_dot_c <= g_star and not po.bound
         assert po.gamma_dot_c_paper == po.gamma_dot_c           # the paper's f_o: no rescaling
     ds["tau"] = (("r", "z"), 0.3 * ds["p"].values)
-    po = R.plateau_onset(ds)
+    po = M.plateau_onset(ds)
     assert po.bound and po.gamma_dot_c <= np.sort(gd.ravel())[M.MIN_CLASS_CELLS - 1] * 2
     ds["gamma_dot"] = ds["gamma_dot"] * 0 + 0.05              # no cell at the plateau's 0.08 s-1
-    assert math.isnan(R.plateau_onset(ds).gamma_dot_c)
+    assert math.isnan(M.plateau_onset(ds).gamma_dot_c)
 
 
 def test_plateau_onset_scales_with_the_driving():
     ds = make_fields(nr=60, nz=20)
     ds["tau"] = (("r", "z"), 0.3 * ds["p"].values * np.minimum(1.0, ds["gamma_dot"].values / 0.03))
-    base = R.plateau_onset(ds)
+    base = M.plateau_onset(ds)
     fast = ds.copy()
     fast["gamma_dot"] = ds["gamma_dot"] * 10
     fast.attrs["Omega_o"] = ds.attrs["Omega_o"] * 10
-    po = R.plateau_onset(fast)
+    po = M.plateau_onset(fast)
     assert po.gamma_dot_c == pytest.approx(10 * base.gamma_dot_c) and po.gamma_dot_c_paper == pytest.approx(
         base.gamma_dot_c)
 
@@ -203,7 +203,7 @@ def test_plateau_onset_scales_with_the_driving():
 def test_viscosity_pressure_exponent_of_a_power_law():
     ds = make_fields()
     ds["tau"] = (("r", "z"), 2.0 * ds["gamma_dot"].values * ds["p"].values ** 1.3)
-    slope, se, n = R.viscosity_pressure_exponent(ds, 0.02)
+    slope, se, n = M.viscosity_pressure_exponent(ds, 0.02)
     assert slope == pytest.approx(1.3, abs=1e-9) and se < 1e-9 and n > 3
 
 
@@ -261,11 +261,11 @@ def test_joint_viscosity_fit_recovers_the_I_exponent_at_fixed_p():
     ds["gamma_dot"] = ds["gamma_dot"] * 0 + 0.05
     visc = 2.0 * ds["I"].values ** -0.85 * ds["p"].values ** 0.5 * np.exp(0.05 * rng.standard_normal(shape))
     ds["tau"] = (("r", "z"), visc * 0.05)
-    vj = R.viscosity_joint(ds, 0.02)
+    vj = M.viscosity_joint(ds, 0.02)
     assert vj.n_cells == shape[0] * shape[1] and vj.corr_logI_logp == pytest.approx(-0.65, abs=0.06)
     assert abs(vj.I_exponent + 0.85) < 3 * vj.I_exponent_se and vj.I_exponent_se < 0.01
     assert abs(vj.p_exponent - 0.5) < 3 * vj.p_exponent_se
-    slope, _, _ = R.viscosity_exponent(ds, 0.02)
+    slope, _, _ = M.viscosity_exponent(ds, 0.02)
     assert slope == pytest.approx(-0.85 + 0.5 * -0.65, abs=0.08) and abs(slope + 0.85) > 0.2   # cov/var = -0.65
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from analysis import figures as F
-from analysis import report as R
+from analysis import paper as P, paper_measures as M, report as R
 from analysis import timings as T
 
 from analysis.ensemble import ensemble_dataset
@@ -67,9 +67,9 @@ def test_reference_scenes_of_the_fixture_are_its_tallest_scenes():
     """The workflow passes every scene's fields; the fixture keeps only the reference scenes' fields, so the
     choice must come out the same from the bands alone (fill height nearest 0.037 m x R_o/0.110)."""
     bands = {n: load(p, "bands") for n, p in bands_paths().items()}
-    assert R.reference_scenes({}, bands) == REFERENCE
+    assert M.reference_scenes({}, bands) == REFERENCE
     fields = {n: load(p, "fields") for n, p in fields_paths().items()}
-    assert R.reference_scenes(fields, bands) == REFERENCE
+    assert M.reference_scenes(fields, bands) == REFERENCE
 
 
 # ----------------------------------------------------------------------------- figures
@@ -85,13 +85,13 @@ def test_every_figure_builds_from_the_fixture(tmp_path, ref_fields):
         caps[name] = paths[2].read_text()
         assert "Not drawn" not in caps[name], (name, caps[name])   # both mu drawn in every figure
     for mu, f in ref_fields.items():
-        thr = R.GAMMA_DOT_BAND * R.rate_scale(f)
-        bf = R.band_friction(f, thr)
+        thr = P.band_threshold(f)
+        bf = M.band_friction(f, thr)
         assert (f"μ = {mu:g}: μ_eff = {bf.mu_eff:.3g} ± {bf.mu_eff_se:.2g} from {bf.n_cells} cells"
                 in caps["fig4_stress"])
-        ws = R.paper_window_stats(f)
+        ws = M.paper_window_stats(f)
         assert f"μ = {mu:g}: {ws.n_cells} cells, window ×{ws.scale:.3g}, g2 = {ws.g2:.3f}" in caps["fig2_fabric"]
-        assert f"μ = {mu:g}: {R.mobile_count(f)} mobile particles" in caps["fig1_snapshots"]
+        assert f"μ = {mu:g}: {M.mobile_count(f)} mobile particles" in caps["fig1_snapshots"]
     for name in ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity"):
         assert "averaged cell by cell over the seeds" in caps[name] and "1 seed [1]" in caps[name], name
     for mu, s in ((float(g.removeprefix("mu")), load(p, "scaling")) for g, p in scaling_paths().items()):
@@ -130,7 +130,7 @@ def test_report_first_line_says_reduced_scale(report_text):
     md, _ = report_text
     assert md.splitlines()[0].startswith("# ringshear: reduced-scale reproduction")
     assert "**Seeds per (H, μ): 1**" in md
-    assert "N mobile (reference ensembles) | " + str(max(R.mobile_count(load(p, "fields"))
+    assert "N mobile (reference ensembles) | " + str(max(M.mobile_count(load(p, "fields"))
                                                       for p in fields_paths().values())) in md
 
 
@@ -154,12 +154,12 @@ def test_report_table_has_tolerance_and_verdict_in_every_row(report_text):
 def test_report_numbers_are_the_fixture_s(report_text, ref_fields):
     md, _ = report_text
     for f in ref_fields.values():
-        thr = R.GAMMA_DOT_BAND * R.rate_scale(f)
-        vp, vp_se, n = R.viscosity_pressure_exponent(f, thr)
+        thr = P.band_threshold(f)
+        vp, vp_se, n = M.viscosity_pressure_exponent(f, thr)
         assert f"against p alone in the band | 1 (∝ p) | {vp:.3g} ± {vp_se:.2g} (n = 1: within-run SE" in md
-        vj = R.viscosity_joint(f, thr)
+        vj = M.viscosity_joint(f, thr)
         assert f"| {vj.I_exponent:.3g} ± {vj.I_exponent_se:.2g} (n = 1: within-run SE" in md
-        po = R.plateau_onset(f)
+        po = M.plateau_onset(f)
         assert f"plateau |τ|/p = {po.plateau:.3g})".replace("|", "\\|") in md
 
 
@@ -184,7 +184,7 @@ def test_missing_benchmark_files_are_named_not_hidden(tmp_path):
     paths = benchmark_paths() + [tmp_path / "benchmarks" / "shear" / "H9_mu9.tsv"]
     timing = {t.stage: t for t in T.stage_timings(paths)}
     assert timing["shear"].n_jobs == 7 and timing["shear"].n_missing == 1
-    assert "| shear | 7 (1 not recorded) |" in "\n".join(R.timing_lines(paths))
+    assert "| shear | 7 (1 not recorded) |" in "\n".join(T.timing_lines(paths))
 
 
 # ----------------------------------------------------------------------------- verdicts move with the values
@@ -201,8 +201,8 @@ def _rows(mu, fields=None, bands=None, scaling=None):
 @pytest.mark.parametrize("mu", [0.0, 0.4])
 def test_tau_over_p_verdict_changes_when_the_band_stress_leaves_the_tolerance(ref_fields, mu):
     f = ref_fields[mu]
-    paper = R.PAPER[mu]["tau_over_p"]
-    bf = R.band_friction(f, R.GAMMA_DOT_BAND * R.rate_scale(f))
+    paper = P.PAPER[mu]["tau_over_p"]
+    bf = M.band_friction(f, P.band_threshold(f))
     on = f.copy(deep=True)
     on["tau"] = f["tau"] * (paper / bf.tau_over_p)        # band mean exactly the paper's 0.14 / 0.33
     assert verdict_of(_rows(mu, on), "|τ|/p in the band") == "agrees"
@@ -215,7 +215,7 @@ def test_tau_over_p_verdict_changes_when_the_band_stress_leaves_the_tolerance(re
 
 def test_g2_verdict_changes_with_the_fabric(ref_fields):
     f = ref_fields[0.4]
-    g2 = R.paper_window_stats(f).g2
+    g2 = M.paper_window_stats(f).g2
     on = f.copy(deep=True)
     on["trF"] = f["trF"] * (1.1 / g2)
     assert verdict_of(_rows(0.4, on), "g2") == "agrees"
@@ -230,8 +230,8 @@ def test_viscosity_exponent_verdicts_change_with_the_slope(ref_fields, variable,
     """The fixture's own scatter (SE ~ 0.1) leaves these rows inconclusive at best; on the fixture's cells with
     |τ|/γ̇ made an exact power law of p (or I) the verdict agrees at the paper's exponent and disagrees 0.6 off."""
     f = ref_fields[0.0]
-    thr = R.GAMMA_DOT_BAND * R.rate_scale(f)
-    slope_fn = R.viscosity_pressure_exponent if variable == "p" else R.viscosity_exponent
+    thr = P.band_threshold(f)
+    slope_fn = M.viscosity_pressure_exponent if variable == "p" else M.viscosity_exponent
     assert verdict_of(_rows(0.0, f), prefix) in VERDICTS - {"not measured"}
     out = {}
     for exponent in (target, target + 0.6):
@@ -248,12 +248,12 @@ def test_gamma_dot_c_verdict_follows_the_onset_of_the_plateau(ref_fields, mu):
     """|τ|/p made to rise linearly up to g* and stay constant above (times f_o/0.01 s-1): the measured γ̇_c
     follows g*; within a factor 2 of the paper's 0.02 s-1 it agrees, at 3 times it does not."""
     f = ref_fields[mu]
-    s = R.rate_scale(f)
+    s = P.rate_scale(f)
     out = {}
     for g_star in (0.04, 0.1):
         moved = f.copy(deep=True)
         moved["tau"] = 0.3 * f["p"] * np.minimum(1.0, f["gamma_dot"] / (g_star * s))
-        po = R.plateau_onset(moved)
+        po = M.plateau_onset(moved)
         assert 0.5 * g_star <= po.gamma_dot_c_paper <= g_star
         assert po.plateau == pytest.approx(0.3)
         out[g_star] = verdict_of(_rows(mu, moved), "γ̇_c")

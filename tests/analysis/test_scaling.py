@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.paper_measures import open_output
+from analysis.files import open_output
 from analysis.scaling import compute_scaling, fit_prefactor, fit_scaling
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 

@@ -167,7 +167,7 @@ def main(argv=None) -> int:
     from analysis.ensemble import compute_ensemble
     from analysis.fields import FieldSettings, compute_fields
     from analysis.figures import make_figures
-    from analysis.report import reference_scenes
+    from analysis.paper_measures import reference_scenes
     from analysis.scaling import compute_scaling
     from simcore.ncio import open_checked
     from simcore.prepare import prepare_packing

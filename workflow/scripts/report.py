@@ -5,7 +5,8 @@ import ringshear_workflow as rw
 
 def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
-        from analysis.report import config_summary_from, open_output, write_report
+        from analysis.files import open_output
+        from analysis.report import config_summary_from, write_report
 
         ensembles = dict(zip(smk.params.ensembles, smk.input.ensembles, strict=True))
         scaling = {float(group.removeprefix("mu")): path
