@@ -60,8 +60,12 @@ rule all:
 
 # `snakemake validate`: the config was validated above, at parse time (a bad one stops there)
 rule validate:
+    log:
+        "logs/validate.log",
     run:
-        print(f"config valid: {rw.describe_grid(config)}")
+        message = f"config valid: {rw.describe_grid(config)}"
+        Path(log[0]).write_text(message + "\n")
+        print(message)
 
 
 localrules:

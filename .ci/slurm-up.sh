@@ -7,8 +7,15 @@ WITH_DBD=${WITH_DBD:-0}
 export DEBIAN_FRONTEND=noninteractive
 PKGS="slurmctld slurmd slurm-client munge"
 [ "$WITH_DBD" = 1 ] && PKGS="$PKGS slurmdbd mariadb-server"
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends $PKGS >/dev/null
+# install what is missing (nothing to fetch, and no network needed, once they are installed)
+MISSING=""
+for p in $PKGS; do
+  [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)" = "install ok installed" ] || MISSING="$MISSING $p"
+done
+if [ -n "$MISSING" ]; then
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends $MISSING >/dev/null
+fi
 
 # --- munge (postinst normally creates the key already)
 [ -s /etc/munge/munge.key ] || dd if=/dev/urandom bs=1 count=1024 of=/etc/munge/munge.key 2>/dev/null
@@ -91,6 +98,19 @@ fi
 
 /usr/sbin/slurmctld      # daemonizes, drops to SlurmUser
 /usr/sbin/slurmd         # daemonizes, runs as root
-for i in $(seq 30); do sinfo -h -o %T 2>/dev/null | grep -qx idle && break; sleep 1; done
-sinfo
-srun -N1 hostname
+for i in $(seq 30); do [ "$(sinfo -h -o %T 2>/dev/null || true)" = idle ] && break; sleep 1; done
+sinfo || true
+if [ "$(sinfo -h -o %T 2>/dev/null || true)" != idle ]; then
+  echo "slurm-up: the node is not idle after 30 s; the logs' ends:" >&2
+  tail -n 20 /var/log/slurm/slurmctld.log /var/log/slurm/slurmd.log >&2 || true
+  exit 1
+fi
+# one job through the scheduler, and its job-completion record (JobCompType above; tests/workflow/test_cluster.py
+# reads these records)
+JOBCOMP=/var/log/slurm/jobcomp.log
+jobcomp_lines() { if [ -f "$JOBCOMP" ]; then wc -l < "$JOBCOMP"; else echo 0; fi; }
+BEFORE=$(jobcomp_lines)
+timeout 60 srun -N1 hostname
+for i in $(seq 10); do [ "$(jobcomp_lines)" -gt "$BEFORE" ] && break; sleep 1; done
+[ "$(jobcomp_lines)" -gt "$BEFORE" ] || { echo "slurm-up: no job-completion record of srun in $JOBCOMP" >&2; exit 1; }
+tail -n 1 "$JOBCOMP"

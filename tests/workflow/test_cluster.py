@@ -2,12 +2,15 @@
 
 The cheap tests (resources, profile keys) always run. The ``slurm`` test needs a
 running SLURM (``.ci/slurm-up.sh``, as root; ``.ci/slurm-down.sh`` stops it) and is
-skipped, saying why, when ``sbatch``/``sinfo`` are missing or the cluster does not answer.
+skipped, saying why, when ``sbatch``/``sinfo`` are missing or the cluster does not answer; with
+$RINGSHEAR_REQUIRE_SLURM=1 (set by .ci/run once its SLURM is up) that skip is a failure (tests/conftest.py).
 Its snakemake finds the SLURM executor plugins in $RINGSHEAR_CLUSTER_PLUGINS (./test.sh installs
 requirements-cluster.txt there; they are kept out of .venv's site-packages, see
 workflow/cluster/plugins.sh). It runs one smoke scene (prepare, shear, fields through sbatch; bands local), cancels
 the shear job with ``scancel`` once it has written a checkpoint, and checks that the
-resubmitted job resumed and gives the same snapshots as an uninterrupted local run.
+resubmitted job resumed and gives the same snapshots as an uninterrupted local run, and that the
+scheduler's own job-completion records (slurm.conf ``JobCompType=jobcomp/filetxt``, written by
+.ci/slurm-up.sh) show every submitted job with its state, cpus and memory.
 """
 from __future__ import annotations
 
@@ -29,7 +32,6 @@ from conftest import ROOT, SCHEMA, copy_project, load_yaml
 
 SMOKE = rw.validate_config(load_yaml(ROOT / "config" / "smoke.yaml"), SCHEMA)
 PROFILE = load_yaml(ROOT / "profiles" / "slurm" / "profile.yaml")
-JOBCOMP = Path("/var/log/slurm/jobcomp.log")
 #: where ./test.sh installs requirements-cluster.txt (workflow/cluster/plugins.sh: CLUSTER_PLUGINS_DIR)
 CLUSTER_PLUGINS = Path(os.environ.get("RINGSHEAR_CLUSTER_PLUGINS", ROOT / ".venv" / "cluster-plugins"))
 
@@ -146,6 +148,71 @@ def _slurm_missing() -> str:
     return ""
 
 
+def _jobcomp_file() -> Path:
+    """The file of slurmctld's job-completion records, from the running controller's configuration."""
+    out = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True, timeout=30)
+    conf = dict(re.findall(r"^(\w+)\s*=\s*(.*?)\s*$", out.stdout, re.M))
+    kind, where = conf.get("JobCompType"), conf.get("JobCompLoc")
+    assert kind == "jobcomp/filetxt" and where, (
+        f"slurm.conf: JobCompType = {kind!r}, JobCompLoc = {where!r}: allowed: JobCompType=jobcomp/filetxt with "
+        "a JobCompLoc file (.ci/slurm-up.sh writes them), so that the scheduler records each finished job")
+    return Path(where)
+
+
+def _jobcomp_records(path: Path, ids: list[str], wait_s: float = 15.0) -> dict[str, dict[str, str]]:
+    """{job id: {field: value}} of the last record of each of ``ids`` (slurmctld appends one line per
+    finished job: JobId=.. JobState=.. ProcCnt=.. WorkDir=.. Tres=cpu=..,mem=..M ...), waiting up to
+    ``wait_s`` for records not yet written."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        records = {}
+        if path.exists():
+            for line in path.read_text().splitlines():
+                fields = dict(re.findall(r"(\w+)=(\S*)", line))
+                if fields.get("JobId") in ids:
+                    records[fields["JobId"]] = fields
+        if set(ids) <= set(records) or time.monotonic() > deadline:
+            return records
+        time.sleep(0.5)
+
+
+def _tres_mem_mb(tres: str) -> float:
+    """The memory of a TRES string (cpu=1,mem=500M,node=1 or mem=2G) in MB (MiB, as SLURM counts)."""
+    m = re.search(r"(?:^|,)mem=([\d.]+)([KMGT])", tres)
+    assert m, f"no mem in the record's Tres={tres}"
+    return float(m.group(1)) * {"K": 2**-10, "M": 1, "G": 2**10, "T": 2**20}[m.group(2)]
+
+
+def _check_jobcomp_records(project: Path, cfg: dict, scene: str, ids: dict[str, str], cancelled: list[str]) -> None:
+    """The scheduler's record of each submitted job: there, run in the project, on one node of the partition
+    asked for, with the rule's cpus and memory, and in the state its rule must end in (the shear job that was
+    cancelled CANCELLED, its resubmission and every other job COMPLETED with exit code 0)."""
+    path = _jobcomp_file()
+    records = _jobcomp_records(path, list(ids))
+    missing = sorted(set(ids) - set(records), key=int)
+    assert not missing, f"no job-completion record in {path} of the submitted jobs {missing} ({ids})"
+    threads = {"prepare": cfg["threads"]["simulation"], "shear": cfg["threads"]["simulation"],
+               "fields": cfg["threads"]["analysis"]}
+    states: dict[str, list[str]] = {}
+    for jid, rule in sorted(ids.items(), key=lambda kv: int(kv[0])):
+        rec = records[jid]
+        print("slurm job", jid, rule, {k: rec.get(k) for k in ("JobState", "ProcCnt", "Tres", "ExitCode")})
+        assert Path(rec["WorkDir"]).resolve() == project.resolve(), (jid, rule, rec["WorkDir"])
+        assert rec["Partition"] == "debug" and rec["NodeCnt"] == "1", (jid, rule, rec)
+        assert rec["ProcCnt"] == str(threads[rule]), (jid, rule, rec["ProcCnt"], threads[rule])
+        mem = _tres_mem_mb(rec["Tres"])
+        if rule in ("prepare", "shear"):
+            assert mem == rw.job_mem_mb(cfg, scene, rule), (jid, rule, rec["Tres"], rw.job_mem_mb(cfg, scene, rule))
+        else:
+            assert mem > 0, (jid, rule, rec["Tres"])
+        if rec["JobState"] == "COMPLETED":
+            assert rec["ExitCode"] == "0:0", (jid, rule, rec["ExitCode"])
+        states.setdefault(rule, []).append(rec["JobState"])
+    assert {r: sorted(s) for r, s in states.items()} == {
+        "prepare": ["COMPLETED"], "shear": ["CANCELLED", "COMPLETED"], "fields": ["COMPLETED"]}, states
+    assert [j for j in ids if records[j]["JobState"] == "CANCELLED"] == cancelled, (cancelled, records)
+
+
 def _cluster_config(project: Path) -> Path:
     """One smoke scene, sheared long enough (1 s, checkpoints every snapshot) to be cancelled mid-run."""
     cfg = load_yaml(project / "config" / "smoke.yaml")
@@ -200,8 +267,10 @@ def _cancel_shear_once(project: Path, scene: str, done: threading.Event, record:
 
 @pytest.mark.slurm
 @pytest.mark.workflow
-@pytest.mark.skipif(bool(_slurm_missing()), reason=_slurm_missing() or "SLURM available")
 def test_smoke_scene_through_slurm_resumes_after_scancel(tmp_path):
+    missing = _slurm_missing()
+    if missing:  # a failure instead where $RINGSHEAR_REQUIRE_SLURM=1 (tests/conftest.py)
+        pytest.skip(missing)
     scene = "H0.005_mu0_s1"
     project = _prepare_copy(tmp_path / "slurm")
     done, record = threading.Event(), {}
@@ -226,21 +295,11 @@ def test_smoke_scene_through_slurm_resumes_after_scancel(tmp_path):
     rules = [re.search(r"rule_(\w+?)/", log).group(1) for _, log in submitted]
     assert sorted(rules) == ["fields", "prepare", "shear", "shear"], submitted
     assert "bands" not in rules
-    # the scheduler's own record: cpus and memory as the rule asked for
+    # the scheduler's own record of each job: state, cpus and memory as the rule asked for
     cfg = rw.validate_config(load_yaml(project / "config" / "cluster-test.yaml"), SCHEMA)
     ids = {jid: rule for (jid, _), rule in zip(submitted, rules, strict=True)}
-    comp = {m.group(1): m.group(0) for m in re.finditer(r"JobId=(\d+) .*", JOBCOMP.read_text())} \
-        if JOBCOMP.exists() else {}
-    for jid, rule in ids.items():
-        if comp:
-            line = comp[jid]
-            assert "ProcCnt=1 " in line, line
-            if rule in ("prepare", "shear"):
-                assert f"mem={rw.job_mem_mb(cfg, scene, rule)}M" \
-                    in line, line
-        print("slurm job", jid, rule, comp.get(jid, "")[:200])
-    states = [re.search(r"JobState=(\w+)", comp[j]).group(1) for j in ids if comp and ids[j] == "shear"]
-    assert not comp or sorted(states) == ["CANCELLED", "COMPLETED"], states
+    assert len(ids) == len(submitted), f"a job id submitted twice: {submitted}"
+    _check_jobcomp_records(project, cfg, scene, ids, record["cancelled"])
 
     # the resubmitted job resumed from the checkpoint; nothing left behind
     assert "resuming" in (project / "logs" / "shear" / f"{scene}.log").read_text()
