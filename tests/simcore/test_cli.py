@@ -151,6 +151,7 @@ def _interrupt_after_first_checkpoint(cmd, cwd, checkpoint: Path, sig) -> subpro
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, rc, says", [(signal.SIGTERM, 143, "ringshear run: stopped by SIGTERM: the checkpoint"),
                                            (signal.SIGINT, 130, "ringshear run: stopped by Ctrl-C: the checkpoint")],
                          ids=["SIGTERM", "SIGINT"])

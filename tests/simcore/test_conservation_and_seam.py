@@ -15,6 +15,7 @@ def total_energy(sim):
     return ke + pe + sim.elastic_energy()
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_damping_and_friction(rng):
     """A compressed 4x4x3 block of touching spheres, no damping: |dE|/E < 1e-5 over 1e5 steps."""
     sc = free_space_scene(friction=False, normal_damping=False).replace(
@@ -89,6 +90,7 @@ def test_collision_across_the_seam_equals_the_same_collision_inside_the_wedge():
                                rtol=1e-6, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_glued_particle_on_rotating_bottom_moves_at_r_omega():
     sc = scene(effects={"gravity": False}, shear={"f_o": 0.5})
     omega = sc.shear.omega_o

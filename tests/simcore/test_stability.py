@@ -143,6 +143,7 @@ def test_single_particle_and_only_glued_particles_run():
     assert ke == 0.0 and pe == 0.0
 
 
+@pytest.mark.slow
 def test_energy_balance_closes_over_a_million_steps():
     """Work of the moving walls = dissipation + change of kinetic, potential and elastic energy, within 1 %,
     over 1e6 steps of a small frictional pile sheared by the rotating bottom and outer wall."""
