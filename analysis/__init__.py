@@ -18,6 +18,8 @@ Modules, one concept each (layers import downward only; ``analysis`` sits above 
 * :mod:`analysis.timings`    the stages' wall and CPU times from Snakemake's benchmark files
 * :mod:`analysis.figures`    the paper's Figs. 1-6 and the scaling figure
 * :mod:`analysis.report`     the reproduction report, claim by claim
-* :mod:`analysis.accuracy`   the accuracy-cost study (package: point, measure, compare, render, study)
+* :mod:`analysis.scene_dicts` a scene as plain data: deep_merge, drop_none, canonical_json, PREPARE_SECTIONS
+* :mod:`analysis.study`      the accuracy-cost study, one package: knobs, layout, measures, comparison, error
+  and cost models, fits, predictions, the planner and its command line, rendering, plan validation
 * :mod:`analysis.synthetic`  synthetic snapshot datasets for tests and benchmarks
 """

@@ -34,7 +34,11 @@ from scipy.special import erf
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
 from .files import open_output
+from .settings import defaults
 from .schema import BAND_PARAMS, annotate
+
+#: the fits' settings by default: their schema's (analysis/settings.schema.yaml, section bands)
+FLAT_THRESHOLD, SIGMA_FLOOR = (defaults("bands")[k] for k in ("flat_threshold", "sigma_floor"))
 
 MIN_POINTS = 5
 
@@ -79,8 +83,8 @@ def _initial_guess(r, y):
     return [A0, B0, R_c0, W0]
 
 
-def fit_erf_profile(r, y, sigma=None, *, R_i: float | None = None, flat_threshold: float = 0.1,
-                    sigma_floor: float = 1e-3) -> ErfFit:
+def fit_erf_profile(r, y, sigma=None, *, R_i: float | None = None, flat_threshold: float = FLAT_THRESHOLD,
+                    sigma_floor: float = SIGMA_FLOOR) -> ErfFit:
     """Fit eq. (2) to the profile ``y(r)`` with standard errors ``sigma`` (same units as y, or None)."""
     r, y = np.asarray(r, dtype=float), np.asarray(y, dtype=float)
     ok = np.isfinite(r) & np.isfinite(y)
@@ -136,7 +140,7 @@ def _fit_fields_profile(r, v, v_se, omega_o, R_i, flat_threshold, sigma_floor) -
     return fit_erf_profile(r, y, sigma, R_i=R_i, flat_threshold=flat_threshold, sigma_floor=sigma_floor)
 
 
-def fit_bands(fields, *, flat_threshold: float = 0.1, sigma_floor: float = 1e-3) -> xr.Dataset:
+def fit_bands(fields, *, flat_threshold: float = FLAT_THRESHOLD, sigma_floor: float = SIGMA_FLOOR) -> xr.Dataset:
     """Fit eq. (2) at every height z of ``fields`` (a ringshear.fields Dataset or path) and at the surface."""
     ds = open_output(fields, "fields")
     omega_o, R_i = float(ds.attrs["Omega_o"]), float(ds.attrs["R_i"])
@@ -183,7 +187,7 @@ def fit_bands(fields, *, flat_threshold: float = 0.1, sigma_floor: float = 1e-3)
     return out
 
 
-def compute_bands(fields_path, out_path, *, flat_threshold: float = 0.1, sigma_floor: float = 1e-3,
+def compute_bands(fields_path, out_path, *, flat_threshold: float = FLAT_THRESHOLD, sigma_floor: float = SIGMA_FLOOR,
                   config_hash: str = "") -> Path:
     """Fit the bands of ``fields_path`` (ringshear.fields) and write ``out_path`` (ringshear.bands)."""
     out = fit_bands(fields_path, flat_threshold=flat_threshold, sigma_floor=sigma_floor)

@@ -10,7 +10,7 @@ models, settings)`` writes, for each finding that does not agree, its cause in o
 
 and whether the cause is *measured* or a *hypothesis*; an inconclusive finding is ``unresolved`` (its SE
 keeps it from a verdict), with the reductions' measured bias beside it. The measured part is the accuracy study's
-(reports/accuracy/data/models.json, analysis.accuracy.predict): the bias that the run's reductions
+(reports/accuracy/data/models.json, analysis.study.bias_bound): the bias that the run's reductions
 (rate, wedge, dt, window start, window snapshots, cell size; each measured against the study reference
 at the paper's f_o = 0.01 s-1) predict for the quantity, compared with how far the value lies outside its
 tolerance. Reductions that can carry the value across the edge (|bias| + 2 SE >= the excess) explain it
@@ -145,7 +145,7 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     measured bias when the study measures its quantity, and the table's cause when they do not explain it.
     The study's models are measured at STUDY_SCENE: applied to another μ, an explanation by them is a
     hypothesis, not a measurement."""
-    from .accuracy.predict import bias_bound
+    from .study import bias_bound
 
     table = TABLE.get(f.key, Cause("physics", False, "not known"))
     if f.verdict == "inconclusive":

@@ -56,7 +56,8 @@ from simcore.spheres import sphere_volume
 
 from . import continuum as law
 from .files import open_output
-from .cg import (KERNELS, SYM6_NAMES, TENS9_NAMES, WEIGHTINGS, Grid, cylindrical_sym6, cylindrical_tens9,
+from .settings import FIELD_SETTING_KEYS, check, defaults
+from .cg import (SYM6_NAMES, TENS9_NAMES, Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
 from .schema import (MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
@@ -97,45 +98,51 @@ def in_window(times: np.ndarray, t_start: float, t_end: float) -> np.ndarray:
     return (times >= t_start - tol) & (times <= t_end + tol)
 
 
+_DEFAULT = {key: defaults()[key] for key in FIELD_SETTING_KEYS}
+
+
 @dataclass(frozen=True)
 class FieldSettings:
-    """What to average and how. Lengths in m, times in s."""
+    """What to average and how. Lengths in m, times in s.
 
-    method: str = "bins"          # 'bins' (toroidal Heaviside cells) or 'gauss'
-    dr: float = 2.5e-3            # radial cell size (adjusted to fit R_o - R_i exactly)
-    dz: float = 2.8e-3            # vertical cell size
-    width: float = 1.0e-3         # Gaussian width w (method 'gauss'), cut at 3 w
-    t_start: float = 0.0          # averaging window; discard the transient before t_start
-    t_end: float = math.inf
+    The keys of the analysis settings (``FIELD_SETTING_KEYS``) take their defaults and allowed ranges
+    from their schema (:mod:`analysis.settings`): the averaging window t_start .. t_end, the cells dr and
+    dz, the method and the Gaussian width, the stress integration and the weighting. The rest are the
+    averaging's own knobs.
+    """
+
+    method: str = _DEFAULT["method"]            # 'bins' (toroidal Heaviside cells) or 'gauss'
+    dr: float = _DEFAULT["dr"]                  # radial cell size (adjusted to fit R_o - R_i exactly)
+    dz: float = _DEFAULT["dz"]                  # vertical cell size
+    kernel_width: float = _DEFAULT["kernel_width"]  # Gaussian width w (method 'gauss'), cut at 3 w
+    t_start: float = _DEFAULT["t_start"]        # averaging window; discard the transient before t_start
+    t_end: float = _DEFAULT["t_end"]
     z_max: float | None = None    # top of the grid; default: highest mobile particle top in the window
     min_particles: float = 2.0    # cells with fewer (mean per snapshot) particles are NaN
     n_blocks: int = 10            # jackknife blocks for standard errors
     smoothing_passes: int = 1     # binomial passes on omega before differentiating
     stage: str = "shear"          # schema stage of the snapshot file ('ringshear.<stage>')
-    stress_integration: str = "point"  # normal stress: 'point' (engine moments at centres) or 'line' (branches)
-    line_points: int = 4          # midpoint-rule points per branch vector (stress_integration 'line')
-    weighting: str = "volume"     # bins: 'volume' (fraction of each sphere per cell, paper eq. 1) or 'centre'
+    stress_integration: str = _DEFAULT["stress_integration"]  # normal stress: 'point' (engine moments at
+    #                                                           centres) or 'line' (along the branch vectors)
+    line_points: int = _DEFAULT["line_points"]  # midpoint-rule points per branch vector ('line')
+    weighting: str = _DEFAULT["weighting"]      # bins: 'volume' (fraction of each sphere per cell, eq. 1) or 'centre'
+
+    @classmethod
+    def whole_file(cls, **settings) -> "FieldSettings":
+        """Settings that average every snapshot of the file (t_start = 0, t_end = inf), the rest as given."""
+        return cls(**{"t_start": 0.0, "t_end": math.inf, **settings})
 
     def __post_init__(self):
-        if self.method not in KERNELS:
-            raise ValueError(f"FieldSettings.method = {self.method!r}, allowed: {KERNELS}")
-        for name in ("dr", "dz", "width"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"FieldSettings.{name} = {value!r} m, must be finite and > 0")
+        check({key: getattr(self, key) for key in FIELD_SETTING_KEYS}, "FieldSettings")
+        for key in ("dr", "dz", "kernel_width", "t_start"):
+            if not math.isfinite(getattr(self, key)):
+                raise ValueError(f"FieldSettings: {key} = {getattr(self, key)!r}: allowed: a finite number")
         if not self.t_end >= self.t_start:
             raise ValueError(f"FieldSettings: t_end = {self.t_end!r} s < t_start = {self.t_start!r} s")
         if self.n_blocks < 2:
             raise ValueError(f"FieldSettings.n_blocks = {self.n_blocks!r}, must be >= 2")
         if self.smoothing_passes < 0:
             raise ValueError(f"FieldSettings.smoothing_passes = {self.smoothing_passes!r}, must be >= 0")
-        if self.stress_integration not in STRESS_INTEGRATIONS:
-            raise ValueError(f"FieldSettings.stress_integration = {self.stress_integration!r}, allowed: "
-                             f"{STRESS_INTEGRATIONS}")
-        if self.weighting not in WEIGHTINGS:
-            raise ValueError(f"FieldSettings.weighting = {self.weighting!r}, allowed: {WEIGHTINGS}")
-        if not (isinstance(self.line_points, int) and self.line_points >= 1):
-            raise ValueError(f"FieldSettings.line_points = {self.line_points!r}, must be an integer >= 1")
 
 
 def _layout(has_spin: bool, has_full: bool) -> dict[str, slice]:
@@ -235,7 +242,7 @@ class ContinuumFields:
         z_top = st.z_max if st.z_max is not None else float(positions[..., 2].max() + radius.max())
         z_bottom = min(0.0, float(positions[..., 2].min()))  # the bottom wall is z = 0
         grid = make_grid(float(geom["R_i"]), float(geom["R_o"]), st.dr, z_bottom, z_top, st.dz, wedge)
-        weights_fn = make_kernel(grid, st.method, st.width, st.weighting)
+        weights_fn = make_kernel(grid, st.method, st.kernel_width, st.weighting)
 
         vol_p = sphere_volume(radius)
         sums = np.zeros((sel.size, grid.n_cells, nq))
@@ -301,7 +308,7 @@ class ContinuumFields:
         ds["mask"].attrs.update(MASK_ATTRS)
         geom = res["geom"]
         ds.attrs.update({
-            "method": st.method, "kernel_width": st.width if st.method == "gauss" else 0.0,
+            "method": st.method, "kernel_width": st.kernel_width if st.method == "gauss" else 0.0,
             "weighting": st.weighting if st.method == "bins" else "none",
             "weighting_definition": WEIGHTING_DEFINITION[st.weighting if st.method == "bins" else "none"],
             "dr": grid.dr, "dz": grid.dz, "settings": json.dumps(asdict(st), default=str),

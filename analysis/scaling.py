@@ -47,6 +47,10 @@ from . import ensemble as E
 from .files import open_output
 from .paper import BETA_EXPERIMENT
 from .schema import annotate
+from .settings import defaults
+
+#: the fits' settings by default: their schema's (analysis/settings.schema.yaml, section scaling)
+MAX_H_OVER_R_S = defaults("scaling")["max_H_over_R_s"]
 
 Z95 = 1.959963984540054
 RESOLVE_SE = 2.0
@@ -135,7 +139,7 @@ def _heights(sets) -> dict[str, np.ndarray]:
     return {k: np.array(v) for k, v in cols.items()}
 
 
-def fit_scaling(ensembles, *, max_H_over_R_s: float = 0.6) -> xr.Dataset:
+def fit_scaling(ensembles, *, max_H_over_R_s: float = MAX_H_OVER_R_S) -> xr.Dataset:
     """Scaling of R_c(H) and W(H) over the seed ``ensembles`` of several fill heights (one mu), against the
     measured H (see the module contract)."""
     sets = [open_output(e, "ensemble") for e in ensembles]
@@ -249,7 +253,7 @@ def _error_source(single: list[str], n_heights: int) -> str:
     return f"within-run SE (one seed; understates the scatter between seeds) at {where}{rest}"
 
 
-def compute_scaling(ensemble_paths, out_path, *, max_H_over_R_s: float = 0.6, config_hash: str = "") -> Path:
+def compute_scaling(ensemble_paths, out_path, *, max_H_over_R_s: float = MAX_H_OVER_R_S, config_hash: str = "") -> Path:
     """Fit the scaling over ``ensemble_paths`` (ringshear.ensemble, one mu) and write ``out_path``
     (ringshear.scaling)."""
     paths = [Path(p) for p in ensemble_paths]

@@ -4,7 +4,7 @@ Contract: the one schema table of ringshear's NetCDF files is ``simcore.ncio.FIL
 :class:`~simcore.ncio.FileKind` per stage, rows :class:`~simcore.ncio.Var`: name, dims, dtype,
 units, long_name). simcore registers the engine's kinds (packing, shear); this module registers
 ``fields``, ``bands`` and ``scaling`` on import, and every module that writes or reads them imports it.
-The accuracy study registers its kind in ``analysis.accuracy.variables``. A kind is registered by the
+The accuracy study registers its kind in ``analysis.study.variables``. A kind is registered by the
 module that writes it (not all here) so that a rule's code hash holds only the rows of its own files:
 a new stage's rows do not rerun the fields of every scene.
 
@@ -202,3 +202,89 @@ SCALING = register(FileKind(
      _s("alpha_chi2_red", "1", "reduced chi-square of the fit of alpha (effective variance)"),
      _s("n_agreement", "1", "heights in the agreement (expected shift > 2 R_c_se)", "i4"),
      _s("agreement_all_heights", "1", "1 - mean over every used height of |relative_deviation| (unrestricted)"))))
+
+
+# ----------------------------------------------------------------------------- ensemble
+
+#: per-seed quantities: name -> (units, long_name)
+ENSEMBLE_SCALARS: dict[str, tuple[str, str]] = {
+    "surface_R_c": ("m", "surface shear-band centre R_c of eq. (2)"),
+    "surface_W": ("m", "surface shear-band width W of eq. (2)"),
+    "surface_A": ("1", "surface offset A of eq. (2)"),
+    "surface_B": ("1", "surface amplitude B of eq. (2)"),
+    "A_median_z": ("1", "median over the usable heights of A of eq. (2)"),
+    "B_median_z": ("1", "median over the usable heights of B of eq. (2)"),
+    "H_measured": ("m", "measured fill height, median over r of the free-surface height"),
+    "nu_min": ("1", "lowest volume fraction nu of the cells of the paper's window (Fig. 2)"),
+    "nu_max": ("1", "highest volume fraction nu of the cells of the paper's window"),
+    "C_min": ("1", "lowest coordination number C of the cells of the paper's window"),
+    "C_max": ("1", "highest coordination number C of the cells of the paper's window"),
+    "g2": ("1", "g2 of trF = g2 nu C, least squares through the origin over the window cells"),
+    "window_cells": ("1", "cells of the paper's window with finite nu, C and trF"),
+    "tau_over_p": ("1", "mean |tau|/p over the band cells (gamma_dot > 0.02 s-1 x f_o/0.01 s-1)"),
+    "psi_deg": ("degree", "Mohr-Coulomb angle arcsin(|tau|/p) of the band"),
+    "mu_eff": ("1", "mu_eff of |tau| = mu_eff p, least squares through the origin over the band cells (Fig. 4)"),
+    "band_cells": ("1", "band cells (gamma_dot above the threshold, p > 0)"),
+    "gamma_dot_c": ("s-1", "onset gamma_dot_c of the |tau|/p plateau, in the run's units"),
+    "gamma_dot_c_paper": ("s-1", "onset of the |tau|/p plateau divided by f_o/0.01 s-1 (the paper's units)"),
+    "ln_gamma_dot_c_paper": ("1", "natural logarithm of gamma_dot_c_paper in s-1"),
+    "gamma_dot_c_bound": ("1", "1 if gamma_dot_c is an upper bound (the plateau reaches the slowest class)"),
+    "plateau_tau_over_p": ("1", "plateau |tau|/p, median over the cells with gamma_dot >= 0.08 s-1 (scaled)"),
+    "viscosity_exponent": ("1", "slope of ln(|tau|/gamma_dot) against ln I alone over the band cells (Fig. 6)"),
+    "viscosity_p_exponent": ("1", "slope of ln(|tau|/gamma_dot) against ln p alone over the band cells"),
+    "viscosity_I_exponent_joint": ("1", "exponent of I at fixed p: joint fit of ln(|tau|/gamma_dot) on ln I and "
+                                        "ln p over the band cells"),
+    "viscosity_p_exponent_joint": ("1", "exponent of p at fixed I of the same joint fit"),
+    "viscosity_corr_logI_logp": ("1", "correlation of ln I and ln p over the band cells"),
+    "viscosity_cells": ("1", "band cells of the joint viscosity fit"),
+    "n_mobile": ("1", "mobile particles of the run"),
+}
+#: per-height profiles of the erf fits, dim z
+ENSEMBLE_PROFILES: dict[str, tuple[str, str]] = {
+    "R_c_z": ("m", "shear-band centre R_c(z) of eq. (2) at height z"),
+    "W_z": ("m", "shear-band width W(z) of eq. (2) at height z"),
+    "A_z": ("1", "offset A(z) of eq. (2) at height z"),
+    "B_z": ("1", "amplitude B(z) of eq. (2) at height z"),
+}
+#: fields averaged cell by cell over the seeds (those Figs. 2-6 and the bands view read)
+ENSEMBLE_FIELDS = ("n_particles", "nu", "C", "trF", "g2", "v_phi", "omega", "gamma_dot", "p", "tau", "tau_over_p",
+                   "I", "viscosity", "surface_height", "v_phi_surface")
+#: suffix -> (units of the row: '{}' the quantity's, long_name template)
+STAT_SUFFIXES = {
+    "_per_seed": ("{}", "per seed: {}"),
+    "_per_seed_se": ("{}", "within-run standard error per seed of {}"),
+    "_mean": ("{}", "mean over the seeds with a valid value of {}"),
+    "_sd": ("{}", "standard deviation over seeds (n - 1 dof) of {}"),
+    "_se": ("{}", "standard error across seeds, sd/sqrt(n), NaN for n < 2, of {}"),
+    "_n": ("1", "number of seeds with a valid value of {}"),
+    "_run_se": ("{}", "mean over the seeds of the within-run standard error of {}"),
+}
+
+
+def _ensemble_rows() -> list[Var]:
+    rows = [Var("seed", ("seed",), "i4", "1", "packing seed filling.seed of the run"),
+            Var("z", ("z",), "f8", "m", "height above the bottom (field cell centre)"),
+            Var("r", ("r",), "f8", "m", "radial distance from the cell axis (cell centre)"),
+            Var("n_seeds", (), "i4", "1", "number of seeds in the ensemble"),
+            Var("surface_usable_per_seed", ("seed",), "i1", "1", "per seed: 1 if the surface erf fit was usable"),
+            Var("usable_z_per_seed", ("seed", "z"), "i1", "1", "per seed: 1 if the erf fit at height z was usable"),
+            Var("gamma_dot_c_bound_any", (), "i1", "1", "1 if gamma_dot_c of any seed is an upper bound")]
+    for table, dims in ((ENSEMBLE_SCALARS, ()), (ENSEMBLE_PROFILES, ("z",))):
+        for q, (units, long_name) in table.items():
+            for suffix, (u, text) in STAT_SUFFIXES.items():
+                seed = ("seed",) if suffix.startswith("_per_seed") else ()
+                rows.append(Var(q + suffix, seed + dims, "i4" if suffix == "_n" else "f8", u.format(units),
+                                text.format(long_name)))
+    for f in ENSEMBLE_FIELDS:
+        row = FIELDS.var(f)
+        for suffix in ("_mean", "_se", "_n", "_run_se"):
+            u, text = STAT_SUFFIXES[suffix]
+            rows.append(Var(f"field_{f}{suffix}", row.dims, "i4" if suffix == "_n" else "f8", u.format(row.units),
+                            text.format(row.long_name)))
+    return rows
+
+
+ENSEMBLE = register(FileKind(
+    "ensemble", "the seeds of one (H, mu): per-seed values, mean, sd, across-seed SE, n and mean within-run SE of "
+    "every quantity the scaling, figures and report use; fields averaged cell by cell over the seeds",
+    "results/ensemble/{ensemble}.nc", "analysis.ensemble.compute_ensemble", tuple(_ensemble_rows())))

@@ -23,7 +23,10 @@ import numpy as np
 
 from analysis.cg import WEIGHTINGS, make_bin_kernel, make_grid
 from analysis.fields import ContinuumFields, FieldSettings
+
 from analysis.synthetic import erf_velocity, make_synthetic_snapshots
+
+whole_file = FieldSettings.whole_file  # every snapshot of the file: the synthetic runs are short
 
 
 def main() -> None:
@@ -35,11 +38,11 @@ def main() -> None:
     ds = make_synthetic_snapshots(args.particles, args.snapshots, seed=1, velocity_noise=1e-3,
                                   v_phi_fn=erf_velocity(2 * math.pi * 0.01, 0.07, 0.015))
     print(f"{args.particles} mobile particles x {args.snapshots} snapshots, {os.cpu_count()} CPUs")
-    cases = [FieldSettings(method="bins", weighting="centre"), FieldSettings(method="bins", weighting="volume"),
-             FieldSettings(method="gauss", width=1.0e-3),
-             FieldSettings(method="bins", stress_integration="line", weighting="centre"),
-             FieldSettings(method="bins", stress_integration="line", weighting="volume"),
-             FieldSettings(method="gauss", width=1.0e-3, stress_integration="line")]
+    cases = [whole_file(method="bins", weighting="centre"), whole_file(method="bins", weighting="volume"),
+             whole_file(method="gauss", kernel_width=1.0e-3),
+             whole_file(method="bins", stress_integration="line", weighting="centre"),
+             whole_file(method="bins", stress_integration="line", weighting="volume"),
+             whole_file(method="gauss", kernel_width=1.0e-3, stress_integration="line")]
     _bench_weights(ds, args.repeat)
     for settings in cases:
         times = []

@@ -6,10 +6,13 @@ import pytest
 
 from analysis.bands import compute_bands, erf_profile, fit_bands, fit_erf_profile
 from analysis.fields import ContinuumFields, FieldSettings, compute_fields
+
 from analysis.synthetic import erf_velocity
 from simcore.ncio import open_checked
 
 from .conftest import OMEGA_O
+
+whole_file = FieldSettings.whole_file  # every snapshot of the file: the synthetic runs are short
 
 R_I = 0.0147
 TRUE = dict(A=0.51, B=0.49, R_c=0.072, W=0.012)
@@ -82,7 +85,7 @@ def test_fit_bands_on_fields_of_an_erf_flow(tmp_path, make_snapshots):
     ds = make_snapshots(30000, 6, seed=4, velocity_noise=2e-4, v_phi_fn=erf_velocity(OMEGA_O, R_c, W))
     snap = tmp_path / "shear.nc"
     ds.to_netcdf(snap, engine="netcdf4")
-    fields_path = compute_fields(snap, tmp_path / "fields.nc", FieldSettings(n_blocks=6))
+    fields_path = compute_fields(snap, tmp_path / "fields.nc", whole_file(n_blocks=6))
     bands_path = compute_bands(fields_path, tmp_path / "bands.nc")
     out = open_checked(bands_path, "bands")
     assert out.R_c.dims == ("z",) and out.reason.dims == ("z",)
@@ -95,7 +98,8 @@ def test_fit_bands_on_fields_of_an_erf_flow(tmp_path, make_snapshots):
     for name in out.data_vars:
         assert out[name].attrs.get("units") is not None and out[name].attrs.get("long_name"), name
     # rigid rotation: every height flat -> rejected with a reason, no exception
-    rigid = ContinuumFields().compute(make_snapshots(5000, 2, v_phi_fn=lambda r, z: OMEGA_O * r)).to_dataset()
+    rigid_run = make_snapshots(5000, 2, v_phi_fn=lambda r, z: OMEGA_O * r)
+    rigid = ContinuumFields(whole_file()).compute(rigid_run).to_dataset()
     flat = fit_bands(rigid)
     assert (flat.usable.values == 0).all() and all(("flat" in s) or ("few" in s) or ("no finite" in s)
                                                      for s in flat.reason.values)

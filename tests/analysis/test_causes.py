@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from analysis.accuracy.predict import bias_bound, knob_x
+from analysis.study.predict import bias_bound, knob_x
 from analysis.causes import TABLE, Finding, cause_lines, explain, run_settings
 
 #: a rate model of C, linear in the band's inertial number: C falls by 10 per unit of I, I = 1e-3 (f_o/0.01)

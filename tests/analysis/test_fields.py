@@ -23,7 +23,7 @@ def _gamma_dot_exact(r, R_c=0.07, W=0.015):
 
 @pytest.mark.parametrize("method", ["bins", "gauss"])
 def test_strain_rate_of_erf_profile_matches_eq3(erf_snapshots, method):
-    f = ContinuumFields(FieldSettings(method=method)).compute(erf_snapshots)
+    f = ContinuumFields(FieldSettings.whole_file(method=method)).compute(erf_snapshots)
     r, z = f.grid.r, f.grid.z
     gd = f.values["gamma_dot"]
     exact = _gamma_dot_exact(r)[:, None] * np.ones_like(z)[None, :]
@@ -42,7 +42,7 @@ def test_strain_rate_of_erf_profile_matches_eq3(erf_snapshots, method):
 
 def test_solid_body_rotation_has_zero_strain_rate_and_nan_not_inf(make_snapshots):
     ds = make_snapshots(20000, 2, v_phi_fn=lambda r, z: OMEGA_O * r)
-    out = ContinuumFields().compute(ds).to_dataset()
+    out = ContinuumFields(FieldSettings.whole_file()).compute(ds).to_dataset()
     full = (out.n_particles >= 2) & out.gamma_dot.notnull()  # isolated cells have no derivative: NaN
     assert float(full.mean()) > 0.9
     assert float(np.abs(out.gamma_dot.where(full)).max()) == 0.0
@@ -83,7 +83,7 @@ def test_uniform_cylindrical_stress_is_recovered(make_snapshots):
     ds["stress_moment"] = (ds.stress_moment.dims, m9)
     ds["stress_moment_normal"] = (ds.stress_moment_normal.dims, sym[..., [0, 4, 8, 1, 2, 5]])
     # the moments are built for Heaviside bins (share V_k/N_k of the centre's cell): 'centre' weighting
-    out = ContinuumFields(FieldSettings(z_max=n_z * dz, weighting="centre")).compute(ds).to_dataset()
+    out = ContinuumFields(FieldSettings.whole_file(z_max=n_z * dz, weighting="centre")).compute(ds).to_dataset()
     assert out.sizes == {"r": n_r, "z": n_z}
     ok = out.n_particles >= 2
     names = ["rr", "rphi", "rz", "phir", "phiphi", "phiz", "zr", "zphi", "zz"]
@@ -104,7 +104,7 @@ def test_uniform_cylindrical_stress_is_recovered(make_snapshots):
 @pytest.mark.parametrize("method", ["bins", "gauss"])
 def test_mass_is_conserved_on_the_grid(make_snapshots, method):
     ds = make_snapshots(8000, 3, seed=7, v_phi_fn=lambda r, z: OMEGA_O * r)
-    f = ContinuumFields(FieldSettings(method=method, width=1.5e-3)).compute(ds)
+    f = ContinuumFields(FieldSettings.whole_file(method=method, kernel_width=1.5e-3)).compute(ds)
     out = f.to_dataset()
     mobile = ds.glued.values == 0
     total = ds.mass.values[mobile].sum()
@@ -144,7 +144,7 @@ def test_simple_cubic_lattice_nu_and_C(method):
     ds["contacts_particle"] = (ds.contacts_particle.dims, contacts)
     ds["contacts_wall"] = (ds.contacts_wall.dims, walls)
     ds["fabric"] = (ds.fabric.dims, fabric)
-    out = ContinuumFields(FieldSettings(method=method, dz=2 * a, z_max=height)).compute(ds).to_dataset()
+    out = ContinuumFields(FieldSettings.whole_file(method=method, dz=2 * a, z_max=height)).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     bulk = (rr > R_I + 6e-3) & (rr < R_O - 6e-3) & (zz > 4e-3) & (zz < height - 4e-3)
     nu_bulk = float(np.sum(out.nu.values[bulk] * out.volume.values[bulk]) / np.sum(out.volume.values[bulk]))
@@ -171,12 +171,12 @@ def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method, weighting
     a = 2 * math.sqrt(2) * radius * (1 - 1e-4)
     pos = fcc_positions(a, 0.03, 0.09, 0.0, height, wedge, z0=a / 4)
     ds, rec = engine_snapshot(pos, radius)
-    settings = FieldSettings(method=method, dr=5e-3, dz=a, width=1.5e-3, z_max=height + radius,
+    settings = FieldSettings.whole_file(method=method, dr=5e-3, dz=a, kernel_width=1.5e-3, z_max=height + radius,
                        stress_integration="line", weighting=weighting)
     out = ContinuumFields(settings).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     # cells whose kernel reaches no particle of the crystal's surface (bins: the cell; gauss: 3 w about the centre)
-    m_r, m_z = ((3 * settings.width + 2 * radius,) * 2 if method == "gauss"
+    m_r, m_z = ((3 * settings.kernel_width + 2 * radius,) * 2 if method == "gauss"
                 else (out.attrs["dr"] / 2 + 2 * radius, a / 2 + 2 * radius))
     bulk = (rr > 0.03 + m_r) & (rr < 0.09 - m_r) & (zz > m_z) & (zz < height - m_z)
     assert bulk.sum() >= 20
@@ -201,7 +201,7 @@ def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method, weighting
 
 def test_empty_cells_are_masked_nan(make_snapshots):
     ds = make_snapshots(5000, 2, v_phi_fn=lambda r, z: 0.3 * OMEGA_O * r)
-    out = ContinuumFields(FieldSettings(z_max=0.06)).compute(ds).to_dataset()
+    out = ContinuumFields(FieldSettings.whole_file(z_max=0.06)).compute(ds).to_dataset()
     empty = out.z > 0.045
     assert bool((out.n_particles.where(empty, 0) < 2).all())
     assert bool(((out.mask & MASK_FEW_PARTICLES) > 0).where(empty, True).all())
@@ -212,7 +212,7 @@ def test_empty_cells_are_masked_nan(make_snapshots):
 def test_kinetic_stress_and_standard_errors_from_velocity_noise(make_snapshots):
     s_v = 0.01
     ds = make_snapshots(40000, 20, seed=11, velocity_noise=s_v)
-    out = ContinuumFields(FieldSettings(n_blocks=10)).compute(ds).to_dataset()
+    out = ContinuumFields(FieldSettings.whole_file(n_blocks=10)).compute(ds).to_dataset()
     bulk = (out.z > 0.005) & (out.z < 0.03)
     ratio = (out.sigma_kin_rr / out.rho).where(bulk)
     assert float(ratio.median()) == pytest.approx(s_v ** 2, rel=0.05)
@@ -228,13 +228,13 @@ def test_compute_fields_writes_schema_file_and_accepts_paths(tmp_path, make_snap
     ds = make_snapshots(4000, 3, seed=2, v_phi_fn=lambda r, z: 0.5 * OMEGA_O * r)
     snap = tmp_path / "shear.nc"
     ds.to_netcdf(snap, engine="netcdf4")
-    out_path = compute_fields(snap, tmp_path / "fields.nc", FieldSettings(method="gauss"))
+    out_path = compute_fields(snap, tmp_path / "fields.nc", FieldSettings.whole_file(method="gauss"))
     out = open_checked(out_path, "fields")
     for name in list(out.data_vars) + ["r", "z"]:
         assert out[name].attrs.get("units") and out[name].attrs.get("long_name"), name
     assert out.v_phi.dims == ("r", "z") and out.surface_height.dims == ("r",)
     assert "tensor norm" in out.attrs["strain_rate_definition"]
-    mem = ContinuumFields(FieldSettings(method="gauss")).compute(ds).to_dataset()
+    mem = ContinuumFields(FieldSettings.whole_file(method="gauss")).compute(ds).to_dataset()
     xr.testing.assert_allclose(out.rho, mem.rho)
     # surface of a uniform fill of height 0.037 m: where nu halves, within a cell
     assert np.nanmedian(out.surface_height) == pytest.approx(0.037, abs=out.attrs["dz"])
@@ -247,11 +247,11 @@ def test_results_refuse_before_compute_and_bad_settings_fail():
     with pytest.raises(RuntimeError):
         f.to_dataset()
     with pytest.raises(ValueError, match="method"):
-        FieldSettings(method="lucy")
+        FieldSettings.whole_file(method="lucy")
     with pytest.raises(ValueError, match="dr"):
-        FieldSettings(dr=-1.0)
+        FieldSettings.whole_file(dr=-1.0)
     with pytest.raises(TypeError):
-        FieldSettings(d_r=1.0)
+        FieldSettings.whole_file(d_r=1.0)
 
 
 def test_window_without_snapshots_is_an_error(make_snapshots):

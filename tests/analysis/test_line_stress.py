@@ -8,9 +8,12 @@ import pytest
 from analysis.cg import make_grid, make_kernel
 from analysis.contacts import WALL_BOTTOM, WALL_INNER, WALL_NONE, WALL_OUTER, ContactGeometry, rebuild_contacts
 from analysis.fields import ContinuumFields, FieldSettings
+
 from analysis.synthetic import fcc_positions
 
 from .engine_lattice import R_I, R_O, WEDGE, engine_snapshot
+
+whole_file = FieldSettings.whole_file  # every snapshot of the file: the synthetic runs are short
 
 R = 1.0e-3          # particle radius, m
 K_N = 100.0         # the default scene's normal stiffness, N/m
@@ -74,7 +77,7 @@ def test_rebuilt_contacts_are_the_engines(disordered_packing):
 def test_line_integral_conserves_sum_of_f_outer_b(disordered_packing, method):
     ds, _, pos, radius, glued = disordered_packing
     cs = rebuild_contacts(pos, radius, glued, _geometry(), K_N)
-    settings = FieldSettings(method=method, dr=2.5e-3, dz=2.8e-3, width=1.0e-3, stress_integration="line",
+    settings = whole_file(method=method, dr=2.5e-3, dz=2.8e-3, kernel_width=1.0e-3, stress_integration="line",
                        line_points=5, min_particles=0.0)  # no cell masked: all of the stress is summed
     out = ContinuumFields(settings).compute(ds).to_dataset()
     assert out.attrs["stress_integration"] == "line" and out.attrs["line_contact_count_mismatch"] == 0.0
@@ -92,8 +95,8 @@ def test_line_integral_conserves_sum_of_f_outer_b(disordered_packing, method):
 def test_line_and_point_agree_on_bins_much_larger_than_particles(disordered_packing):
     ds = disordered_packing[0]
     big = dict(method="bins", dr=10e-3, dz=6e-3, z_max=0.012, weighting="centre")  # the engine's attribution
-    point = ContinuumFields(FieldSettings(**big)).compute(ds).to_dataset()
-    line = ContinuumFields(FieldSettings(stress_integration="line", **big)).compute(ds).to_dataset()
+    point = ContinuumFields(whole_file(**big)).compute(ds).to_dataset()
+    line = ContinuumFields(whole_file(stress_integration="line", **big)).compute(ds).to_dataset()
     assert point.attrs["stress_integration"] == "point"
     interior = (point.n_particles.values > 100)
     interior[0] = False  # next to the glued inner particles: their moments are not in the point stress
@@ -132,8 +135,8 @@ def _cell_moment(out, name, ir, iz):
 def test_a_contact_straddling_a_cell_edge_splits_by_branch_length():
     ds, grid, fd = _two_contacts(0.3, 0.6)
     common = dict(method="bins", dr=5e-3, dz=4e-3, z_max=0.012, min_particles=0.0)
-    line = ContinuumFields(FieldSettings(stress_integration="line", line_points=10, **common)).compute(ds).to_dataset()
-    point = ContinuumFields(FieldSettings(weighting="centre", **common)).compute(ds).to_dataset()
+    line = ContinuumFields(whole_file(stress_integration="line", line_points=10, **common)).compute(ds).to_dataset()
+    point = ContinuumFields(whole_file(weighting="centre", **common)).compute(ds).to_dataset()
     assert (line.sizes["r"], line.sizes["z"]) == grid.shape
     # radial pair: 3 of the 10 quadrature points lie inside r_e; f_n |b| n (x) n = f_n d e_r e_r
     assert _cell_moment(line, "sigma_rr", 7, 2) == pytest.approx(0.3 * fd, rel=1e-9)
@@ -150,7 +153,7 @@ def test_a_contact_straddling_a_cell_edge_splits_by_branch_length():
             assert _cell_moment(point, name, ir, iz) == pytest.approx(half, rel=1e-9)
     # with more points the split tends to the exact length fraction for any edge position
     ds, _, fd = _two_contacts(0.37, 0.81)
-    fine = ContinuumFields(FieldSettings(stress_integration="line", line_points=200, **common)).compute(ds).to_dataset()
+    fine = ContinuumFields(whole_file(stress_integration="line", line_points=200, **common)).compute(ds).to_dataset()
     assert _cell_moment(fine, "sigma_rr", 7, 2) / fd == pytest.approx(0.37, abs=1 / 200)
     assert _cell_moment(fine, "sigma_zz", 12, 0) / fd == pytest.approx(0.81, abs=1 / 200)
 
@@ -172,11 +175,12 @@ def test_uniform_stress_of_a_compressed_crystal_is_recovered(method):
         sigma += 0.5 * K_N * (2 * R - d) * np.outer(v, v) / d
     sigma *= 4 / (a * a * c)
     assert sigma[2, 2] > 1.2 * sigma[0, 0] > 0 and abs(sigma[0, 1]) < 1e-12 * sigma[0, 0]
-    settings = FieldSettings(method=method, dr=5e-3, dz=c, width=1.5e-3, z_max=height, stress_integration="line")
+    settings = whole_file(method=method, dr=5e-3, dz=c, kernel_width=1.5e-3, z_max=height, stress_integration="line")
     out = ContinuumFields(settings).compute(ds).to_dataset()
     rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
     # cells whose kernel (bins: the cell; gauss: 3 w about the centre) reaches no boundary particle
-    m_r, m_z = (3 * settings.width + 2 * R,) * 2 if method == "gauss" else (out.attrs["dr"] / 2 + 2 * R, c / 2 + 2 * R)
+    m_r, m_z = ((3 * settings.kernel_width + 2 * R,) * 2 if method == "gauss"
+                else (out.attrs["dr"] / 2 + 2 * R, c / 2 + 2 * R))
     bulk = (rr > 0.03 + m_r) & (rr < 0.09 - m_r) & (zz > m_z) & (zz < height - m_z)
     assert bulk.sum() >= 20
     scale = sigma[2, 2]
@@ -191,9 +195,9 @@ def test_uniform_stress_of_a_compressed_crystal_is_recovered(method):
 
 def test_line_settings_are_validated():
     with pytest.raises(ValueError, match="stress_integration"):
-        FieldSettings(stress_integration="lines")
+        whole_file(stress_integration="lines")
     with pytest.raises(ValueError, match="line_points"):
-        FieldSettings(stress_integration="line", line_points=0)
+        whole_file(stress_integration="line", line_points=0)
     grid = make_grid(R_I, R_O, 5e-3, 0.0, 0.01, 5e-3, WEDGE)
     with pytest.raises(ValueError, match="n_points"):
         from analysis.cg import line_sums
@@ -206,7 +210,7 @@ def test_fields_file_says_which_integration_each_stress_used(tmp_path, disordere
 
     snap = tmp_path / "shear.nc"
     disordered_packing[0].to_netcdf(snap, engine="netcdf4")
-    path = compute_fields(snap, tmp_path / "fields.nc", FieldSettings(stress_integration="line", line_points=3))
+    path = compute_fields(snap, tmp_path / "fields.nc", whole_file(stress_integration="line", line_points=3))
     out = open_checked(path, "fields")
     assert out.attrs["stress_integration"] == "line" and out.attrs["stress_line_points"] == 3
     assert out.attrs["stress_integration_full"] == "point"
@@ -215,6 +219,6 @@ def test_fields_file_says_which_integration_each_stress_used(tmp_path, disordere
     assert "stress_integration" in out.sigma_rr.attrs["long_name"] and out.sigma_rr.attrs["units"] == "Pa"
     for name in out.data_vars:
         assert out[name].attrs.get("units") and out[name].attrs.get("long_name"), name
-    point = ContinuumFields(FieldSettings()).compute(snap).to_dataset()
+    point = ContinuumFields(whole_file()).compute(snap).to_dataset()
     assert point.attrs["stress_integration"] == "point" and point.attrs["stress_line_points"] == 0
     assert "line_contact_count_mismatch" not in point.attrs

@@ -65,13 +65,13 @@ def test_rows_sum_to_one_inside_and_zero_outside_and_points_are_centre_binned():
     with pytest.raises(ValueError, match="weighting"):
         make_bin_kernel(grid, "mass")
     with pytest.raises(ValueError, match="weighting"):
-        FieldSettings(weighting="vicinity")
+        FieldSettings.whole_file(weighting="vicinity")
 
 
 @pytest.mark.parametrize("weighting", ["centre", "volume"])
 def test_mass_is_conserved_exactly_with_both_weightings(make_snapshots, weighting):
     ds = make_snapshots(8000, 3, seed=13, v_phi_fn=lambda r, z: OMEGA_O * r)
-    f = ContinuumFields(FieldSettings(weighting=weighting)).compute(ds)
+    f = ContinuumFields(FieldSettings.whole_file(weighting=weighting)).compute(ds)
     out = f.to_dataset()
     total = ds.mass.values[ds.glued.values == 0].sum()
     assert float((out.rho * out.volume).sum()) == pytest.approx(total, rel=1e-12)
@@ -90,7 +90,7 @@ def test_volume_weighting_smooths_nu_of_an_fcc_crystal_in_the_papers_cells():
     ds = make_synthetic_snapshots(len(pos), 1, scene=scene, positions=pos[None], n_glued=10)
     nu = {}
     for weighting in ("centre", "volume"):
-        out = ContinuumFields(FieldSettings(weighting=weighting, z_max=0.028)).compute(ds).to_dataset()
+        out = ContinuumFields(FieldSettings.whole_file(weighting=weighting, z_max=0.028)).compute(ds).to_dataset()
         rr, zz = np.meshgrid(out.r.values, out.z.values, indexing="ij")
         bulk = (rr > 0.03) & (rr < 0.09) & (zz > 4e-3) & (zz < height - 4e-3)
         nu[weighting] = out.nu.values[bulk]

@@ -80,7 +80,7 @@ def analysed(tiny_run):
     from analysis.fields import FieldSettings, compute_fields
 
     fields = compute_fields(tiny_run.run, tiny_run.dir / "fields.nc",
-                            FieldSettings(dr=0.005, dz=0.002, n_blocks=2, min_particles=1.0))
+                            FieldSettings.whole_file(dr=0.005, dz=0.002, n_blocks=2, min_particles=1.0))
     bands = compute_bands(fields, tiny_run.dir / "bands.nc")
     return SimpleNamespace(fields=fields, bands=bands)
 

@@ -15,7 +15,7 @@ import yaml
 
 import ringshear_workflow as rw
 from conftest import ROOT, SCHEMA, job_counts, snakemake
-from ringshear_workflow import study as acc
+from ringshear_workflow import STUDY as acc
 
 pytestmark = pytest.mark.workflow
 ARGS = ("accuracy_cost", "--configfile", "config/accuracy_smoke.yaml", "--replace-workflow-config", "--cores", "2")

@@ -137,7 +137,7 @@ def test_deep_merge_keeps_siblings():
 def test_rule_code_is_the_import_closure_of_the_module_it_calls():
     fields = rw.module_closure(ROOT, "analysis.fields")
     assert {"analysis/fields.py", "analysis/cg.py", "analysis/continuum.py", "simcore/ncio.py"} <= set(fields)
-    assert "analysis/accuracy/__init__.py" not in fields and "analysis/figures.py" not in fields
+    assert "analysis/study/__init__.py" not in fields and "analysis/figures.py" not in fields
     shear = rw.module_closure(ROOT, "simcore.shear")
     assert {"simcore/kernels/forces.py", "simcore/kernels/integration.py", "simcore/kernels/measurement.py",
             "simcore/contact.py", "simcore/scene.schema.yaml"} <= set(shear)

@@ -187,9 +187,9 @@ def test_simcore_docstring_and_comment_edits_rerun_nothing(finished):
     project, _ = finished
     path = project / "simcore" / "kernels" / "forces.py"
     text = path.read_text()
-    assert '"""One contact between i and a partner' in text
-    path.write_text(text.replace('"""One contact between i and a partner', '"""One contact (edited) between i and a partner')
-                    + "\n# a comment\n")
+    old = '"""One contact between i and a partner'
+    assert old in text
+    path.write_text(text.replace(old, '"""One contact (a docstring edit) between i and a partner') + "\n# a comment\n")
     schema = project / "simcore" / "scene.schema.yaml"
     schema.write_text(schema.read_text() + "\n# a comment\n")
     assert dry(project) == {}
@@ -236,6 +236,6 @@ def test_analysis_edit_reruns_analysis_only(finished):
 def test_edit_of_a_module_no_rule_imports_reruns_nothing(finished):
     project, _ = finished
     (project / "analysis" / "new_module.py").write_text("X = 1\n")
-    path = project / "analysis" / "accuracy" / "__init__.py"  # only the accuracy study imports it
+    path = project / "analysis" / "study" / "render.py"  # only the accuracy study's collecting rule imports it
     path.write_text(path.read_text() + "\nEDITED = 1\n")
     assert dry(project) == {}

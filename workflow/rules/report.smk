@@ -48,8 +48,8 @@ rule report:
         # the accuracy study's committed models, with which the report measures the causes of unreproduced
         # claims: read by path (as an input it would pull the study, its producer, into this DAG); its
         # content hash reruns the report when the study is refitted
-        accuracy_models=rw.ACCURACY_MODELS if (ROOT / rw.ACCURACY_MODELS).exists() else "",
-        accuracy_models_hash=rw.source_hash(ROOT, rw.ACCURACY_MODELS, patterns=("*.json",)),
+        accuracy_models=rw.STUDY.OUTPUTS["models"] if (ROOT / rw.STUDY.OUTPUTS["models"]).exists() else "",
+        accuracy_models_hash=rw.source_hash(ROOT, rw.STUDY.OUTPUTS["models"], patterns=("*.json",)),
         # the stage wall times of the report's header, read by path and not declared as input: a benchmark
         # file is a product of its job, so as an input a missing one (results made by --touch, copied without
         # results/benchmarks/, or older than the benchmark: directives) would rerun that job and everything

@@ -28,34 +28,9 @@ properties:
     propertyNames: {pattern: "^H[0-9]+(\\.[0-9]+)?_mu[0-9]+(\\.[0-9]+)?(_s[0-9]+)?$"}
     additionalProperties: {type: object}
   analysis:
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      t_start: {type: number, minimum: 0, default: 20.0, description: "start of the time-averaging window (shear time), s"}
-      t_end: {type: number, exclusiveMinimum: 0, default: 60.0, description: "end of the time-averaging window (shear time), s"}
-      dr: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.0025, description: "radial bin width / grid spacing, m"}
-      dz: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.0028, description: "vertical bin width / grid spacing, m"}
-      method: {type: string, enum: [bins, gauss], default: bins, description: "coarse-graining: toroidal Heaviside bins or a Gaussian kernel"}
-      kernel_width: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.001, description: "width w of the Gaussian kernel, cut at 3 w (method gauss only), m"}
-      stress_integration: {type: string, enum: [point, line], default: point, description: "normal-force stress: each contact's f (x) l at the particle centre (the paper's eq. 4) or spread along its branch vector (MercuryCG line integral, contacts rebuilt from positions)"}
-      line_points: {type: integer, minimum: 1, maximum: 64, default: 4, description: "quadrature points per branch vector (stress_integration line only), 1"}
-      weighting: {type: string, enum: [centre, volume], default: volume, description: "bins: each particle weighted by the fraction of its volume in each cell (paper eq. 1, Latzel-Luding) or put whole in the cell of its centre; method gauss ignores it"}
-      bands:
-        type: object
-        additionalProperties: false
-        default: {}
-        description: "settings of the shear-band fits (paper eq. 2) of each scene"
-        properties:
-          flat_threshold: {type: number, minimum: 0, maximum: 1.0, default: 0.1, description: "a profile v_phi/(r Omega_o) with max - min below this has no band and is not fitted, 1"}
-          sigma_floor: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.001, description: "smallest standard error used as a fit weight, 1 (units of v_phi/(r Omega_o))"}
-      scaling:
-        type: object
-        additionalProperties: false
-        default: {}
-        description: "settings of the fits of R_c(H), W(H) per friction coefficient"
-        properties:
-          max_H_over_R_s: {type: number, exclusiveMinimum: 0, maximum: 2.0, default: 0.6, description: "heights with H/R_s above this are left out of the fits (the band feels the inner cylinder), 1"}
+    # the analysis settings' schema lives with the analysis, analysis/settings.schema.yaml (one home of
+    # their defaults); ringshear_workflow.config.load_schema puts it here
+    $ref: analysis/settings.schema.yaml
   threads:
     type: object
     additionalProperties: false
@@ -136,7 +111,7 @@ properties:
       combinations:
         type: object
         default: {}
-        description: "combined points acc_combo<name>: several knobs of the reference changed at once, applied in a fixed order (ringshear_workflow/study_knobs.py ORDER)"
+        description: "combined points acc_combo<name>: several knobs of the reference changed at once, applied in a fixed order (analysis/study/apply.py ORDER)"
         propertyNames: {pattern: "^[a-z0-9]+$"}
         additionalProperties:
           type: object
@@ -155,7 +130,7 @@ properties:
         type: object
         additionalProperties: false
         default: {}
-        description: "how points are compared with the reference (analysis/accuracy/compare.py)"
+        description: "how points are compared with the reference (analysis/study/compare.py)"
         properties:
           gamma_dot_fraction: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "band cells: gamma_dot above this fraction of its maximum, 1"}
           interior_margin: {type: number, minimum: 0, maximum: 1.0, default: 0.006, description: "bulk cells: this far from the walls, the bottom and the free surface, m"}

@@ -4,8 +4,8 @@ import ringshear_workflow as rw
 
 def main(smk) -> None:
     with rw.job_log(smk.log[0]) as log:
-        from analysis.accuracy import StudySpec
-        from analysis.accuracy.study import collect_study
+        from analysis.study.collect import collect_study
+        from analysis.study.knobs import StudySpec
 
         spec = StudySpec.from_json(smk.params.spec)
         log(f"accuracy-cost study of {len(spec.points)} points, {sum(len(p.runs) for p in spec.points)} runs "

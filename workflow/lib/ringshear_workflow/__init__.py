@@ -16,11 +16,13 @@ order they build on each other:
 - ``targets``: the product paths and the files of ``rule all``;
 - ``jobs``: the job scripts' environment, log and threads;
 - ``resources``: memory and runtime of the simulation jobs on a cluster;
-- ``study`` (+ ``study_knobs``): the accuracy-cost study's points, scenes and files;
+- ``study_runs``: the accuracy-cost study (the package analysis.study: its points, scenes and
+  files, its planner) bound to the workflow's terms, ``STUDY``;
 - ``runs``: a run (a grid scene or a study point) as the per-run rules see it.
 
 ``import ringshear_workflow as rw`` gives the public names of all of them.
-``python -m ringshear_workflow validate CONFIG...`` validates config files.
+``python -m ringshear_workflow validate CONFIG...`` validates config files;
+``python -m ringshear_workflow plan ...`` is the study's planner (analysis.study.planner).
 """
 from analysis.products import FIGURE_NAMES as FIGURES  # noqa: F401
 from analysis.products import STAGE_NAMES as STAGES  # noqa: F401
@@ -44,10 +46,10 @@ from .resources import (  # noqa: F401
     scene_attempts, scene_mem_mb, scene_runtime_minutes,
 )
 from .scenes import (  # noqa: F401
-    FIELD_SETTING_NAMES, PREPARE_SECTIONS, RESERVED_SCENE_KEYS, band_settings, canonical_json, deep_merge, digest,
+    PREPARE_SECTIONS, RESERVED_SCENE_KEYS, band_settings, canonical_json, deep_merge, digest,
     drop_none, field_settings, full_scene, job_scene, scaling_settings, scene_dict, scene_json, stage_scene_json,
 )
-from .plan import MODELS as ACCURACY_MODELS  # noqa: F401  (the report measures causes with the study's models)
+from .study_runs import STUDY  # noqa: F401
 from .targets import ensemble_path, figure_paths, scaling_path, scene_path, targets  # noqa: F401
 from .runs import (  # noqa: F401
     RUN_RE, is_study_point, packing_of, run_field_settings, run_mem_mb, run_runtime_minutes, run_scene_json,
@@ -55,5 +57,3 @@ from .runs import (  # noqa: F401
 )
 
 from .resources import _resource_scene  # noqa: F401  (the cluster tests size jobs of a grid scene with it)
-
-_drop_none = drop_none  # the accuracy study's spelling until it moves to drop_none

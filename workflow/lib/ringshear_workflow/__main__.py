@@ -1,5 +1,6 @@
 """``python -m ringshear_workflow validate CONFIG...``: check workflow config files as the workflow does;
-``python -m ringshear_workflow plan --tolerance Q=V ...``: the planner (ringshear_workflow.plan);
+``python -m ringshear_workflow plan --tolerance Q=V ...``: the study's planner (analysis.study.planner, in the
+workflow's terms: study_runs.STUDY);
 ``python -m ringshear_workflow rebuild-report reports/reproduction``: a committed report's figures 2-7 and
 report from its committed data/ (analysis.rebuild), without rerunning a simulation;
 ``python -m ringshear_workflow collect-report reports/reproduction --from DIR``: copy a finished run's derived
@@ -67,9 +68,11 @@ def rebuild(report_dir: Path, accuracy_models: Path | None) -> int:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["plan"]:
-        from .plan import main as plan_main
+        from analysis.study.planner import main as plan_main
 
-        return plan_main(argv[1:])
+        from .study_runs import STUDY
+
+        return plan_main(argv[1:], STUDY)
     parser = argparse.ArgumentParser(prog="python -m ringshear_workflow", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     val = sub.add_parser("validate", help="validate workflow config files")

@@ -33,8 +33,18 @@ def _schema_errors(schema: dict, data: Any, what: str, prefix: tuple = ()) -> li
         raise ConfigError(str(exc)) from exc
 
 
+#: the config schema's placeholder for the analysis settings' schema, which lives with the analysis
+ANALYSIS_SCHEMA_REF = "analysis/settings.schema.yaml"
+
+
 def load_schema(path: str | Path = CONFIG_SCHEMA) -> dict:
-    return yaml.safe_load(Path(path).read_text())
+    """The workflow config's closed schema, with the analysis section's schema (``analysis.settings``) put in."""
+    from analysis.settings import analysis_schema
+
+    schema = yaml.safe_load(Path(path).read_text())
+    if schema.get("properties", {}).get("analysis") == {"$ref": ANALYSIS_SCHEMA_REF}:
+        schema["properties"]["analysis"] = analysis_schema()
+    return schema
 
 
 def _grid_errors(schema: dict, config: dict) -> list[str]:

@@ -15,44 +15,44 @@ from __future__ import annotations
 
 import re
 
-from . import study
 from .names import SCENE_RE
 from .resources import scene_mem_mb, scene_runtime_minutes
 from .scenes import field_settings, full_scene, scene_json, stage_scene_json
+from .study_runs import STUDY
 from .targets import scene_path
 
 #: regex of the ``{run}`` wildcard: a grid scene or a study point
-RUN_RE = rf"(?:{SCENE_RE}|{study.STUDY_RUN_RE})"
+RUN_RE = rf"(?:{SCENE_RE}|{STUDY.STUDY_RUN_RE})"
 
 
 def is_study_point(run: str) -> bool:
-    return re.fullmatch(study.STUDY_RUN_RE, run) is not None
+    return re.fullmatch(STUDY.STUDY_RUN_RE, run) is not None
 
 
 def _scene(config: dict, run: str):
-    return study.full_scene(config, run) if is_study_point(run) else full_scene(config, run)
+    return STUDY.full_scene(config, run) if is_study_point(run) else full_scene(config, run)
 
 
 def run_scene_json(config: dict, run: str, stage: str) -> str:
     """Canonical JSON of the scene a ``stage`` ('prepare' or 'shear') job of ``run`` depends on."""
     if is_study_point(run):
-        return study.scene_json(config, run, stage)
+        return STUDY.scene_json(config, run, stage)
     return scene_json(config, run, stage)
 
 
 def packing_of(config: dict, run: str) -> str:
     """The packing file the shear run of ``run`` starts from."""
-    return scene_path(study.packing_point(config, run) if is_study_point(run) else run, "packing")
+    return scene_path(STUDY.packing_point(config, run) if is_study_point(run) else run, "packing")
 
 
 def shear_run_of(config: dict, run: str) -> str:
     """The shear-run file the fields of ``run`` are computed from."""
-    return scene_path(study.shear_point(config, run) if is_study_point(run) else run, "shear")
+    return scene_path(STUDY.shear_point(config, run) if is_study_point(run) else run, "shear")
 
 
 def run_field_settings(config: dict, run: str) -> dict:
     """Keyword arguments of analysis.fields.FieldSettings of ``run``."""
-    return study.field_settings(config, run) if is_study_point(run) else field_settings(config)
+    return STUDY.field_settings(config, run) if is_study_point(run) else field_settings(config)
 
 
 def run_mem_mb(config: dict, run: str, stage: str) -> int:

@@ -13,40 +13,26 @@ Contract:
   ``ensemble_settings``: the keyword arguments of the analysis stages from
   config ``analysis``; ``digest`` the hash of a job's params written into its
   output as ``config_hash``.
+
+A scene as plain data (``deep_merge``, ``drop_none``, ``canonical_json``,
+``PREPARE_SECTIONS``) is analysis.scene_dicts, shared with the accuracy study.
 """
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
-from typing import Any
+
+from analysis.scene_dicts import PREPARE_SECTIONS, canonical_json, deep_merge, drop_none
 
 from .errors import ConfigError
 from .grid import grid
 from .names import ensemble_name
 
-#: scene sections that the packing depends on (the shear section does not)
-PREPARE_SECTIONS = ("name", "geometry", "material", "effects", "filling", "preparation", "numerics")
 #: keys a scene override may not set: the grid owns them, ``threads:`` owns threads
 RESERVED_SCENE_KEYS = (("name",), ("filling", "fill_height"), ("filling", "seed"), ("material", "mu"),
                        ("numerics", "threads"))
 #: who sets each reserved key (for the error message)
 RESERVED_OWNERS = {"name": "the scene-name formatter", "numerics": "threads:"}
-
-
-def canonical_json(data: Any) -> str:
-    return json.dumps(data, sort_keys=True, separators=(",", ":"))
-
-
-def deep_merge(base: dict, update: dict) -> dict:
-    """A copy of ``base`` with ``update`` merged in, nested mappings merged, everything else replaced."""
-    out = copy.deepcopy(base)
-    for key, value in update.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
 
 
 def scene_dict(config: dict, name: str) -> dict:
@@ -67,13 +53,6 @@ def full_scene(config: dict, name: str):
     from simcore.scene import load_scene
 
     return load_scene(scene_dict(config, name))
-
-
-def drop_none(tree):
-    """``tree`` without null leaves (filling.n_mobile = None means "not given"; load_scene refuses it)."""
-    if isinstance(tree, dict):
-        return {k: drop_none(v) for k, v in tree.items() if v is not None}
-    return tree
 
 
 def stage_scene_json(scene, stage: str) -> str:
@@ -109,16 +88,12 @@ def job_scene(scene_json_text: str, threads: int, **load_options):
     return load_scene(data, **load_options)
 
 
-#: config analysis key -> keyword of analysis.fields.FieldSettings
-FIELD_SETTING_NAMES = {"t_start": "t_start", "t_end": "t_end", "dr": "dr", "dz": "dz", "method": "method",
-                       "kernel_width": "width", "stress_integration": "stress_integration",
-                       "line_points": "line_points", "weighting": "weighting"}
-
-
 def field_settings(config: dict) -> dict:
-    """Keyword arguments of ``analysis.fields.FieldSettings`` from config ``analysis`` (m, s)."""
+    """Keyword arguments of ``analysis.fields.FieldSettings`` from config ``analysis`` (m, s): the same names."""
+    from analysis.settings import FIELD_SETTING_KEYS
+
     a = config["analysis"]
-    return {kw: a[key] for key, kw in sorted(FIELD_SETTING_NAMES.items())}
+    return {key: a[key] for key in sorted(FIELD_SETTING_KEYS)}
 
 
 def band_settings(config: dict) -> dict:

@@ -1,4 +1,4 @@
-"""analysis.accuracy.planner on a synthetic frontier whose cheapest feasible point is worked out by hand.
+"""analysis.study.search on a synthetic frontier whose cheapest feasible point is worked out by hand.
 
 Knobs a in {1, 2, 4, 8} and b in {1, 2, 3}; cost = 100 / (a b) s. Quantities:
 R_c: bias = 0.001 a + 0.0005 b^2 m, se = 0.0002 m;  nu: bias = 0.002 b, se = 0.0005.
@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.accuracy.planner import PlanResult, Prediction, plan
+from analysis.study.search import PlanResult, Prediction, plan
 
 OPTIONS = {"a": [1, 2, 4, 8], "b": [1, 2, 3]}
 TOL = {"R_c": 0.006, "nu": 0.006}

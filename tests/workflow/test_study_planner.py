@@ -1,4 +1,5 @@
-"""The planner's glue (ringshear_workflow.plan) on hand-made models with known answers."""
+"""The study's planner (analysis.study.planner) in the workflow's terms (rw.STUDY) on hand-made models with
+known answers."""
 import copy
 import math
 
@@ -6,9 +7,9 @@ import pytest
 import yaml
 
 import ringshear_workflow as rw
-from analysis.accuracy.models import fit_model, fit_noise
-from ringshear_workflow import plan as P
-from ringshear_workflow import study as acc
+from analysis.study import planner as P
+from analysis.study.models import fit_model, fit_noise
+from ringshear_workflow import STUDY as acc
 from conftest import ROOT, SCHEMA, load_yaml
 
 SMOKE = load_yaml(ROOT / "config" / "accuracy_smoke.yaml")
@@ -58,9 +59,9 @@ def test_parse_tolerance_and_budget():
     assert P.parse_duration("30min") == 1800.0 and P.parse_duration("2h") == 7200.0 and P.parse_duration("90") == 90
     for bad, match in (("R_c", "QUANTITY=VALUE"), ("x=1", "allowed: R_c, mu_eff"), ("I_band=1", "allowed"),
                        ("R_c=0mm", "> 0"), ("mu_eff=1mm", "dimensionless")):
-        with pytest.raises(rw.ConfigError, match=match):
+        with pytest.raises(P.PlanError, match=match):
             P.parse_tolerance(bad, QUANTITIES)
-    with pytest.raises(rw.ConfigError, match="--budget"):
+    with pytest.raises(P.PlanError, match="--budget"):
         P.parse_duration("soon")
 
 
@@ -90,19 +91,19 @@ def test_cost_and_prediction(models, study_cfg):
 
 
 def test_plan_picks_cheapest_and_refuses(models, study_cfg):
-    loose = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06})
+    loose = P.make_plan(acc, models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06})
     assert loose.feasible and loose.settings["f_o"] == 2.0 and loose.settings["dt_fraction"] == 10.0
-    tight = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.03})
+    tight = P.make_plan(acc, models, study_cfg, {"R_c": 0.002, "mu_eff": 0.03})
     assert tight.feasible and tight.settings["f_o"] == 1.0 and tight.wall >= loose.wall
-    none = P.make_plan(models, study_cfg, {"R_c": 0.0001})
+    none = P.make_plan(acc, models, study_cfg, {"R_c": 0.0001})
     assert not none.feasible and none.binding == "R_c" and "R_c" in none.message
-    budget = P.make_plan(models, study_cfg, {"R_c": 0.002}, budget=1.0)
+    budget = P.make_plan(acc, models, study_cfg, {"R_c": 0.002}, budget=1.0)
     assert not budget.feasible and "budget" in budget.message
 
 
 def test_planned_config_runs_the_planned_scene(models, study_cfg, tmp_path):
     settings = {**acc.reference_settings(study_cfg), "dt_fraction": 10.0, "f_o": 2.0, "window_snapshots": 4.0}
-    cfg = P.planned_config(study_cfg, settings, seeds=3)
+    cfg = P.planned_config(acc, study_cfg, settings, seeds=3)
     path = tmp_path / "planned.yaml"
     path.write_text(yaml.safe_dump(cfg))
     full = rw.validate_config(yaml.safe_load(path.read_text()), SCHEMA)
@@ -122,9 +123,9 @@ def test_planned_config_runs_the_planned_scene(models, study_cfg, tmp_path):
 def test_cost_ratio_budget(models, study_cfg):
     pred = P.Predictor(models, acc.reference_setup(study_cfg), seeds=3)
     ref_cpu = pred.cpu_per_seed(dict(pred.ref_settings))
-    ok = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=1.0)
+    ok = P.make_plan(acc, models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=1.0)
     assert ok.feasible and ok.cpu_per_seed <= ref_cpu
-    refused = P.make_plan(models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=0.01)
+    refused = P.make_plan(acc, models, study_cfg, {"R_c": 0.002, "mu_eff": 0.06}, max_cost_ratio=0.01)
     assert not refused.feasible and "budget" in refused.message
 
 
@@ -141,11 +142,11 @@ def test_knob_biases_do_not_cancel(models, study_cfg):
 
 def test_a_campaign_config_covers_its_grid_and_costs_each_scene_by_its_particles(models, study_cfg):
     settings = {**acc.reference_settings(study_cfg), "dt_fraction": 10.0}
-    cfg = rw.validate_config(P.planned_config(study_cfg, settings, seeds=2, fill_heights=[0.004, 0.008],
+    cfg = rw.validate_config(P.planned_config(acc, study_cfg, settings, seeds=2, fill_heights=[0.004, 0.008],
                                               mus=[0.0, 0.4]), SCHEMA)
     assert cfg["run_until"] == "report" and cfg["grid"]["fill_height"] == [0.004, 0.008]
     pred = P.Predictor(models, acc.reference_setup(study_cfg), seeds=2)
-    cost = P.campaign_cost(pred, settings, cfg)
+    cost = P.campaign_cost(acc, pred, settings, cfg)
     assert sorted(cost.scenes) == sorted(rw.scene_names(cfg)) and len(cost.scenes) == 8
     n_low, jobs_low = cost.scenes["H0.004_mu0.4_s1"]
     n_high, jobs_high = cost.scenes["H0.008_mu0.4_s1"]

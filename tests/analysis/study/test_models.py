@@ -1,11 +1,11 @@
-"""analysis.accuracy.models: each error form recovers known parameters from synthetic seeded points."""
+"""analysis.study.models: each error form recovers known parameters from synthetic seeded points."""
 import json
 import math
 
 import numpy as np
 import pytest
 
-from analysis.accuracy.models import FORMS, NOISE_FORMS, ErrorModel, choose_form, fit_model, fit_noise
+from analysis.study.models import FORMS, NOISE_FORMS, ErrorModel, choose_form, fit_model, fit_noise
 
 SE = 2e-4  # m, the standard error of each synthetic deviation
 BIAS_FORMS = [f for f in FORMS if f not in NOISE_FORMS]

@@ -38,7 +38,7 @@ def _quantity_rows(q: str) -> list[Var]:
 
 ACCURACY = register(FileKind(
     "accuracy", "the accuracy-cost study: per study point its seeds, cost and seed-paired deviations",
-    "results/accuracy/accuracy.nc", "analysis.accuracy.collect_study", (
+    "results/accuracy/accuracy.nc", "analysis.study.collect.collect_study", (
         _row("point", "1", "name of the study point", "U"),
         _row("pair", "1", "index of the seed pair (the point's seeds in order)", "i8", dims=("pair",)),
         _row("knob", "1", "the knob changed at this point ('reference', 'noise', 'rate', 'combination')", "U"),

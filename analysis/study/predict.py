@@ -1,13 +1,13 @@
 """The study's bias models at a setting: what the reductions of a run cost in accuracy, knob by knob.
 
 Contract: ``knob_biases(models, settings)`` reads the fitted models of ``models.json``
-(analysis.accuracy.fit) and returns, per quantity, per knob of ``settings`` (the study's knob names, with
+(analysis.study.fit) and returns, per quantity, per knob of ``settings`` (the study's knob names, with
 ``f_o`` for the rate), the model's (bias, SE) at that value: 0 at the study reference's value, and 0 for
 the rate at the study's slowest rate (the paper's f_o = 0.01 s-1). ``bias_bound`` sums them: the bound
 is the sum of the knobs' |bias| (the knobs were measured one at a time, so their signs are not trusted
 to cancel); the signed sum and the root-sum-square SE are given beside it. The planner
-(ringshear_workflow.plan) predicts with these; the report (analysis.causes) asks how much of a
-deviation from the paper the run's reductions explain.
+(analysis.study.planner) predicts with these; the report (analysis.causes, through the package's
+``analysis.study.bias_bound``) asks how much of a deviation from the paper the run's reductions explain.
 """
 from __future__ import annotations
 

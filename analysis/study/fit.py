@@ -4,7 +4,7 @@ Contract: ``study_models(ds)`` takes the ``ringshear.accuracy`` Dataset of compa
 JSON-able dict (written as reports/accuracy/data/models.json):
 
 - ``reference``: the reference's knob settings, values, across-seed sds, particle count and costs;
-- ``bias``: per knob and quantity an :class:`~analysis.accuracy.models.ErrorModel` of the paired
+- ``bias``: per knob and quantity an :class:`~analysis.study.models.ErrorModel` of the paired
   deviation against the knob's variable (:data:`KNOB_MODELS`): a power of dt/t_c, linear in the band's
   median inertial number I for the rate, 1/x in the opening angle (finite size) and in k_n (softness),
   linear in t_start, 1/n in the window's snapshots, quadratic in the cell size. The reference is
@@ -31,7 +31,7 @@ import numpy as np
 from .compare import noise_floor, points_of, settings_with_defaults, tolerance
 from .measure import QUANTITIES
 from .models import fit_model, fit_noise
-from .point import KNOBS, RATE, REFERENCE_KNOB
+from .knobs import KNOBS, RATE, REFERENCE_KNOB
 
 #: knob -> (the model's variable: 'value' or a dataset row, bias form)
 KNOB_MODELS = {

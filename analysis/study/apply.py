@@ -7,7 +7,7 @@ knobs in the fixed :data:`ORDER`, then :func:`finish` (its run cut at the
 window's end, dt snapped). Scenes read on the way are probes
 (``load_scene(..., unfitted_intervals=True)``: any dt, intervals not yet
 fitted to it); only a finished point's scene is loaded as a scene that runs.
-The points, names and files of the study are ``ringshear_workflow.study``.
+The points, names and files of the study are analysis.study.layout.
 """
 from __future__ import annotations
 
@@ -15,10 +15,8 @@ import copy
 import math
 from dataclasses import dataclass
 
-from .scenes import canonical_json, deep_merge
+from ..scene_dicts import canonical_json, deep_merge
 
-#: the name of the study's reference point
-REFERENCE = "acc_ref"
 #: R_i is raised to this factor times the smallest R_i that the wedge's periodic images allow
 WEDGE_R_I_MARGIN = 1.05
 
@@ -163,7 +161,7 @@ def finish(setup: Setup, name: str, analysis_only: bool) -> dict:
 
     A simulation point whose window a knob shortened runs only to the window's end
     (``shear.duration = t_end``), so a shorter window saves simulation (a window past
-    the run's end is left for :func:`validate` to refuse). dt =
+    the run's end is left for ``StudyLayout.validate`` to refuse). dt =
     t_c,min / dt_fraction snapped so the energy interval is a whole number of steps;
     where the dt snapped at the reference rate also divides this point's (f_o-scaled)
     energy interval it is kept, so an f_o change alone shares its packing.

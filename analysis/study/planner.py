@@ -3,12 +3,16 @@
     python -m ringshear_workflow plan --tolerance R_c=1mm --tolerance mu_eff=5% [--budget 30min]
                                       [--seeds 3] -o planned.yaml
 
-Contract: ``make_plan(models, study_config, tolerances, ...)`` reads the committed study results
-(reports/accuracy/data/models.json, fitted by analysis.accuracy.fit from the seed-paired study) and the
+Contract: ``make_plan(study, models, study_config, tolerances, ...)`` reads the committed study results
+(reports/accuracy/data/models.json, fitted by analysis.study.fit from the seed-paired study) and the
 study's config (config/accuracy.yaml over config/config.yaml: the reference scene), searches every
 combination of the knob values of :func:`candidates` (the values the study measured and the
-reference's, never outside the measured range) with analysis.accuracy.planner, and returns a
-:class:`Plan`. The prediction for a setting S, per quantity q:
+reference's, never outside the measured range) with analysis.study.search, and returns a
+:class:`Plan`. ``study`` is the study's layout in the workflow's terms
+(analysis.study.layout.StudyLayout; the workflow's is ``rw.STUDY``): the planner reads configs, the
+grid and the workflow's config errors through it, never importing the workflow; ``main(argv, study)``
+is the command line (``python -m ringshear_workflow plan`` calls it), whose argument errors are
+:class:`PlanError`. The prediction for a setting S, per quantity q:
 
 - bias = the sum over the knobs of |the knob's fitted model at S's value| (0 at the reference's value),
   the rate model at the band's inertial number I(f_o) included (0 at the slowest rate): a bound on the
@@ -21,7 +25,7 @@ reference's, never outside the measured range) with analysis.accuracy.planner, a
 - a setting is feasible when |bias| + margin x se <= tolerance for every stated tolerance
   (margin 2 by default) and, with a budget, when its predicted wall time is within it.
 
-Cost: per seed, CPU seconds = the fitted job models of analysis.accuracy.fit (shear: its measured
+Cost: per seed, CPU seconds = the fitted job models of analysis.study.fit (shear: its measured
 fixed cost + particle-steps / throughput + the snapshots' cost; packing: settling particle-steps;
 fields: particles x window snapshots; bands: a constant), particle-steps = N(wedge) x duration / dt,
 duration the window's end at the planned rate, settling steps scaled from the study's with dt;
@@ -30,7 +34,7 @@ wall time on this machine = the seeds' job chains scheduled on
 overhead. ``planned_config`` is the plan as a ready-to-run workflow config (the reference scene with
 the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds);
 ``-o planned.yaml`` writes it and the prediction beside it (``planned.prediction.json``), which
-benchmarks/validate_plan.py compares with a real run.
+benchmarks/validate_plan.py (analysis.study.validation) compares with a real run.
 """
 from __future__ import annotations
 
@@ -46,9 +50,11 @@ from pathlib import Path
 
 import yaml
 
-from .errors import ConfigError
+from ..scene_dicts import deep_merge
+from .apply import finish
+from .layout import StudyLayout
+from .predict import bias_bound
 
-MODELS = "reports/accuracy/data/models.json"
 STUDY_CONFIG = ("config/config.yaml", "config/accuracy.yaml")
 #: Snakemake start-up and DAG building plus the ensemble job of a one-scene config, s: a no-op
 #: `./run.sh -n` takes about 5 s without the SLURM plugin (benchmarks/README.md) and an ensemble job
@@ -56,6 +62,11 @@ STUDY_CONFIG = ("config/config.yaml", "config/accuracy.yaml")
 WORKFLOW_OVERHEAD_S = 8.0
 _UNITS = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "": 1.0}
 _TIME = {"s": 1.0, "": 1.0, "min": 60.0, "h": 3600.0}
+
+
+class PlanError(ValueError):
+    """A bad argument of the planner (a tolerance, a budget, a knob to fix); the message names it and the
+    allowed values."""
 
 
 @dataclass(frozen=True)
@@ -75,20 +86,20 @@ def parse_tolerance(text: str, quantities: dict) -> tuple[str, float]:
     """'R_c=1mm' -> ('R_c', 0.001); 'mu_eff=5%' -> ('mu_eff', 0.05 x |reference value|)."""
     m = re.fullmatch(r"\s*([A-Za-z_0-9]+)\s*=\s*([0-9.eE+-]+)\s*(%|mm|um|µm|m)?\s*", text)
     if not m:
-        raise ConfigError(f"--tolerance {text!r}: allowed: QUANTITY=VALUE[unit], e.g. R_c=1mm or mu_eff=5%")
+        raise PlanError(f"--tolerance {text!r}: allowed: QUANTITY=VALUE[unit], e.g. R_c=1mm or mu_eff=5%")
     q, value, unit = m.group(1), float(m.group(2)), m.group(3) or ""
     if q not in quantities or not quantities[q].get("tolerance_key"):
         allowed = ", ".join(k for k, v in quantities.items() if v.get("tolerance_key"))
-        raise ConfigError(f"--tolerance {text!r}: quantity {q!r}; allowed: {allowed}")
+        raise PlanError(f"--tolerance {text!r}: quantity {q!r}; allowed: {allowed}")
     if not value > 0:
-        raise ConfigError(f"--tolerance {text!r}: allowed: a value > 0")
+        raise PlanError(f"--tolerance {text!r}: allowed: a value > 0")
     if unit == "%":
         ref = quantities[q]["reference_value"]
         if ref is None:
-            raise ConfigError(f"--tolerance {text!r}: the study has no reference value of {q} to take a percentage of")
+            raise PlanError(f"--tolerance {text!r}: the study has no reference value of {q} to take a percentage of")
         return q, value / 100.0 * abs(ref)
     if quantities[q]["units"] != "m" and unit not in ("",):
-        raise ConfigError(f"--tolerance {text!r}: {q} is dimensionless; allowed: a number or a percentage")
+        raise PlanError(f"--tolerance {text!r}: {q} is dimensionless; allowed: a number or a percentage")
     return q, value * _UNITS[unit]
 
 
@@ -96,7 +107,7 @@ def parse_duration(text: str) -> float:
     """'30min' -> 1800.0, '2h', '90s', '600' (s)."""
     m = re.fullmatch(r"\s*([0-9.]+)\s*(s|min|h)?\s*", text)
     if not m or not float(m.group(1)) > 0:
-        raise ConfigError(f"--budget {text!r}: allowed: a positive duration such as 600, 90s, 30min or 2h")
+        raise PlanError(f"--budget {text!r}: allowed: a positive duration such as 600, 90s, 30min or 2h")
     return float(m.group(1)) * _TIME[m.group(2) or ""]
 
 
@@ -153,8 +164,6 @@ class Predictor:
         n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
         n_ref_win = float(self.ref_settings["window_snapshots"])
         scale_noise = math.sqrt(n_ref_win / n_win) * math.sqrt(self.ref["n_particles"] / self.particles(s))
-        from analysis.accuracy.predict import bias_bound
-
         biases = bias_bound(self.models, s)
         for q, info in self.quantities.items():
             b = biases.get(q)
@@ -170,8 +179,8 @@ class Predictor:
         jobs = self.models["cost"]["jobs"]
         n = self.particles(s) if n_particles is None else float(n_particles)
         k_n = float(s.get("k_n", self.ref_settings["k_n"]))
-        dt = self.t_c * math.sqrt(float(self.ref_settings["k_n"]) / k_n) / float(s.get("dt_fraction",
-                                                                                       self.ref_settings["dt_fraction"]))
+        dt = self.t_c * math.sqrt(float(self.ref_settings["k_n"]) / k_n) / float(
+            s.get("dt_fraction", self.ref_settings["dt_fraction"]))
         n_win = float(s.get("window_snapshots", self.ref_settings["window_snapshots"]))
         t_start = float(s.get("t_start", self.ref_settings["t_start"]))
         time_scale = float(self.ref_settings["f_o"]) / float(s.get("f_o", self.ref_settings["f_o"]))  # strain kept
@@ -203,7 +212,8 @@ class CampaignCost:
     wall: float           # s on ``cores`` cores, the workflow overhead and the study-wide jobs included
 
 
-def campaign_cost(predictor: Predictor, settings: dict, config: dict, cores: int = 2) -> CampaignCost:
+def campaign_cost(study: StudyLayout, predictor: Predictor, settings: dict, config: dict,
+                  cores: int = 2) -> CampaignCost:
     """The predicted cost of a whole grid (a campaign config): every scene's jobs from the planner's cost
     models with that scene's own particle count (simcore.prepare.mobile_count: fill height, wedge and
     packing-fraction guess) in place of the study scene's; the chains scheduled on ``cores`` workers,
@@ -211,12 +221,9 @@ def campaign_cost(predictor: Predictor, settings: dict, config: dict, cores: int
     reaches)."""
     from simcore.prepare import mobile_count
 
-    from .grid import scene_names
-    from .scenes import full_scene
-
     scenes = {}
-    for name in scene_names(config):
-        n = mobile_count(full_scene(config, name))
+    for name in study.terms.scene_names(config):
+        n = mobile_count(study.terms.grid_scene(config, name))
         scenes[name] = (n, predictor.job_cpu(settings, n_particles=n))
     chains = sorted((list(jobs.values()) for _, jobs in scenes.values()), key=sum, reverse=True)
     cpu = sum(sum(jobs.values()) for _, jobs in scenes.values())
@@ -225,14 +232,12 @@ def campaign_cost(predictor: Predictor, settings: dict, config: dict, cores: int
     return CampaignCost(scenes, cpu, wall)
 
 
-def campaign_report(cost: CampaignCost) -> str:
+def campaign_report(study: StudyLayout, cost: CampaignCost) -> str:
     lines = [f"campaign: {len(cost.scenes)} scenes, predicted CPU time {cost.cpu:.0f} s, wall time "
              f"{cost.wall:.0f} s ({cost.wall / 60:.0f} min) on this 2-core machine"]
-    from .names import ensemble_of
-
     by_ensemble: dict = {}
     for name, (n, jobs) in cost.scenes.items():
-        by_ensemble.setdefault(ensemble_of(name), []).append((n, sum(jobs.values())))
+        by_ensemble.setdefault(study.terms.ensemble_of(name), []).append((n, sum(jobs.values())))
     for ens, rows in by_ensemble.items():
         lines.append(f"  {ens}: {rows[0][0]} mobile particles, {sum(c for _, c in rows) / len(rows):.0f} CPU s "
                      f"per seed")
@@ -258,19 +263,16 @@ def schedule_wall(chains: list[list[float]], cores: int, wall_per_cpu: float = 1
     return end
 
 
-def load_study_config(paths=STUDY_CONFIG, root: Path = Path(".")) -> dict:
+def load_study_config(study: StudyLayout, paths=STUDY_CONFIG, root: Path = Path(".")) -> dict:
     """The study's config as the workflow sees it: the files merged in order and validated."""
-    from .config import validate_config
-    from .scenes import deep_merge
-
     merged: dict = {}
     for p in paths:
         merged = deep_merge(merged, yaml.safe_load((root / p).read_text()) or {})
-    return validate_config(merged)
+    return study.terms.validate_config(merged)
 
 
-def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *, seeds: int = 3,
-              budget: float | None = None, margin: float = 2.0, cores: int = 2,
+def make_plan(study: StudyLayout, models: dict, study_config: dict, tolerances: dict[str, float], *,
+              seeds: int = 3, budget: float | None = None, margin: float = 2.0, cores: int = 2,
               max_cost_ratio: float | None = None, fixed: dict[str, float] | None = None) -> Plan:
     """The cheapest setting (module docstring); a refusal names the binding tolerance.
 
@@ -278,15 +280,13 @@ def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *,
     ``max_cost_ratio``: instead, the largest CPU time per seed as a fraction of the reference's (the
     cheapest is then the cheapest in CPU time); ``fixed``: knobs held at a value (e.g. k_n at the
     paper's material), not searched."""
-    from analysis.accuracy.planner import plan
-
-    from . import study
+    from .search import plan
 
     predictor = Predictor(models, study.reference_setup(study_config), seeds)
     options = candidates(models)
     for knob, value in (fixed or {}).items():
         if knob not in options:
-            raise ConfigError(f"--fix {knob}: allowed: {', '.join(options)}")
+            raise PlanError(f"--fix {knob}: allowed: {', '.join(options)}")
         options[knob] = [float(value)]
     if max_cost_ratio is not None:
         ref_cpu = predictor.cpu_per_seed(dict(predictor.ref_settings))
@@ -302,14 +302,11 @@ def make_plan(models: dict, study_config: dict, tolerances: dict[str, float], *,
                 result.message, result.binding, tolerances, predictor.predict_signed(s))
 
 
-def planned_config(study_config: dict, settings: dict, seeds: int, fill_heights: list[float] | None = None,
-                   mus: list[float] | None = None) -> dict:
+def planned_config(study: StudyLayout, study_config: dict, settings: dict, seeds: int,
+                   fill_heights: list[float] | None = None, mus: list[float] | None = None) -> dict:
     """A ready-to-run workflow config: the reference scene with ``settings`` applied by the study's knob
-    functions (ringshear_workflow.study_knobs), on the grid of the reference's (H, mu) x seeds 1..seeds,
+    functions (analysis.study.apply), on the grid of the reference's (H, mu) x seeds 1..seeds,
     or, for a campaign, of ``fill_heights`` x ``mus`` x seeds up to the report."""
-    from . import study
-    from .study_knobs import finish
-
     ref = study.section(study_config)["reference"]
     changed = tuple((k, float(v)) for k, v in settings.items()
                     if float(v) != float(study.reference_settings(study_config).get(k, math.nan)))
@@ -366,7 +363,9 @@ def _floats(text: str) -> list[float]:
     return values
 
 
-def main(argv=None) -> int:
+def main(argv: list[str], study: StudyLayout) -> int:
+    """The command line (``python -m ringshear_workflow plan --help``) of ``study`` (the workflow's
+    StudyLayout): exit status 0 with a plan, 1 for a refusal, 2 for a bad argument or config."""
     parser = argparse.ArgumentParser(prog="python -m ringshear_workflow plan", description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", action="append", required=True, metavar="Q=VALUE",
                         help="e.g. R_c=1mm, W=2mm, mu_eff=5%% (relative to the reference), nu=0.01, C=0.2")
@@ -377,7 +376,7 @@ def main(argv=None) -> int:
                         help="hold a knob at VALUE (default: the reference's), e.g. --fix k_n to keep the material")
     parser.add_argument("--seeds", type=int, default=3, help="packing seeds of the planned run (default 3)")
     parser.add_argument("--margin", type=float, default=2.0, help="safety margin in predicted SEs (default 2)")
-    parser.add_argument("--models", type=Path, default=Path(MODELS))
+    parser.add_argument("--models", type=Path, default=Path(study.OUTPUTS["models"]))
     parser.add_argument("--study-config", action="append", type=Path,
                         help="the study's config files, merged in order (default: config/config.yaml "
                              "config/accuracy.yaml, as `snakemake --configfile config/accuracy.yaml` merges them)")
@@ -389,50 +388,47 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         if not args.models.exists():
-            raise ConfigError(f"--models {args.models}: not found; run the study first "
+            raise PlanError(f"--models {args.models}: not found; run the study first "
                               "(snakemake accuracy_cost --configfile config/accuracy.yaml -c2)")
         if args.seeds < 2:
-            raise ConfigError(f"--seeds {args.seeds}: allowed: >= 2 (an across-seed error needs 2)")
+            raise PlanError(f"--seeds {args.seeds}: allowed: >= 2 (an across-seed error needs 2)")
         models = json.loads(args.models.read_text())
         tolerances = dict(parse_tolerance(t, models["quantities"]) for t in args.tolerance)
         budget = parse_duration(args.budget) if args.budget else None
         paths = args.study_config or [Path(p) for p in STUDY_CONFIG]
         for path in paths:
             if not path.exists():
-                raise ConfigError(f"--study-config {path}: not found")
-        cfg = load_study_config(paths)
+                raise PlanError(f"--study-config {path}: not found")
+        cfg = load_study_config(study, paths)
         if args.max_cost_ratio is not None and not 0 < args.max_cost_ratio:
-            raise ConfigError(f"--max-cost-ratio {args.max_cost_ratio}: allowed: > 0")
+            raise PlanError(f"--max-cost-ratio {args.max_cost_ratio}: allowed: > 0")
         fixed = {}
         for text in args.fix:
             knob, _, value = text.partition("=")
             try:
                 fixed[knob] = float(value) if value else float(models["reference"]["settings"][knob])
             except (KeyError, ValueError):
-                raise ConfigError(f"--fix {text!r}: allowed: KNOB or KNOB=NUMBER, KNOB one of "
+                raise PlanError(f"--fix {text!r}: allowed: KNOB or KNOB=NUMBER, KNOB one of "
                                   f"{', '.join(models['reference']['settings'])}") from None
-        result = make_plan(models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin,
+        result = make_plan(study, models, cfg, tolerances, seeds=args.seeds, budget=budget, margin=args.margin,
                            max_cost_ratio=args.max_cost_ratio, fixed=fixed)
-    except ConfigError as exc:
+    except (PlanError, study.terms.error) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     text = report(result, models)
     if not result.feasible:
         print(text)
         return 1
-    out = planned_config(cfg, result.settings, args.seeds, args.fill_heights, args.mu)
+    out = planned_config(study, cfg, result.settings, args.seeds, args.fill_heights, args.mu)
     cost = None
     if args.fill_heights is not None or args.mu is not None:
         try:
-            from . import study
-            from .config import validate_config
-
-            cost = campaign_cost(Predictor(models, study.reference_setup(cfg), args.seeds), result.settings,
-                                 validate_config(out))
-        except ConfigError as exc:
+            cost = campaign_cost(study, Predictor(models, study.reference_setup(cfg), args.seeds), result.settings,
+                                 study.terms.validate_config(out))
+        except (PlanError, study.terms.error) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        text += "\n" + campaign_report(cost)
+        text += "\n" + campaign_report(study, cost)
     print(text)
     if args.output:
         header = "# Planned by `python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]) + "`\n# " + \
@@ -458,5 +454,5 @@ def main(argv=None) -> int:
     return 0
 
 
-__all__ = ["CampaignCost", "Plan", "Predictor", "campaign_cost", "candidates", "load_study_config", "make_plan",
-           "parse_duration", "parse_tolerance", "planned_config", "schedule_wall"]
+__all__ = ["CampaignCost", "Plan", "PlanError", "Predictor", "campaign_cost", "candidates", "load_study_config",
+           "main", "make_plan", "parse_duration", "parse_tolerance", "planned_config", "schedule_wall"]

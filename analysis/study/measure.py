@@ -113,7 +113,9 @@ def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot
                 interior_margin: float = 0.006) -> dict:
     """Quantities (with ``_se``) of one run, its largest overlap, energy-balance error, particle count and
     particle-steps, from its files. ``gamma_dot_fraction`` is kept for the interior/band cell counts."""
-    from ..paper_measures import GAMMA_DOT_BAND, _values, band_friction, paper_window_stats, rate_scale
+    from ..files import cell_values
+    from ..paper import GAMMA_DOT_BAND, rate_scale
+    from ..paper_measures import band_friction, paper_window_stats
 
     f, b = _open(fields, "fields"), _open(bands, "bands")
     out: dict = {}
@@ -126,7 +128,7 @@ def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot
     out["mu_eff"], out["mu_eff_se"] = bf.mu_eff, bf.mu_eff_se
     ws = paper_window_stats(f)
     out["g2"], out["g2_se"] = ws.g2, ws.g2_se
-    gd, p, inertial = _values(f, "gamma_dot"), _values(f, "p"), _values(f, "I")
+    gd, p, inertial = cell_values(f, "gamma_dot"), cell_values(f, "p"), cell_values(f, "I")
     band = np.isfinite(gd) & (gd > threshold) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
     out["I_band"] = float(np.median(inertial[band])) if band.any() else math.nan
     out["I_band_se"] = math.nan

@@ -20,7 +20,7 @@ from ..verdicts import fmt_number
 from .compare import noise_floor, one_knob_names, points_of
 from .measure import QUANTITIES
 from .models import ErrorModel
-from .point import RATE
+from .knobs import RATE
 
 if TYPE_CHECKING:
     from xarray import Dataset

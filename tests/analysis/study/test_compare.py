@@ -1,17 +1,17 @@
-"""analysis.accuracy on synthetic seeded runs with known answers (no simulation)."""
+"""analysis.study (measure, compare, fit, render) on synthetic seeded runs with known answers (no simulation)."""
 import json
 import math
 
 import numpy as np
 import pytest
 
-from analysis.accuracy import NOISE, RATE, REFERENCE_KNOB, StudyPoint, StudyRun, StudySpec
-from analysis.accuracy.compare import compare, noise_floor, paired_deviation, pareto_front
-from analysis.accuracy.fit import study_models
-from analysis.accuracy.measure import (QUANTITIES, band_cells, cell_mean, energy_balance_error,
-                                       interior_cells)
-from analysis.accuracy.models import ErrorModel
-from analysis.accuracy.render import markdown_table, plot_rate, plot_study, rate_table, summary_paragraph
+from analysis.study.compare import compare, noise_floor, paired_deviation, pareto_front
+from analysis.study.fit import study_models
+from analysis.study.knobs import NOISE, RATE, REFERENCE_KNOB, StudyPoint, StudyRun, StudySpec
+from analysis.study.measure import (QUANTITIES, band_cells, cell_mean, energy_balance_error,
+                                    interior_cells)
+from analysis.study.models import ErrorModel
+from analysis.study.render import markdown_table, plot_rate, plot_study, rate_table, summary_paragraph
 
 QS = list(QUANTITIES)
 REF = {"R_c": 0.070, "W": 0.010, "mu_eff": 0.40, "nu": 0.58, "C": 4.0, "g2": 1.5, "I_band": 0.01}

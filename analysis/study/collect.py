@@ -1,6 +1,6 @@
 """The workflow's entry of the accuracy study: measure every run of a StudySpec, compare, fit, write.
 
-Contract: ``run_records(spec)`` measures each run of each :class:`~analysis.accuracy.point.StudyPoint`
+Contract: ``run_records(spec)`` measures each run of each :class:`~analysis.study.knobs.StudyPoint`
 (its quantities, cost from its files and benchmark files, particle-steps) into the records
 compare.compare takes; ``collect_study(spec, outputs)`` writes the ``ringshear.accuracy`` NetCDF (and
 a copy for the report's data), the error models and cost model (JSON), the markdown table, the rate
@@ -15,7 +15,7 @@ from pathlib import Path
 from .compare import compare, settings_with_defaults
 from .fit import study_models
 from .measure import measure_run, run_cost
-from .point import StudySpec
+from .knobs import StudySpec
 from .render import markdown_table, plot_rate, plot_study, rate_table, summary_paragraph
 
 
@@ -35,7 +35,7 @@ def run_records(spec: StudySpec, measure=measure_run, cost=run_cost) -> list[dic
 
 def collect_study(spec: StudySpec | dict, outputs: dict, *, config_hash: str = "", records=None) -> str:
     """Measure every run, compare, fit the models, write every output of ``outputs`` (the keys of
-    ringshear_workflow.study.OUTPUTS); return the paragraph."""
+    analysis.study.layout.StudyLayout.OUTPUTS); return the paragraph."""
     from simcore.ncio import provenance_attrs, write_dataset_atomic
 
     if isinstance(spec, dict):

@@ -1,8 +1,8 @@
-"""The seam between the workflow's study planning and the analysis: knobs, study points, the study spec.
+"""The study's knobs and its records: the seam between the study's layout and its analysis.
 
 Contract: :data:`KNOBS` defines every knob of the accuracy-cost study once (its point-name tag, the
-units of its value, a long name, whether it changes the analysis only); the workflow
-(workflow/lib/ringshear_workflow/study.py) plans the points from it and hands the analysis one
+units of its value, a long name, whether it changes the analysis only); the layout
+(analysis.study.layout) plans the points from it and hands the analysis one
 :class:`StudySpec`: the reference's name, one frozen :class:`StudyPoint` per point (its knob, its runs
 per seed with their files and cost parts, the point its deviations are paired with) and the
 comparison settings. ``StudySpec.to_json`` / ``from_json`` carry it

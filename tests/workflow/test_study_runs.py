@@ -1,4 +1,4 @@
-"""The accuracy-cost study's workflow: study points, their scenes, and dry-run job counts.
+"""The accuracy-cost study in the workflow (rw.STUDY): study points, their scenes, and dry-run job counts.
 
 The rerun tests "finish" the study without the engine (every file of the DAG
 created empty, then `snakemake --touch --forceall` records params and code, as
@@ -12,7 +12,8 @@ import math
 import pytest
 import yaml
 
-from ringshear_workflow import study as acc
+from analysis.study.apply import APPLY, finish
+from ringshear_workflow import STUDY as acc
 import ringshear_workflow as rw
 from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
 
@@ -169,8 +170,8 @@ def test_combination_is_the_knobs_one_after_the_other(combo_cfg):
     # several: the per-knob functions applied in ORDER to the reference, then finish
     setup = acc.reference_setup(combo_cfg)
     for knob, v in (("f_o", 2.0), ("k_n", 50.0), ("dt_fraction", 10)):
-        setup = acc.APPLY[knob](setup, v)
-    by_hand = rw.deep_merge(acc.finish(setup, "acc_combosim_s1", analysis_only=False), {"filling": {"seed": 1}})
+        setup = APPLY[knob](setup, v)
+    by_hand = rw.deep_merge(finish(setup, "acc_combosim_s1", analysis_only=False), {"filling": {"seed": 1}})
     assert acc.scene_partial(combo_cfg, "acc_combosim_s1") == by_hand
     # ... and each section is the one its knob's point has
     sim = json.loads(acc.scene_json(combo_cfg, "acc_combosim_s1", "shear"))

@@ -1,0 +1,50 @@
+"""The analysis settings: their closed schema and the one home of their defaults.
+
+Contract: ``analysis_schema()`` is the closed JSON schema of the analysis settings
+(``analysis/settings.schema.yaml``; the ``analysis:`` section of a workflow config takes it from there),
+read once per process and read-only for every caller. ``defaults(*section)`` gives the defaults of a
+section (``defaults()``: the coarse-graining keys and the sub-sections; ``defaults("bands")``,
+``defaults("scaling")``). ``FIELD_SETTING_KEYS`` are the keys that are fields of
+:class:`analysis.fields.FieldSettings` (same names), whose defaults and ranges are these. ``check(values, what)``
+validates settings against the schema and raises ``ValueError`` naming the key, the value and the
+allowed range.
+"""
+from __future__ import annotations
+
+import functools
+from importlib import resources
+
+import yaml
+
+from simcore.closed_schema import fill_defaults, schema_errors
+
+#: the keys of the analysis section that are fields of analysis.fields.FieldSettings (the same names)
+FIELD_SETTING_KEYS = ("t_start", "t_end", "dr", "dz", "method", "kernel_width", "stress_integration",
+                      "line_points", "weighting")
+
+
+@functools.lru_cache(maxsize=1)
+def analysis_schema() -> dict:
+    """The closed JSON schema of the analysis settings (a dict), read once per process."""
+    return yaml.safe_load(resources.files("analysis").joinpath("settings.schema.yaml").read_text())
+
+
+def _node(section: tuple[str, ...]) -> dict:
+    node = analysis_schema()
+    for key in section:
+        node = node["properties"][key]
+    return node
+
+
+def defaults(*section: str) -> dict:
+    """The schema's defaults of ``section`` (``()``: the top level of the analysis settings)."""
+    return fill_defaults(_node(section), {})
+
+
+def check(values: dict, what: str, *section: str) -> None:
+    """Validate ``values`` (config keys, a part of ``section``) against the schema; ValueError naming each key."""
+    node = _node(section)
+    known = {k: v for k, v in values.items() if k in node["properties"]}
+    errors = schema_errors({**node, "required": []}, known, what)
+    if errors:
+        raise ValueError("\n".join(errors))

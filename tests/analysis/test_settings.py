@@ -1,0 +1,57 @@
+"""The analysis settings have one home: their schema gives every default, range and choice."""
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from analysis import bands, cg, fields, scaling
+from analysis.settings import FIELD_SETTING_KEYS, analysis_schema, defaults
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_field_settings_defaults_are_the_schemas():
+    st = fields.FieldSettings()
+    assert {key: getattr(st, key) for key in FIELD_SETTING_KEYS} == {key: defaults()[key] for key in FIELD_SETTING_KEYS}
+    assert set(FIELD_SETTING_KEYS) == set(analysis_schema()["properties"]) - {"bands", "scaling"}
+
+
+def test_fit_defaults_are_the_schemas():
+    assert (bands.FLAT_THRESHOLD, bands.SIGMA_FLOOR) == (defaults("bands")["flat_threshold"],
+                                                         defaults("bands")["sigma_floor"])
+    assert scaling.MAX_H_OVER_R_S == defaults("scaling")["max_H_over_R_s"]
+
+
+def test_the_schemas_choices_are_the_codes():
+    props = analysis_schema()["properties"]
+    assert tuple(props["method"]["enum"]) == cg.KERNELS
+    assert tuple(props["weighting"]["enum"]) == cg.WEIGHTINGS
+    assert tuple(props["stress_integration"]["enum"]) == fields.STRESS_INTEGRATIONS
+
+
+@pytest.mark.parametrize("bad, says", [({"dr": -1.0}, "dr = -1.0"), ({"kernel_width": 2.0}, "kernel_width = 2.0"),
+                                       ({"line_points": 0}, "line_points = 0"), ({"dz": math.nan}, "dz = nan"),
+                                       ({"method": "lucy"}, "one of ['bins', 'gauss']")])
+def test_field_settings_refuse_what_the_schema_refuses(bad, says):
+    with pytest.raises(ValueError, match=re.escape(says)):
+        fields.FieldSettings(**bad)
+
+
+def test_the_workflow_configs_analysis_section_is_this_schema():
+    import ringshear_workflow as rw
+
+    assert rw.load_schema()["properties"]["analysis"] == analysis_schema()
+    assert rw.validate_config({"grid": {"fill_height": [0.01], "mu": [0.0]}}, check_scenes=False)["analysis"] == \
+        defaults()
+
+
+def test_config_readme_states_the_schemas_defaults():
+    """config/README.md's table of the analysis keys gives each key's default as the schema does."""
+    readme = (ROOT / "config" / "README.md").read_text()
+    rows = re.findall(r"^\| `analysis\.([A-Za-z_.]+)` \| [^|]+ \| `?([^|`]+)`? \|", readme, re.M)
+    assert len(rows) == 12
+    for key, text in rows:
+        *section, name = key.split(".")
+        want = defaults(*section)[name]
+        assert (text.strip() == want) if isinstance(want, str) else float(text) == pytest.approx(want), key
