@@ -3,10 +3,10 @@
 Contract: the one schema table of ringshear's NetCDF files is ``simcore.ncio.FILE_KINDS`` (one
 :class:`~simcore.ncio.FileKind` per stage, rows :class:`~simcore.ncio.Var`: name, dims, dtype,
 units, long_name). simcore registers the engine's kinds (packing, shear); this module registers
-``fields``, ``bands`` and ``scaling`` on import, and every module that writes or reads them imports it.
-The accuracy study registers its kind in ``analysis.study.variables``. A kind is registered by the
-module that writes it (not all here) so that a rule's code hash holds only the rows of its own files:
-a new stage's rows do not rerun the fields of every scene.
+every analysis kind on import: ``fields``, ``bands``, ``scaling``, ``ensemble`` and ``accuracy``, so that
+whatever a process imported, every kind is checked the same (``analysis.files`` imports this module, and
+so does every writer). A change of any kind's rows reruns the analysis stages (their code hash holds this
+module): the price of one table that cannot be half-registered.
 
 ``annotate(ds, stage)`` sets ``units`` and ``long_name`` of every variable of ``ds`` from its kind's
 table and raises for a name without a row; ``write_dataset_atomic`` does it again at write time.
@@ -288,3 +288,87 @@ ENSEMBLE = register(FileKind(
     "ensemble", "the seeds of one (H, mu): per-seed values, mean, sd, across-seed SE, n and mean within-run SE of "
     "every quantity the scaling, figures and report use; fields averaged cell by cell over the seeds",
     "results/ensemble/{ensemble}.nc", "analysis.ensemble.compute_ensemble", tuple(_ensemble_rows())))
+
+
+# ----------------------------------------------------------------------------- accuracy (the accuracy-cost study)
+# per point the seeds, cost, numerics, and per compared quantity its values per seed, mean, across-seed SE,
+# seed-paired deviation with its SE, noise and tolerance flags. Long names with ``{key}`` are filled at write
+# time from the settings the study ran with (the file's ``settings`` attribute, analysis.study.compare.DEFAULTS
+# merged with the config's accuracy_cost.compare).
+
+#: the quantities the accuracy-cost study compares: name -> (units, long_name); the study's tolerances and
+#: symbols of each are in analysis.study.measure.QUANTITIES
+ACCURACY_QUANTITIES: dict[str, tuple[str, str]] = {
+    "R_c": ("m", "surface shear-band centre R_c (erf fit, eq. 2)"),
+    "W": ("m", "surface shear-band width W (erf fit, eq. 2)"),
+    "mu_eff": ("1", "band mu_eff of |tau| = mu_eff p (Fig. 4; cells with gamma_dot > 0.02 s-1 x f_o / 0.01 s-1)"),
+    "nu": ("1", "bulk volume fraction: mean over interior cells"),
+    "C": ("1", "bulk coordination number: mean over interior cells"),
+    "g2": ("1", "g2 of trF = g2 nu C over the paper's window (Fig. 2)"),
+    "I_band": ("1", "median inertial number I over the band cells"),
+}
+
+_P = ("point",)
+_PP = ("point", "pair")
+
+
+def _row(name, units, long_name, dtype="f8", dims=_P) -> Var:
+    return Var(name, dims, dtype, units, long_name)
+
+
+def _quantity_rows(q: str) -> list[Var]:
+    units, long = ACCURACY_QUANTITIES[q]
+    return [_row(q + "_per_seed", units, "per pair index (seed): " + long, dims=_PP),
+            _row(q, units, "mean over the seeds of " + long),
+            _row(q + "_sd", units, "sd over the seeds (n - 1 dof) of " + long),
+            _row(q + "_se", units, "across-seed standard error sd/sqrt(n) of " + long),
+            _row(q + "_run_se", units, "mean within-run standard error of " + long),
+            _row(q + "_dev", units, "mean seed-paired deviation from the paired point of " + long),
+            _row(q + "_dev_se", units, "standard error across the pairs of the paired deviation, " + q),
+            _row(q + "_dev_n", "1", "number of seed pairs with a finite deviation, " + q, "i8"),
+            _row(q + "_sigmas", "1", "|deviation| / its paired standard error, " + q),
+            _row(q + "_within_noise", "1", "1 if |deviation| <= {noise_sigmas} paired standard errors, " + q, "i1"),
+            _row(q + "_tolerance", units, "absolute tolerance of " + q + " (inf: reported only)"),
+            _row(q + "_score", "1", "|deviation| / tolerance, " + q)]
+
+
+ACCURACY = register(FileKind(
+    "accuracy", "the accuracy-cost study: per study point its seeds, cost and seed-paired deviations",
+    "results/accuracy/accuracy.nc", "analysis.study.collect.collect_study", (
+        _row("point", "1", "name of the study point", "U"),
+        _row("pair", "1", "index of the seed pair (the point's seeds in order)", "i8", dims=("pair",)),
+        _row("knob", "1", "the knob changed at this point ('reference', 'noise', 'rate', 'combination')", "U"),
+        _row("value", "1", "value of the knob (units in value_units; the rate axis: f_o)"),
+        _row("value_units", "1", "units of value", "U"),
+        _row("settings", "1", "knobs applied to the reference, in the point-name tags", "U"),
+        _row("paired_with", "1", "the point whose runs of the same seed the deviations are taken from", "U"),
+        _row("seeds", "1", "packing seeds of the point's runs", "U"),
+        _row("n_seeds", "1", "number of seeds (runs) of the point", "i4"),
+        _row("cpu_time", "s", "CPU time to produce one seed of the point alone, median over seeds: packing + "
+                              "(share of) shear run + fields + bands, whole jobs (job_cpu_seconds)"),
+        *(_row(f"cpu_{s}", "s", f"CPU time of the {s} job (its share), median over seeds")
+          for s in ("prepare", "shear", "fields", "bands")),
+        _row("cost_ratio", "1", "cpu_time / cpu_time of the reference"),
+        _row("wall_time", "s", "wall time of the same jobs (Snakemake benchmark), median over seeds"),
+        _row("wall_cost_ratio", "1", "wall_time / wall_time of the reference"),
+        _row("particle_steps", "1", "particle-steps of the shear run one seed needs (share for analysis-only points)"),
+        _row("n_particles", "1", "particles (mobile + glued) of the run"),
+        _row("n_snapshots", "1", "snapshots of the shear run up to the time the point needs, median over seeds"),
+        _row("prepare_particle_steps", "1", "particle-steps of the settling (particles x settle time / its dt), "
+                                            "median over seeds"),
+        _row("shear_overhead_seconds", "s", "wall time of the shear job outside its stepping loop (start-up, "
+                                            "kernel loading, files), median over seeds"),
+        _row("dt", "s", "time step"),
+        _row("dt_over_tc", "1", "dt / t_c,min"),
+        _row("R_i", "m", "inner cylinder radius"),
+        _row("t_max", "s", "shearing time the point needs"),
+        _row("overlap_max", "m", "largest overlap over the snapshots, max over seeds"),
+        _row("overlap_rel", "1", "largest overlap / smallest mobile radius, max over seeds"),
+        _row("energy_error", "1", "energy-balance residual |W - D - dE| / max(|W|, |D|, |dE|) over the run "
+                                  "(simcore.energy), max over seeds"),
+        *(row for q in ACCURACY_QUANTITIES for row in _quantity_rows(q)),
+        _row("score", "1", "max over quantities with a tolerance of |deviation| / tolerance"),
+        _row("max_sigmas", "1", "max over quantities of |deviation| / its paired standard error"),
+        _row("within_noise", "1", "1 if every deviation is within {noise_sigmas} paired standard errors", "i1"),
+        _row("within_tolerance", "1", "1 if score <= 1", "i1"),
+        _row("pareto", "1", "1 if on the Pareto front of (cpu_time, score)", "i1"))))

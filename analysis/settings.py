@@ -7,7 +7,9 @@ section (``defaults()``: the coarse-graining keys and the sub-sections; ``defaul
 ``defaults("scaling")``). ``FIELD_SETTING_KEYS`` are the keys that are fields of
 :class:`analysis.fields.FieldSettings` (same names), whose defaults and ranges are these. ``check(values, what)``
 validates settings against the schema and raises ``ValueError`` naming the key, the value and the
-allowed range.
+allowed range. ``compare_schema()`` / ``compare_defaults()`` do the same for the accuracy-cost study's
+comparison settings (``analysis/study/compare.schema.yaml``). Both are read by the workflow at parse time,
+so this module imports nothing heavy.
 """
 from __future__ import annotations
 
@@ -27,6 +29,18 @@ FIELD_SETTING_KEYS = ("t_start", "t_end", "dr", "dz", "method", "kernel_width", 
 def analysis_schema() -> dict:
     """The closed JSON schema of the analysis settings (a dict), read once per process."""
     return yaml.safe_load(resources.files("analysis").joinpath("settings.schema.yaml").read_text())
+
+
+@functools.lru_cache(maxsize=1)
+def compare_schema() -> dict:
+    """The closed schema of the accuracy-cost study's comparison settings (``analysis/study/compare.schema.yaml``;
+    the config's ``accuracy_cost.compare``), read once per process."""
+    return yaml.safe_load(resources.files("analysis.study").joinpath("compare.schema.yaml").read_text())
+
+
+def compare_defaults() -> dict:
+    """The study's comparison settings by default (``analysis.study.compare.DEFAULTS``)."""
+    return fill_defaults(compare_schema(), {})
 
 
 def _node(section: tuple[str, ...]) -> dict:

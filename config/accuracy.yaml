@@ -40,7 +40,6 @@ accuracy_cost:
     base: {wedge_angle_deg: 15.0, dt_fraction: 11}
     f_o: [0.01, 0.02, 0.05, 0.1, 0.2]  # s-1; duration, intervals and window scale as 1/f_o
   compare:
-    gamma_dot_fraction: 0.5
     interior_margin: 0.006
     noise_sigmas: 2.0
     tol_R_c: 0.002

@@ -11,7 +11,7 @@ import importlib
 import sys
 
 #: modules that register file kinds (simcore.ncio registers packing and shear itself)
-MODULES = ("simcore.ncio", "analysis.schema", "analysis.ensemble", "analysis.study.variables")
+MODULES = ("simcore.ncio", "analysis.schema")
 
 
 def _cell(text: str) -> str:

@@ -238,9 +238,23 @@ def cmd_info(args) -> int:
 
 # ---------------------------------------------------------------- export-vtk
 
+def _register_analysis_file_kinds() -> None:
+    """Register the analysis's file kinds (a fields file is one) where the analysis is installed.
+
+    The command line reads every ringshear file; the engine itself never imports the analysis (layers
+    import downward only), so this import by name happens here, at the command line's entry, and only
+    for the commands that read analysis files.
+    """
+    import importlib
+
+    with contextlib.suppress(ImportError):
+        importlib.import_module("analysis.schema")
+
+
 def cmd_export_vtk(args) -> int:
     from simcore import vtk_export
 
+    _register_analysis_file_kinds()
     stage = vtk_export.file_stage(args.file)
     if stage == "fields":
         if args.every is not None or args.time:

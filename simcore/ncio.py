@@ -5,12 +5,10 @@ dims, dtype, units, long_name) of the table of its **file kind**
 (:class:`FileKind`, one per stage: ``packing``, ``shear``, ``fields``, ...),
 and every file kind is registered in :data:`FILE_KINDS`. This module holds the
 table type and registers the engine's kinds (``packing``, ``shear``: the
-snapshot variables :data:`VARIABLES`); ``analysis`` registers the kinds it
-writes into the same table with :func:`register` (``analysis.schema``:
-fields, bands, scaling; ``analysis.accuracy.variables``: accuracy), because
-simcore may not import analysis. Each kind is registered by the module that
-writes it, so a rule's code hash (its import closure) holds only the rows of
-the files it writes.
+snapshot variables :data:`VARIABLES`); ``analysis`` registers all the kinds it
+writes into the same table with :func:`register`, in one module
+(``analysis.schema``: fields, bands, scaling, ensemble, accuracy), because
+simcore may not import analysis.
 
 - Writing: ``SnapshotWriter`` creates exactly the rows of its kind (those whose
   ``needs`` effect is on) and refuses a record with a name outside them;
@@ -20,7 +18,8 @@ the files it writes.
   name not in the table, or dims / dtype kind other than the row's.
 - Reading: ``check_file(path, stage)`` / ``open_checked`` check the schema
   name, version and completeness, and that every variable is a row of the
-  kind's table (when that kind is registered in this process).
+  kind's table; a kind not registered in the process is refused (never checked
+  by halves), naming the module that registers it.
 - Docs: ``docs/make_outputs.py`` renders :data:`FILE_KINDS` as docs/outputs.md.
 
 ``SnapshotWriter`` appends snapshots along an unlimited ``time`` dimension with
@@ -124,6 +123,8 @@ class FileKind:
 
 #: stage -> FileKind, in registration order (the order of docs/outputs.md)
 FILE_KINDS: dict[str, FileKind] = {}
+#: where the kinds this module does not register come from
+KIND_REGISTRY_HINT = "the analysis kinds are registered by importing analysis.schema"
 
 
 def register(kind: FileKind) -> FileKind:
@@ -139,7 +140,7 @@ def file_kind(stage: str) -> FileKind:
     """The registered FileKind of ``stage``; UnknownVariableError listing the registered kinds if none."""
     if stage not in FILE_KINDS:
         raise UnknownVariableError(f"file kind {stage!r} has no schema table; registered: {', '.join(FILE_KINDS)} "
-                                   "(analysis kinds are registered by importing the module that writes them)")
+                                   f"({KIND_REGISTRY_HINT})")
     return FILE_KINDS[stage]
 
 
@@ -428,7 +429,7 @@ def write_dataset_atomic(ds, path, attrs: dict) -> Path:
 
 def check_file(path, stage: str) -> dict:
     """Check that ``path`` is a complete ringshear file of ``stage`` whose variables are all rows of the
-    kind's table (where the kind is registered); return its global attributes."""
+    kind's table (a kind not registered here is refused); return its global attributes."""
     path = Path(path)
     if not path.is_file():
         raise NetCDFSchemaError(f"{path}: file not found")
@@ -448,11 +449,13 @@ def check_file(path, stage: str) -> dict:
     if int(attrs.get("complete", 0)) != 1:
         raise NetCDFSchemaError(f"{path}: file is incomplete (the run that wrote it did not finish)", path,
                                 corrupt=True)
-    if stage in FILE_KINDS:
-        unknown = [n for n in names if n not in FILE_KINDS[stage].names]
-        if unknown:
-            raise NetCDFSchemaError(f"{path}: variables {unknown} are not in the schema table of file kind "
-                                    f"{stage!r} (schema_version {SCHEMA_VERSION})")
+    if stage not in FILE_KINDS:
+        raise NetCDFSchemaError(f"{path}: file kind {stage!r} has no schema table in this process (registered: "
+                                f"{', '.join(FILE_KINDS)}; {KIND_REGISTRY_HINT}), so its variables cannot be checked")
+    unknown = [n for n in names if n not in FILE_KINDS[stage].names]
+    if unknown:
+        raise NetCDFSchemaError(f"{path}: variables {unknown} are not in the schema table of file kind "
+                                f"{stage!r} (schema_version {SCHEMA_VERSION})")
     return attrs
 
 

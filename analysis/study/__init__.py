@@ -10,7 +10,6 @@ the fitted models. One concept per module, importing downward only (nothing here
 * :mod:`~analysis.study.apply`      one knob applied to a point's Setup, the fixed ORDER, finish
 * :mod:`~analysis.study.layout`     points, runs, scenes and files from a config: StudyLayout, WorkflowTerms
 * :mod:`~analysis.study.measure`    one run's quantities (QUANTITIES) from its files, its cost
-* :mod:`~analysis.study.variables`  the ``ringshear.accuracy`` rows of the one schema table (simcore.ncio)
 * :mod:`~analysis.study.compare`    seed-paired deviations, noise floor, scores, Pareto front
 * :mod:`~analysis.study.models`     error-model forms and their weighted fits
 * :mod:`~analysis.study.fit`        the study's error models per knob and its cost model

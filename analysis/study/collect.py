@@ -25,8 +25,7 @@ def run_records(spec: StudySpec, measure=measure_run, cost=run_cost) -> list[dic
     records = []
     for p in spec.points:
         for r in p.runs:
-            m = measure(r.fields, r.bands, r.shear, t_max=r.t_max, gamma_dot_fraction=options["gamma_dot_fraction"],
-                        interior_margin=options["interior_margin"])
+            m = measure(r.fields, r.bands, r.shear, t_max=r.t_max, interior_margin=options["interior_margin"])
             records.append({"point": p.name, "run": r.run, "seed": r.seed, "pair_seed": r.pair_seed, **m,
                             **cost(r.cost_parts),
                             "particle_steps": m.get("particle_steps_run", float("nan")) * r.share})

@@ -3,7 +3,7 @@
 Contract: ``compare(records, spec)`` turns per-run records (dicts: point, seed, pair_seed, the
 quantities of measure.QUANTITIES with ``_se``, the run's cost from measure.run_cost, its
 particle-steps) into a ``ringshear.accuracy`` xarray Dataset (dims ``point`` and ``pair``, rows in
-analysis.study.variables). Per point and quantity:
+analysis.schema). Per point and quantity:
 
 - the value per seed and its mean, sd and across-seed SE over the seeds (analysis.ensemble.seed_statistics,
   the seed axis of the ensembles);
@@ -28,12 +28,12 @@ import numpy as np
 from simcore.ncio import annotate
 
 from ..ensemble import seed_statistics
-from . import variables  # noqa: F401  (registers the accuracy file kind)
+from ..settings import compare_defaults
 from .measure import QUANTITIES
 from .knobs import NOISE, RATE, REFERENCE_KNOB, StudySpec
 
-DEFAULTS = {"gamma_dot_fraction": 0.5, "interior_margin": 0.006, "noise_sigmas": 2.0,
-            "tol_R_c": 0.002, "tol_W": 0.002, "tol_mu_eff": 0.1, "tol_nu": 0.01, "tol_C": 0.2, "tol_g2": 0.1}
+#: the comparison settings by default: their schema's (analysis/study/compare.schema.yaml)
+DEFAULTS = compare_defaults()
 COST_STAGES = ("prepare", "shear", "fields", "bands")
 
 

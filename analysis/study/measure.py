@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from ..schema import ACCURACY_QUANTITIES
 from ..timings import read_benchmark
 
 
@@ -34,16 +34,12 @@ class Quantity:
     symbol: str
 
 
-QUANTITIES: dict[str, Quantity] = {
-    "R_c": Quantity("m", "surface shear-band centre R_c (erf fit, eq. 2)", "tol_R_c", False, "R_c"),
-    "W": Quantity("m", "surface shear-band width W (erf fit, eq. 2)", "tol_W", False, "W"),
-    "mu_eff": Quantity("1", "band mu_eff of |tau| = mu_eff p (Fig. 4; cells with gamma_dot > 0.02 s-1 x f_o / "
-                            "0.01 s-1)", "tol_mu_eff", True, "μ_eff"),
-    "nu": Quantity("1", "bulk volume fraction: mean over interior cells", "tol_nu", False, "ν"),
-    "C": Quantity("1", "bulk coordination number: mean over interior cells", "tol_C", False, "C"),
-    "g2": Quantity("1", "g2 of trF = g2 nu C over the paper's window (Fig. 2)", "tol_g2", True, "g₂"),
-    "I_band": Quantity("1", "median inertial number I over the band cells", "", False, "I"),
-}
+#: the compared quantities: tolerance settings key ('' for reported only), relative or absolute, symbol;
+#: units and long names from the accuracy file's schema (analysis.schema.ACCURACY_QUANTITIES)
+_STUDY_TERMS = {"R_c": ("tol_R_c", False, "R_c"), "W": ("tol_W", False, "W"), "mu_eff": ("tol_mu_eff", True, "μ_eff"),
+                "nu": ("tol_nu", False, "ν"), "C": ("tol_C", False, "C"), "g2": ("tol_g2", True, "g₂"),
+                "I_band": ("", False, "I")}
+QUANTITIES: dict[str, Quantity] = {q: Quantity(*ACCURACY_QUANTITIES[q], *_STUDY_TERMS[q]) for q in ACCURACY_QUANTITIES}
 
 
 def point_seconds(path, column: str = "s") -> float:
@@ -66,15 +62,6 @@ def cell_mean(values, se, select) -> tuple[float, float]:
     return float(values[ok].mean()), err
 
 
-def band_cells(gamma_dot, fraction: float) -> np.ndarray:
-    """Cells with gamma_dot > fraction * max(gamma_dot) (NaN cells excluded)."""
-    g = np.asarray(gamma_dot, float)
-    if not np.any(np.isfinite(g)):
-        return np.zeros(g.shape, bool)
-    with np.errstate(invalid="ignore"):
-        return np.isfinite(g) & (g > fraction * np.nanmax(g))
-
-
 def interior_cells(r, z, surface_height, R_i: float, R_o: float, margin: float) -> np.ndarray:
     """Cells (r, z) at least ``margin`` from the cylinders, the bottom and the free surface of their column."""
     r, z, h = np.asarray(r, float), np.asarray(z, float), np.asarray(surface_height, float)
@@ -84,52 +71,26 @@ def interior_cells(r, z, surface_height, R_i: float, R_o: float, margin: float) 
         return (rr >= R_i + margin) & (rr <= R_o - margin) & (zz >= margin) & np.isfinite(hh) & (zz <= hh - margin)
 
 
-def energy_balance_error(time, kinetic, potential, elastic, wall_work, dissipated, t_max: float = math.inf) -> float:
-    """|W - D - dE| / |W| between the first record and the last with time <= t_max (W, D cumulative)."""
-    t = np.asarray(time, float)
-    keep = np.flatnonzero(t <= t_max + 1e-12)
-    if keep.size < 2:
-        return math.nan
-    i, j = keep[0], keep[-1]
-    e = np.asarray(kinetic, float) + np.asarray(potential, float) + np.asarray(elastic, float)
-    w = float(np.asarray(wall_work, float)[j] - np.asarray(wall_work, float)[i])
-    d = float(np.asarray(dissipated, float)[j] - np.asarray(dissipated, float)[i])
-    if not (abs(w) > 0 and math.isfinite(w)):
-        return math.nan
-    return abs(w - d - float(e[j] - e[i])) / abs(w)
+def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, interior_margin: float = 0.006) -> dict:
+    """Quantities (with ``_se``) of one run, its largest overlap, energy-balance residual
+    (``simcore.energy``), particle count and particle-steps, from its files."""
+    from simcore.energy import energy_balance, has_energy_records
 
+    from ..files import cell_values, open_output
+    from ..paper_measures import band_friction, in_band, paper_window_stats
 
-def _open(data, stage):
-    import xarray as xr
-
-    if isinstance(data, xr.Dataset):
-        return data
-    from simcore.ncio import open_checked
-
-    return open_checked(Path(data), stage)
-
-
-def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot_fraction: float = 0.5,
-                interior_margin: float = 0.006) -> dict:
-    """Quantities (with ``_se``) of one run, its largest overlap, energy-balance error, particle count and
-    particle-steps, from its files. ``gamma_dot_fraction`` is kept for the interior/band cell counts."""
-    from ..files import cell_values
-    from ..paper import GAMMA_DOT_BAND, rate_scale
-    from ..paper_measures import band_friction, paper_window_stats
-
-    f, b = _open(fields, "fields"), _open(bands, "bands")
+    f, b = open_output(fields, "fields"), open_output(bands, "bands")
     out: dict = {}
     usable = int(b["surface_usable"].values) if "surface_usable" in b else 1
     for q in ("R_c", "W"):
         out[q] = float(b[f"surface_{q}"].values) if usable else math.nan
         out[q + "_se"] = float(b[f"surface_{q}_se"].values) if usable else math.nan
-    threshold = GAMMA_DOT_BAND * rate_scale(f)
-    bf = band_friction(f, threshold)
+    bf = band_friction(f)
     out["mu_eff"], out["mu_eff_se"] = bf.mu_eff, bf.mu_eff_se
     ws = paper_window_stats(f)
     out["g2"], out["g2_se"] = ws.g2, ws.g2_se
-    gd, p, inertial = cell_values(f, "gamma_dot"), cell_values(f, "p"), cell_values(f, "I")
-    band = np.isfinite(gd) & (gd > threshold) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
+    p, inertial = cell_values(f, "p"), cell_values(f, "I")
+    band = in_band(f) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
     out["I_band"] = float(np.median(inertial[band])) if band.any() else math.nan
     out["I_band_se"] = math.nan
     se = lambda name: f[name + "_se"].values if name + "_se" in f else None  # noqa: E731
@@ -140,16 +101,13 @@ def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, gamma_dot
     out["n_band_cells"] = int(bf.n_cells)
     out["n_interior_cells"] = int(inner.sum())
     if shear is not None:
-        s = _open(shear, "shear")
+        s = open_output(shear, "shear")
         t = s["time"].values
         ov = s["overlap_max"].values[t <= t_max + 1e-12] if "overlap_max" in s else np.array([])
         out["overlap_max"] = float(np.nanmax(ov)) if ov.size else math.nan
         mobile = s["glued"].values == 0
         out["overlap_rel"] = out["overlap_max"] / float(np.min(s["radius"].values[mobile]))
-        names = ("energy_time", "kinetic_energy", "potential_energy", "elastic_energy", "wall_work",
-                 "dissipated_energy")
-        out["energy_error"] = (energy_balance_error(*(s[n].values for n in names), t_max=t_max)
-                               if all(n in s for n in names) else math.nan)
+        out["energy_error"] = energy_balance(s, t_max).residual if has_energy_records(s) else math.nan
         n = int(s.attrs.get("n_mobile", 0)) + int(s.attrs.get("n_glued", 0))
         out["n_particles"] = n
         out["particle_steps_run"] = n * round(float(t[-1] - t[0]) / float(s.attrs["dt"]))

@@ -35,7 +35,7 @@ def measured_deviations(study: StudyLayout, workdir: Path, cfg: dict, models: di
     planned, reference = [], []
     for s in seeds:
         run = study.terms.scene_name(h, mu, s)
-        kw = dict(gamma_dot_fraction=options["gamma_dot_fraction"], interior_margin=options["interior_margin"])
+        kw = dict(interior_margin=options["interior_margin"])
         planned.append(measure_run(workdir / study.path(run, "fields"), workdir / study.path(run, "bands"), **kw))
         ref = study.run_name(study.REFERENCE, s)
         reference.append(measure_run(root / study.path(ref, "fields"), root / study.path(ref, "bands"), **kw))

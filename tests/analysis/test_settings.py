@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from analysis import bands, cg, fields, scaling
-from analysis.settings import FIELD_SETTING_KEYS, analysis_schema, defaults
+from analysis.settings import FIELD_SETTING_KEYS, analysis_schema, compare_defaults, compare_schema, defaults
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -55,3 +55,26 @@ def test_config_readme_states_the_schemas_defaults():
         *section, name = key.split(".")
         want = defaults(*section)[name]
         assert (text.strip() == want) if isinstance(want, str) else float(text) == pytest.approx(want), key
+
+
+def test_the_study_compare_defaults_are_its_schemas():
+    from analysis.study.compare import DEFAULTS
+
+    assert DEFAULTS == compare_defaults() and set(DEFAULTS) == set(compare_schema()["properties"])
+    readme = (ROOT / "config" / "README.md").read_text()
+    stated = {}
+    row = r"^\| (`accuracy_cost\.compare\.[^|]+) \|.*\(default ([0-9.]+)\) \|$"
+    for keys, default in re.findall(row, readme, re.M):
+        for key in re.findall(r"`(?:accuracy_cost\.compare)?\.(\w+)`", keys):
+            stated[key] = float(default)
+    assert stated == pytest.approx(DEFAULTS)
+
+
+def test_a_removed_key_is_refused_with_its_reason():
+    import ringshear_workflow as rw
+
+    cfg = {"grid": {"fill_height": [0.01], "mu": [0.0]},
+           "accuracy_cost": {"reference": {"fill_height": 0.01, "mu": 0.4, "dt_fraction": 10},
+                             "compare": {"gamma_dot_fraction": 0.5}}}
+    with pytest.raises(rw.ConfigError, match="accuracy_cost.compare.gamma_dot_fraction = 0.5: removed"):
+        rw.validate_config(cfg, check_scenes=False)

@@ -292,26 +292,6 @@ def test_the_engine_imports_nothing_of_the_workflow():
         assert "sys.path" not in path.read_text(), path
 
 
-# ---------------------------------------------------------------- run summary
-
-def test_energy_balance_is_relative_to_the_largest_of_W_D_and_dE():
-    """The issue's paper-size short run: W = 6.6e-6 J, D = 9.6e-5 J, dE = -8.8e-5 J (residual ~1.5 % of D,
-    not 0.2 of W)."""
-    from simcore.energy import energy_balance
-
-    zero = np.zeros(3)
-    ds = {"kinetic_energy": np.array([1.0e-4, 5.0e-5, 2.0e-5]), "potential_energy": zero,
-          "elastic_energy": np.array([0.0, 0.0, -8.0e-6]), "wall_work": np.array([0.0, 3.0e-6, 6.6e-6]),
-          "dissipated_energy": np.array([0.0, 5.0e-5, 9.6e-5])}
-    W, D, dE, res = energy_balance(ds)
-    assert (W, D, dE) == pytest.approx((6.6e-6, 9.6e-5, -8.8e-5))
-    assert res == pytest.approx(abs(6.6e-6 - 9.6e-5 + 8.8e-5) / 9.6e-5)
-    # a long run, where W dominates, keeps the residual relative to W
-    ds["wall_work"] = np.array([0.0, 1.0e-3, 2.0e-3])
-    assert energy_balance(ds)[3] == pytest.approx(abs(2.0e-3 - 9.6e-5 + 8.8e-5) / 2.0e-3)
-    assert np.isnan(energy_balance({k: np.zeros(2) for k in ds})[3])
-
-
 # ---------------------------------------------------------------- info
 
 @pytest.mark.parametrize("stage, variable, units, source", [

@@ -127,20 +127,9 @@ properties:
             window_snapshots: {type: integer, minimum: 2, maximum: 1000000, description: "snapshots in the window; a simulated combination runs only to the window's end, 1"}
             bin_size: {type: number, exclusiveMinimum: 0, maximum: 1.0, description: "coarse-graining cell size dr = dz, m"}
       compare:
-        type: object
-        additionalProperties: false
-        default: {}
-        description: "how points are compared with the reference (analysis/study/compare.py)"
-        properties:
-          gamma_dot_fraction: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "band cells: gamma_dot above this fraction of its maximum, 1"}
-          interior_margin: {type: number, minimum: 0, maximum: 1.0, default: 0.006, description: "bulk cells: this far from the walls, the bottom and the free surface, m"}
-          noise_sigmas: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0, description: "a deviation within this many combined standard errors reads as noise, 1"}
-          tol_R_c: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface R_c, m"}
-          tol_W: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.002, description: "tolerance of surface W, m"}
-          tol_mu_eff: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of the band mu_eff, 1"}
-          tol_g2: {type: number, exclusiveMinimum: 0, maximum: 10.0, default: 0.1, description: "relative tolerance of g2, 1"}
-          tol_nu: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01, description: "tolerance of bulk nu, 1"}
-          tol_C: {type: number, exclusiveMinimum: 0, maximum: 20.0, default: 0.2, description: "tolerance of bulk C, 1"}
+        # the study's comparison settings live with the study, analysis/study/compare.schema.yaml (one home of
+        # their defaults); ringshear_workflow.config.load_schema puts it here
+        $ref: analysis/study/compare.schema.yaml
 $defs:
   grid_block:
     type: object

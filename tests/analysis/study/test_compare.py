@@ -8,8 +8,7 @@ import pytest
 from analysis.study.compare import compare, noise_floor, paired_deviation, pareto_front
 from analysis.study.fit import study_models
 from analysis.study.knobs import NOISE, RATE, REFERENCE_KNOB, StudyPoint, StudyRun, StudySpec
-from analysis.study.measure import (QUANTITIES, band_cells, cell_mean, energy_balance_error,
-                                    interior_cells)
+from analysis.study.measure import QUANTITIES, cell_mean, interior_cells
 from analysis.study.models import ErrorModel
 from analysis.study.render import markdown_table, plot_rate, plot_study, rate_table, summary_paragraph
 
@@ -153,19 +152,7 @@ def test_outputs(study, tmp_path):
     assert back["R_c_per_seed"].dims == ("point", "pair") and "job_cpu_seconds" in back.attrs
 
 
-def test_energy_balance_error_known():
-    t = np.array([0.0, 1.0, 2.0])
-    w = np.array([0.0, 5.0, 10.0])
-    d = np.array([0.0, 4.0, 8.0])
-    e = np.array([1.0, 1.5, 2.5])        # dE = 1.5: |10 - 8 - 1.5| / 10 = 0.05
-    z = np.zeros(3)
-    assert energy_balance_error(t, e, z, z, w, d) == pytest.approx(0.05)
-    assert energy_balance_error(t, e, z, z, w, d, t_max=1.0) == pytest.approx(abs(5 - 4 - 0.5) / 5)
-
-
 def test_cell_selections():
-    g = np.array([[0.0, 1.0], [10.0, 6.0], [np.nan, 4.0]])
-    assert band_cells(g, 0.5).tolist() == [[False, False], [True, True], [False, False]]
     m, se = cell_mean(np.array([1.0, 3.0, np.nan]), np.array([0.3, 0.4, 1.0]), np.array([True, True, True]))
     assert (m, se) == (pytest.approx(2.0), pytest.approx(0.25))
     inner = interior_cells(np.array([0.01, 0.05, 0.106]), np.array([0.001, 0.01, 0.03]),

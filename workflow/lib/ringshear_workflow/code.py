@@ -84,7 +84,7 @@ def module_closure(root: str | Path, module: str) -> list[str]:
 
     Project modules are those of the packages ``simcore`` and ``analysis``; imports are read with
     ``ast`` (absolute ``simcore.x`` / ``analysis.x`` and relative ``.x``), so nothing is executed. The
-    YAML files of each package reached (schemas read at run time) are included too.
+    YAML files beside each module reached (schemas read at run time) are included too.
     """
     root = Path(root)
     seen: set[str] = set()
@@ -118,8 +118,8 @@ def module_closure(root: str | Path, module: str) -> list[str]:
         rel = Path(*name.split("."))
         py = rel.with_suffix(".py")
         files.add(str(py if (root / py).is_file() else rel / "__init__.py"))
-        pkg_dir = root / name.split(".")[0]
-        files |= {str(p.relative_to(root)) for p in pkg_dir.glob("*.yaml")}
+        module_dir = root / (py if (root / py).is_file() else rel / "__init__.py").parent
+        files |= {str(p.relative_to(root)) for p in module_dir.glob("*.yaml")}
     return sorted(files)
 
 

@@ -33,18 +33,25 @@ def _schema_errors(schema: dict, data: Any, what: str, prefix: tuple = ()) -> li
         raise ConfigError(str(exc)) from exc
 
 
-#: the config schema's placeholder for the analysis settings' schema, which lives with the analysis
-ANALYSIS_SCHEMA_REF = "analysis/settings.schema.yaml"
+def _schema_parts() -> dict:
+    """The config schema's sections that live with the code that reads them: ``$ref`` placeholder -> schema."""
+    from analysis.settings import analysis_schema, compare_schema
+
+    return {"analysis/settings.schema.yaml": analysis_schema, "analysis/study/compare.schema.yaml": compare_schema}
+
+
+def _spliced(node, parts: dict):
+    if isinstance(node, dict):
+        if set(node) == {"$ref"} and node["$ref"] in parts:
+            return parts[node["$ref"]]()
+        return {key: _spliced(value, parts) for key, value in node.items()}
+    return node
 
 
 def load_schema(path: str | Path = CONFIG_SCHEMA) -> dict:
-    """The workflow config's closed schema, with the analysis section's schema (``analysis.settings``) put in."""
-    from analysis.settings import analysis_schema
-
-    schema = yaml.safe_load(Path(path).read_text())
-    if schema.get("properties", {}).get("analysis") == {"$ref": ANALYSIS_SCHEMA_REF}:
-        schema["properties"]["analysis"] = analysis_schema()
-    return schema
+    """The workflow config's closed schema, with the sections that live with their code put in
+    (``{$ref: analysis/settings.schema.yaml}``: the analysis settings; the study's comparison settings)."""
+    return _spliced(yaml.safe_load(Path(path).read_text()), _schema_parts())
 
 
 def _grid_errors(schema: dict, config: dict) -> list[str]:
@@ -67,6 +74,25 @@ def _reserved_errors(where: str, partial: dict) -> list[str]:
     return errors
 
 
+#: keys a config may no longer set: path -> why, and what to do instead
+REMOVED_KEYS = {
+    ("accuracy_cost", "compare", "gamma_dot_fraction"): (
+        "removed: it was never read; the study's band is the paper's, the cells with gamma_dot above "
+        "0.02 s-1 x f_o/0.01 s-1 (analysis.paper.band_threshold). Delete the key"),
+}
+
+
+def _removed_key_errors(config: dict) -> list[str]:
+    errors = []
+    for path, why in REMOVED_KEYS.items():
+        node = config
+        for key in path[:-1]:
+            node = node.get(key) if isinstance(node, dict) else None
+        if isinstance(node, dict) and path[-1] in node:
+            errors.append(f"config: {'.'.join(path)} = {node[path[-1]]!r}: {why}")
+    return errors
+
+
 def validate_config(config: dict, schema: dict | str | Path = CONFIG_SCHEMA, check_scenes: bool = True) -> dict:
     """Validate the workflow config and return a copy with defaults filled in.
 
@@ -82,7 +108,7 @@ def validate_config(config: dict, schema: dict | str | Path = CONFIG_SCHEMA, che
         schema = load_schema(schema)
     if not isinstance(config, dict):
         raise ConfigError(f"config: top level must be a mapping, got {type(config).__name__}")
-    errors = _schema_errors(schema, config, "config")
+    errors = _removed_key_errors(config) or _schema_errors(schema, config, "config")
     if not errors:
         errors = _grid_errors(schema, config)
     if errors:
