@@ -1,6 +1,6 @@
 """Why a claim is not reproduced: the cause of every verdict other than "agrees", measured where it can be.
 
-Contract: ``report_rows`` (analysis.report) records a :class:`Finding` per row; ``cause_lines(findings,
+Contract: ``report_rows`` (analysis.report_rows) records a :class:`Finding` per row; ``cause_lines(findings,
 models, settings)`` writes, for each finding that does not agree, its cause in one of three kinds —
 
 * ``reduction``: this run differs from the paper's (rate, wedge, time step, duration, window, particle
@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from .verdicts import fmt_number
+from .number_format import fmt_number, fmt_pm_each
 
 
 class Finding(NamedTuple):
@@ -161,7 +161,7 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     bound, signed, se = (abs(factor) * b.bound, factor * b.signed, abs(factor) * b.se)
     largest = max(b.terms.items(), key=lambda kv: abs(kv[1][0]))[0] if b.terms else "none"
     line = (f"the run's reductions ({describe_settings(settings)}; the accuracy study's models, measured at "
-            f"{STUDY_SCENE}) predict |bias| ≤ {fmt_number(bound, 2)} ± {fmt_number(se, 2)} "
+            f"{STUDY_SCENE}) predict |bias| ≤ {fmt_pm_each(bound, se, 2)} "
             f"(signed {fmt_number(signed, 2)}; largest: {largest}), against {fmt_number(abs(f.excess), 2)} "
             "beyond the tolerance")
     if f.verdict == "inconclusive":

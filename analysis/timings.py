@@ -14,7 +14,7 @@ import numpy as np
 
 
 from .products import STAGE_RULES
-from .verdicts import fmt_number
+from .number_format import fmt_duration, fmt_number
 
 # ----------------------------------------------------------------------------- stage timings
 
@@ -81,15 +81,6 @@ def stage_timings(paths) -> list[StageTiming]:
     return out
 
 
-def _duration(seconds: float) -> str:
-    if not np.isfinite(seconds):
-        return "n/a"
-    if seconds < 60:
-        return f"{seconds:.1f} s"
-    m, s = divmod(int(round(seconds)), 60)
-    return f"{m} min {s:02d} s" if m < 60 else f"{m // 60} h {m % 60:02d} min"
-
-
 def timing_lines(paths) -> list[str]:
     """The report's table of stage wall times from the benchmark files ``paths`` (empty list if none given)."""
     timings = stage_timings(paths)
@@ -99,9 +90,9 @@ def timing_lines(paths) -> list[str]:
            "|---|---|---|---|---|---|"]
     for t in timings:
         jobs = f"{t.n_jobs}" + (f" ({t.n_missing} not recorded)" if t.n_missing else "")
-        out.append(f"| {t.stage} | {jobs} | {_duration(t.wall_s)} | {_duration(t.max_wall_s)} | "
-                   f"{_duration(t.cpu_s)} | {fmt_number(t.max_rss_mb, 4)} |")
+        out.append(f"| {t.stage} | {jobs} | {fmt_duration(t.wall_s)} | {fmt_duration(t.max_wall_s)} | "
+                   f"{fmt_duration(t.cpu_s)} | {fmt_number(t.max_rss_mb, 4)} |")
     walls = [t.wall_s for t in timings if np.isfinite(t.wall_s)]
-    out.append(f"| all stages | {sum(t.n_jobs for t in timings)} | {_duration(sum(walls) if walls else math.nan)} "
+    out.append(f"| all stages | {sum(t.n_jobs for t in timings)} | {fmt_duration(sum(walls) if walls else math.nan)} "
                "| | | |")
     return out

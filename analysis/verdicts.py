@@ -21,16 +21,6 @@ from .paper import PAPER_DURATION, PAPER_F_O, PAPER_N_MOBILE, PAPER_R_O
 
 # ----------------------------------------------------------------------------- comparison
 
-def fmt_number(x: float, digits: int = 3) -> str:
-    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
-
-
-def fmt_pm(x: float, se: float, digits: int = 3) -> str:
-    if not np.isfinite(x):
-        return "n/a"
-    return f"{x:.{digits}g} ± {se:.2g}" if np.isfinite(se) else f"{x:.{digits}g} (SE n/a)"
-
-
 def deviation(value: float, se: float, paper: float, paper_se: float = 0.0) -> str:
     """'+12 % (1.3 σ)': relative deviation from the paper's value and its size in combined standard errors."""
     if not (np.isfinite(value) and np.isfinite(paper)):

@@ -5,7 +5,7 @@ fit.study_models where they are drawn) and returns text (``summary_paragraph``: 
 each knob costs in accuracy and saves in CPU time, the rate question; ``markdown_table``; ``rate_table``:
 the rate axis against f_o and I, with per-claim rate independence) or writes a figure (``plot_study``:
 each quantity's paired deviation against CPU time per knob, the fitted model beside the points;
-``plot_rate``: C and mu_eff against I). Numbers are formatted with analysis.verdicts.fmt_number (``n/a``
+``plot_rate``: C and mu_eff against I). Numbers are formatted with analysis.number_format.fmt_number (``n/a``
 where not finite). Every verdict uses the seed-paired SE.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..verdicts import fmt_number
+from ..number_format import fmt_number, fmt_pm_each
 from .compare import noise_floor, one_knob_names, points_of
 from .measure import QUANTITIES
 from .models import ErrorModel
@@ -43,7 +43,7 @@ def _q(ds_row, q: str, key: str = "") -> float:
 
 
 def _pm(ds_row, q: str, value: str = "_dev", se: str = "_dev_se", digits: int = 2) -> str:
-    return f"{fmt_number(_q(ds_row, q, value), digits)} ± {fmt_number(_q(ds_row, q, se), digits)}"
+    return fmt_pm_each(_q(ds_row, q, value), _q(ds_row, q, se), digits)
 
 
 def summary_paragraph(ds: Dataset, models: dict | None = None) -> str:
@@ -58,7 +58,7 @@ def summary_paragraph(ds: Dataset, models: dict | None = None) -> str:
     floor = noise_floor(ds)
     if floor:
         parts.append("Noise floor (the reference against itself with other seeds): " + ", ".join(
-            f"{QUANTITIES[q].symbol} {fmt_number(_SCALE[q][0] * m, 2)} ± {fmt_number(_SCALE[q][0] * s, 2)}"
+            f"{QUANTITIES[q].symbol} {fmt_pm_each(_SCALE[q][0] * m, _SCALE[q][0] * s, 2)}"
             f"{(' ' + _SCALE[q][1]) if _SCALE[q][1] else ''}" for q, (m, s) in floor.items() if q != "I_band") + ".")
     for knob in one_knob_names(ds):
         names = points_of(ds, knob)

@@ -21,7 +21,7 @@ FIXTURE = Path(__file__).resolve().parents[1] / "data" / "report_fixture"
 MANIFEST = json.loads((FIXTURE / "MANIFEST.json").read_text())
 SCENES = list(MANIFEST["scenes"])
 GROUPS = dict(MANIFEST["groups"])
-#: mu -> the scene whose fields the figures and tables use (analysis.report.reference_scenes)
+#: mu -> the scene whose fields the figures and tables use (analysis.paper_measures.reference_scenes)
 REFERENCE = {float(mu): name for mu, name in MANIFEST["reference_scenes"].items()}
 
 

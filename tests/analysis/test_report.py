@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import report as R
-from analysis import paper_measures as M, timings as T, verdicts as V
+from analysis import report as R, report_rows as RR, report_stats as RS
+from analysis import number_format as N, paper_measures as M, timings as T, verdicts as V
 
 from analysis.ensemble import ensemble_dataset
 
@@ -101,7 +101,7 @@ def test_all_nan_inputs_give_nan_not_errors():
     assert math.isnan(M.band_friction(f).psi_deg)
     assert M.paper_window_stats(f).n_cells == 0
     assert math.isnan(M.band_shape(b).A)
-    rows = R.report_rows(0.4, make_ensemble(all_nan=True, seeds=(1,)), make_scaling(all_nan=True))
+    rows = RR.report_rows(0.4, make_ensemble(all_nan=True, seeds=(1,)), make_scaling(all_nan=True))
     assert any("not measured" in row[3] for row in rows)
     assert all(row[5] == "not measured" for row in rows)      # no verdict without a number
     assert math.isnan(M.plateau_onset(f).gamma_dot_c)
@@ -115,15 +115,15 @@ def test_reduced_scale_notes_and_daggers():
     assert V.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
     assert V.not_comparable("H", {"geometry"}) and not V.not_comparable("g2", {"geometry"})
     ens = make_ensemble(seeds=(1,))
-    rows = R.report_rows(0.4, ens, make_scaling(), {"geometry": {"R_o": 0.04}})
+    rows = RR.report_rows(0.4, ens, make_scaling(), {"geometry": {"R_o": 0.04}})
     assert all(row[5].endswith("†") for row in rows if row[0].startswith(("H measured", "agreement (a)")))
     assert not any(row[5].endswith("†") for row in rows if row[0].startswith("g2"))
-    rows = R.report_rows(0.4, ens, None, {"f_o": 0.1})
+    rows = RR.report_rows(0.4, ens, None, {"f_o": 0.1})
     assert all(row[5].endswith("†") == row[0].startswith(("γ̇_c", "exponent of |τ|/γ̇", "slope of")) for row in rows)
 
 
 def test_scaling_rows_beta_and_agreement():
-    rows = R.report_rows(0.4, None, make_scaling(beta=2.5, seeds=(1, 2, 3)))
+    rows = RR.report_rows(0.4, None, make_scaling(beta=2.5, seeds=(1, 2, 3)))
     beta_row = next(row for row in rows if row[0].startswith("β"))
     assert beta_row[2].startswith("2.5") and "inside" in beta_row[3] and beta_row[5] == "agrees"
     a_row = next(row for row in rows if row[0].startswith("agreement (a)"))
@@ -135,8 +135,8 @@ def test_scaling_rows_beta_and_agreement():
     s["shift_se"] = s["shift_se"] * 0 + 0.002       # SE of (R_s - R_c)/R_s at every height
     use = s["agreement_resolved"].values.astype(bool)
     expect = np.sqrt(np.sum((s["shift_se"].values[use] / s["shift_law"].values[use]) ** 2)) / use.sum()
-    assert R.agreement_se(s) == pytest.approx(expect) and expect > 0
-    b_row = next(row for row in R.report_rows(0.4, None, s) if row[0].startswith("agreement (b)"))
+    assert RS.agreement_se(s) == pytest.approx(expect) and expect > 0
+    b_row = next(row for row in RR.report_rows(0.4, None, s) if row[0].startswith("agreement (b)"))
     assert f"± {expect * 100:.2g} %" in b_row[2]
 
 
@@ -224,7 +224,7 @@ def test_verdict_rule(tol, value, se, paper, expected):
 
 
 def test_every_row_key_has_a_tolerance():
-    rows = R.report_rows(0.4, make_ensemble(seeds=(1,)), make_scaling(), {})
+    rows = RR.report_rows(0.4, make_ensemble(seeds=(1,)), make_scaling(), {})
     assert len(rows) == 18 and all(row[4] for row in rows)
     assert V.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and V.TOLERANCES["agreement"].text() == "± 10 points"
 
@@ -245,7 +245,7 @@ def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
     assert (t.stage, t.n_jobs, t.n_missing, t.wall_s, t.max_wall_s, t.max_rss_mb) == ("shear", 3, 1, 15.5, 15.0,
                                                                                         200.0)
     assert math.isnan(t.cpu_s)                                # one job without a CPU record: no sum
-    assert T._duration(1598.3) == "26 min 38 s" and T._duration(7300) == "2 h 01 min"
+    assert N.fmt_duration(1598.3) == "26 min 38 s" and N.fmt_duration(7300) == "2 h 01 min"
 
 
 def test_joint_viscosity_fit_recovers_the_I_exponent_at_fixed_p():
@@ -277,7 +277,7 @@ def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
         fields = [make_fields(0.4, tau_over_p=0.33 + spread * k, packing_seed=s) for k, s in ((-1, 1), (0, 2), (1, 3))]
         bands = [make_bands(0.4, packing_seed=s, z=fields[0]["z"].values) for s in (1, 2, 3)]
         ens = ensemble_dataset(bands, fields)
-        out = [row for row in R.report_rows(0.4, ens, None, {}, unresolved) if row[0].startswith("|τ|/p in the band")]
+        out = [row for row in RR.report_rows(0.4, ens, None, {}, unresolved) if row[0].startswith("|τ|/p in the band")]
         return out[0], ens
 
     row, _ = rows(0.002)
@@ -288,7 +288,7 @@ def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
     assert se == pytest.approx(0.04 / math.sqrt(3), rel=1e-6) and row[5] == "inconclusive"
     (item,) = [u for u in unresolved if u[1].startswith("|τ|/p")]
     assert item[2] == 3 and item[3] == math.ceil(3 * (2 * se / (0.1 * 0.33)) ** 2)
-    single = [r for r in R.report_rows(0.4, make_ensemble(seeds=(1,), fields_kw={"tau_over_p": 0.33}), None, {})
+    single = [r for r in RR.report_rows(0.4, make_ensemble(seeds=(1,), fields_kw={"tau_over_p": 0.33}), None, {})
               if r[0].startswith("|τ|/p in the band")]
     assert "within-run SE, understates the scatter" in single[0][2]
 

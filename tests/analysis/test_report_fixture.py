@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from analysis import figures as F
-from analysis import paper as P, paper_measures as M, report as R
-from analysis import timings as T
+from analysis import paper as P, paper_measures as M, report as R, report_rows as RR
+from analysis import number_format as N, timings as T
 
 from analysis.ensemble import ensemble_dataset
 
@@ -176,8 +176,9 @@ def test_report_header_has_the_wall_time_of_every_stage(report_text):
     lines = {line.split("|")[1].strip(): line for line in md.splitlines() if line.startswith("| ")}
     for stage, (n, total, longest) in expected.items():
         cells = [c.strip() for c in lines[stage].split("|")[1:-1]]
-        assert cells[1] == str(n) and cells[2] == T._duration(total) and cells[3] == T._duration(longest), cells
-    assert T._duration(sum(t for _, t, _ in expected.values())) in lines["all stages"]
+        assert cells[1] == str(n) and cells[2] == N.fmt_duration(total), cells
+        assert cells[3] == N.fmt_duration(longest), cells
+    assert N.fmt_duration(sum(t for _, t, _ in expected.values())) in lines["all stages"]
 
 
 def test_missing_benchmark_files_are_named_not_hidden(tmp_path):
@@ -195,7 +196,7 @@ def _rows(mu, fields=None, bands=None, scaling=None):
     if fields is not None or bands is not None:
         b = bands if bands is not None else load(FIXTURE / REFERENCE[mu] / "bands.nc", "bands")
         ens = ensemble_dataset([b], [fields])
-    return R.report_rows(mu, ens, scaling, {})
+    return RR.report_rows(mu, ens, scaling, {})
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.4])
@@ -295,8 +296,8 @@ def test_friction_findings_follow_the_widths_and_centres(ref_bands):
         b4 = ref_bands[0.4].copy(deep=True)
         b4["surface_W"] = b4["surface_W"] * 0 + factor * w0
         b4["surface_R_c"] = b4["surface_R_c"] * 0 + r0 - (1 - factor) * 0.01
-        rows = R._qualitative_rows({0.0: ensemble_dataset([ref_bands[0.0]], [None]),
-                                    0.4: ensemble_dataset([b4], [None])})
+        rows = RR.qualitative_rows({0.0: ensemble_dataset([ref_bands[0.0]], [None]),
+                                   0.4: ensemble_dataset([b4], [None])})
         verdicts[factor] = [row[5] for row in rows]
         assert all(row[4] == "sign" for row in rows)
     assert verdicts == {0.7: ["agrees", "agrees"], 1.3: ["disagrees", "disagrees"]}

@@ -18,7 +18,7 @@ stage's own share of this one process; Snakemake gives each job a process of its
 
 Kept in the fixture (what the figures and the report read, small):
   <scene>/bands.nc of every scene and scaling/<group>.nc of every mu;
-  <scene>/fields.nc of the reference scene of each mu (``analysis.report.reference_scenes``: the only
+  <scene>/fields.nc of the reference scene of each mu (``analysis.paper_measures.reference_scenes``: the only
   fields that Figs. 2-6 and the report's tables read), every variable;
   <scene>/shear.nc of the same scenes (the one Fig. 1 draws), reduced to the static variables, time and
   position of the last ``--keep-seconds`` of snapshots, every ``--every``-th one;

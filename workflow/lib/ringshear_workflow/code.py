@@ -130,7 +130,7 @@ def rule_code_hash(root: str | Path, module: str, script: str) -> str:
     ``module`` is a dotted name (``"analysis.fields"``); a bare package name (``"simcore"``) means the
     whole package. Used as ``params.code`` together with ``rerun-triggers`` without ``code`` (the
     profiles): Snakemake's own code trigger reruns on a mere touch of a script. An edit of a module a
-    rule does not import (say ``analysis/accuracy/`` for the fields rule) reruns nothing of it.
+    rule does not import (say ``analysis/study/`` for the fields rule) reruns nothing of it.
     """
     paths = [module] if "." not in module else module_closure(root, module)
     return source_hash(root, *paths, f"workflow/scripts/{script}")
