@@ -63,16 +63,6 @@ def _reference_x(ds, knob: str, variable: str, ref_settings: dict) -> float:
     return float(ref[variable])
 
 
-def _fit_linear(x, y) -> tuple[float, float]:
-    """(a, b) of y = a + b x by least squares over the finite pairs ((median, 0) for fewer than 2)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    if ok.sum() < 2 or np.ptp(x[ok]) == 0:
-        return (float(np.median(y[ok])) if ok.any() else math.nan), 0.0
-    b, a = np.polyfit(x[ok], y[ok], 1)
-    return float(a), float(b)
-
-
 def window_of(ds, ref_settings: dict) -> np.ndarray:
     """Snapshots in each point's window (the reference's unless the point sets window_snapshots)."""
     combos = json.loads(ds.attrs.get("combinations", "{}"))

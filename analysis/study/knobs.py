@@ -44,11 +44,6 @@ KNOBS: dict[str, Knob] = {
 }
 
 
-def knob_legend() -> str:
-    """'dt = t_c,min / n, fo = f_o, ...': what the tags of a combination's settings stand for."""
-    return ", ".join(f"{k.tag} = {k.symbol}" for k in KNOBS.values())
-
-
 @dataclass(frozen=True)
 class StudyRun:
     """One seed of a study point: its run name and packing seed, the seed of the paired reference run,
