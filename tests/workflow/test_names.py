@@ -129,6 +129,31 @@ def test_source_hash_ignores_docstrings_and_comments_but_not_code(tmp_path):
     assert rw.source_hash(tmp_path, "pkg") != h0
 
 
+def test_code_digest_cache_serves_unchanged_files_and_cannot_go_stale(tmp_path):
+    """The digests are kept by the hash of a file's bytes: an edit is always seen, a broken cache only costs time."""
+    import json
+
+    from ringshear_workflow import code
+
+    pkg = tmp_path / "simcore"
+    pkg.mkdir()
+    (pkg / "a.py").write_text("from simcore import b\nX = 1\n")
+    (pkg / "b.py").write_text("Y = 2\n")
+    h0 = rw.source_hash(tmp_path, "simcore")
+    assert rw.module_closure(tmp_path, "simcore.a") == ["simcore/a.py", "simcore/b.py"]
+    cache = tmp_path / code.DIGEST_CACHE
+    entries = json.loads(cache.read_text())["entries"]
+    assert len(entries) == 2 and all(e["digest"] for e in entries.values())
+    code._Digests._by_root.clear()  # a new process: reads the cache file
+    assert rw.source_hash(tmp_path, "simcore") == h0
+    (pkg / "b.py").write_text("Y = 3\n")
+    assert rw.source_hash(tmp_path, "simcore") != h0
+    cache.write_text("{not json")
+    code._Digests._by_root.clear()
+    (pkg / "b.py").write_text("Y = 2\n")
+    assert rw.source_hash(tmp_path, "simcore") == h0
+
+
 def test_deep_merge_keeps_siblings():
     assert rw.deep_merge({"a": {"x": 1, "y": 2}, "b": [1]}, {"a": {"y": 3}, "b": [2]}) == {"a": {"x": 1, "y": 3},
                                                                                          "b": [2]}
