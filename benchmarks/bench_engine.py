@@ -33,6 +33,10 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 
+from simcore.threads import use_thread_environment  # noqa: E402
+
+use_thread_environment()  # the engine's thread environment, as in every job (simcore.threads)
+
 from simcore.geometry import rotated_about_z  # noqa: E402
 from simcore.prepare import load_packing, prepare_packing  # noqa: E402
 from simcore.scene import load_scene  # noqa: E402

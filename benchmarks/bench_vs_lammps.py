@@ -71,6 +71,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
+
+from simcore.threads import use_thread_environment  # noqa: E402
+
+use_thread_environment()  # the engine's thread environment, as in every job (simcore.threads)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_engine import PAPER_SCENE, median_rate, packing  # noqa: E402

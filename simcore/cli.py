@@ -336,6 +336,9 @@ def main(argv=None) -> int:
 
 
 def _main(argv) -> int:
+    from simcore.threads import use_thread_environment
+
+    use_thread_environment()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

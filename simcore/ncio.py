@@ -36,6 +36,7 @@ from __future__ import annotations
 import datetime as _dt
 import hashlib
 import json
+import math
 import os
 import platform
 import subprocess
@@ -285,6 +286,25 @@ def _create_var(ds: netCDF4.Dataset, name: str):
     return var
 
 
+#: snapshots of one variable that its chunk cache may hold while a run appends (the one being written and
+#: the one before it); netCDF4's default, 64 MiB a variable, kept up to 64 MiB of written snapshots of each
+#: of the 8 per-particle variables: +244 bytes per particle and snapshot, 0.5 GB at 42 000 particles
+SNAPSHOT_CACHE_RECORDS = 2
+#: the smallest chunk cache of a variable, bytes (a small scene's variables)
+SNAPSHOT_CACHE_MIN_BYTES = 1 << 20
+
+
+def _limit_chunk_cache(var) -> None:
+    """Keep a time-appended variable's chunk cache to ``SNAPSHOT_CACHE_RECORDS`` records of it: chunks written
+    are flushed to the file and dropped from memory (preemption 1: fully written chunks go first). Changes
+    the job's memory, not a byte of the data."""
+    if not var.dimensions or var.dimensions[0] not in ("time", "energy_time"):
+        return
+    record = var.dtype.itemsize * math.prod(len(d) for d in var.get_dims()[1:])
+    var.set_var_chunk_cache(size=max(SNAPSHOT_CACHE_MIN_BYTES, SNAPSHOT_CACHE_RECORDS * record), nelems=521,
+                            preemption=1.0)
+
+
 class SnapshotWriter:
     """Append-only writer of a ``ringshear.<stage>`` file (packing or shear run).
 
@@ -301,6 +321,8 @@ class SnapshotWriter:
             # continue a partial file written before an interruption (see shear.py)
             self.ds = netCDF4.Dataset(resume_from, "a")
             self.tmp = Path(resume_from)
+            for var in self.ds.variables.values():
+                _limit_chunk_cache(var)
             return
         if self.tmp.exists():
             self.tmp.unlink()
@@ -317,7 +339,7 @@ class SnapshotWriter:
             _create_var(self.ds, name)[:] = static[name]
         for name in SNAPSHOT_VARS + ENERGY_VARS:
             if self.wanted(name):
-                _create_var(self.ds, name)
+                _limit_chunk_cache(_create_var(self.ds, name))
         self.ds.setncattr("complete", 0)
 
     def wanted(self, name: str) -> bool:

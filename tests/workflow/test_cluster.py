@@ -73,7 +73,7 @@ def test_memory_model_covers_the_measurements():
     """The memory model against the peak RSS that workflow/cluster/measure_job_resources.py measured on the
     paper's geometry (benchmarks/README.md): above every measurement, by at most the safety factor, once the
     parts those runs did not have (snakemake processes, compilation) are taken off; and no longer the 14x
-    over-request of issue 19 (525 MB measured at 43 449 particles, 7.3 GB asked)."""
+    over-request of the first model (525 MB measured at 43 449 particles, 7.3 GB asked)."""
     from ringshear_workflow import resources as res
     from simcore.scene import load_scene
 
@@ -83,7 +83,7 @@ def test_memory_model_covers_the_measurements():
     measured = [(0.0035, "prepare", 300, 1, 232.4), (0.012, "prepare", 300, 1, 240.8),
                 (0.025, "prepare", 300, 1, 255.1), (0.057, "prepare", 300, 1, 290.4),
                 (0.0035, "shear", 300, 1, 236.5), (0.012, "shear", 300, 1, 248.9), (0.025, "shear", 300, 1, 268.0),
-                (0.057, "shear", 300, 1, 313.3), (0.012, "shear", 600, 60, 455.2)]
+                (0.057, "shear", 300, 1, 313.3), (0.012, "shear", 600, 60, 254.0), (0.037, "shear", 500, 500, 312.1)]
     for h, stage, steps, snaps, rss in measured:
         scene = load_scene(rw.deep_merge(paper, {"filling": {"fill_height": h}, "shear": {
             "duration": steps * dt, "snapshot_interval": steps * dt / snaps}}))
@@ -93,8 +93,9 @@ def test_memory_model_covers_the_measurements():
     n = rw.estimated_particles(big)
     assert 43_000 < n < 44_000
     assert res.scene_mem_mb(big) < 2_000  # was 7 300 MB: (300 MB + 110 kB x N) x 1.5
-    # a 60 s run's 601 snapshots: the six vector and tensor variables' caches are full (64 MiB each)
-    assert res.snapshot_cache_bytes(big, "shear") == pytest.approx(6 * res.SNAPSHOT_CHUNK_CACHE_BYTES + 601 * n * 4)
+    # a 60 s run's 601 snapshots: the writer keeps 2 snapshots of each variable in its cache (the two
+    # contact counts: their 1 MiB floor), not netCDF4's 64 MiB a variable (was 384 MiB + 4 bytes x N x 601)
+    assert res.snapshot_cache_bytes(big, "shear") == pytest.approx(2 * n * (3 * 24 + 2 * 48 + 72) + 2 * 2**20)
     assert res.snapshot_cache_bytes(big, "prepare") == pytest.approx(n * 244)
 
 

@@ -21,13 +21,17 @@ def set_job_environment(root: str | Path) -> None:
 
     PYTHONPATH gets the project root (simcore, analysis) and workflow/lib (this
     module) in front; NUMBA_CACHE_DIR defaults to <root>/.numba_cache, so jitted
-    kernels compiled by one job are loaded from disk by the next.
+    kernels compiled by one job are loaded from disk by the next; the engine's
+    thread environment (simcore.threads) is set unless the user set it.
     """
     root = Path(root).resolve()
     paths = [str(root), str(root / "workflow" / "lib")]
     old = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p and p not in paths]
     os.environ["PYTHONPATH"] = os.pathsep.join(paths + old)
     os.environ.setdefault("NUMBA_CACHE_DIR", str(root / ".numba_cache"))
+    from simcore.threads import use_thread_environment
+
+    use_thread_environment()  # how the jobs' threads wait (OMP_WAIT_POLICY=passive unless set)
 
 
 

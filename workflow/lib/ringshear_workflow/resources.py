@@ -14,9 +14,10 @@ within 0.3 %: the same base for both stages (227 and 230 MB), 1.00 kB (prepare) 
 (shear) per particle, the neighbour list included; 300 or 1 000 shear steps, the settling time
 and the thread count change it by a few MB at most. What short runs miss is the snapshot
 file's chunk cache: netCDF4 keeps the written chunks of each per-particle variable, up to 64 MiB
-a variable (netCDF4.get_chunk_cache()), so a shear job grows by 244 bytes per particle and
-snapshot until those caches are full (measured at 15 000 particles: 61 snapshots 455 MB, 2
-snapshots 250 MB, +206 MB, the model says +206). The slopes below are the fitted ones less the
+a variable (netCDF4.get_chunk_cache()), so a shear job grew by 244 bytes per particle and
+snapshot until those caches were full (measured at 15 000 particles: 61 snapshots 455 MB, 2
+snapshots 250 MB, +206 MB); the writer now holds each variable's cache to its last 2 snapshots
+(simcore.ncio.SNAPSHOT_CACHE_RECORDS): 61 snapshots 254 MB. The slopes below are the fitted ones less the
 chunk cache of the measured runs' snapshots (1 prepare, 2 shear), rounded up. Real jobs add
 snakemake's script preamble to the process (~25 MB: the default profile's 36 prepare and shear
 jobs peak at up to 1.12 x this model with a 230 MB base), a cold numba cache (the job compiles its
@@ -28,8 +29,8 @@ mem_mb = (RESOURCE_BASE_MB + RESOURCE_BYTES_PER_PARTICLE[stage] x N + chunk cach
 RESOURCE_MEM_SAFETY, the larger stage. The safety factor 1.25 is the largest ratio of a measured
 peak to the model without the preamble's 25 MB (1.12, over 47 jobs: the runs of the paper's
 geometry and the default profile's jobs, 15-degree wedge, 41 snapshots) times a margin of 1.1,
-rounded up; config/paper.yaml's scenes (7 600-66 800 particles, 601 snapshots) ask 1.7-1.9 GB
-where the old (300 MB + 110 kB x N) x 1.5 asked 1.7-11 GB.
+rounded up; config/paper.yaml's scenes (7 600-66 800 particles, 601 snapshots) ask 1.2-1.3 GB (1.7-1.9 GB
+with netCDF4's default chunk cache, 1.7-11 GB with the first model, (300 MB + 110 kB x N) x 1.5).
 """
 from __future__ import annotations
 
@@ -60,8 +61,6 @@ RESOURCE_BYTES_PER_PARTICLE = {"prepare": 800, "shear": 900}
 SNAPSHOT_BYTES_PER_PARTICLE = {"position": 24, "velocity": 24, "spin": 24, "fabric": 48,
                                "stress_moment_normal": 48, "stress_moment": 72, "contacts_particle": 2,
                                "contacts_wall": 2}
-#: netCDF4's chunk cache per variable (netCDF4.get_chunk_cache()[0]: 64 MiB), bytes
-SNAPSHOT_CHUNK_CACHE_BYTES = 64 * 2**20
 #: memory requested = (base + per particle x N + chunk cache) x this (module docstring: how it was chosen)
 RESOURCE_MEM_SAFETY = 1.25
 #: conservative throughput of one thread, particle-steps/s (measured 3.9e6-7.9e6 on a
@@ -142,13 +141,17 @@ def max_runtime_minutes() -> int:
 
 
 def snapshot_cache_bytes(scene, stage: str) -> float:
-    """What netCDF4's chunk cache holds at the end of a ``stage`` job: each per-particle variable's written
-    snapshots (one for 'prepare', the initial one and one per snapshot_interval for 'shear'), at most
-    SNAPSHOT_CHUNK_CACHE_BYTES a variable, bytes."""
+    """What the snapshot file's chunk caches hold at most during a ``stage`` job, bytes: each per-particle
+    variable's last written snapshots, as many as the writer keeps (simcore.ncio.SNAPSHOT_CACHE_RECORDS, or
+    SNAPSHOT_CACHE_MIN_BYTES where that is larger) and no more than the job writes (one for 'prepare', the
+    initial one and one per snapshot_interval for 'shear')."""
+    from simcore.ncio import SNAPSHOT_CACHE_MIN_BYTES, SNAPSHOT_CACHE_RECORDS
+
     _check_stage(stage)
     n = estimated_particles(scene)
     snapshots = 1 if stage == "prepare" else 1 + math.ceil(scene.shear.duration / scene.shear.snapshot_interval)
-    return float(sum(min(SNAPSHOT_CHUNK_CACHE_BYTES, snapshots * n * b) for b in SNAPSHOT_BYTES_PER_PARTICLE.values()))
+    return float(sum(min(snapshots * n * b, max(SNAPSHOT_CACHE_MIN_BYTES, SNAPSHOT_CACHE_RECORDS * n * b))
+                     for b in SNAPSHOT_BYTES_PER_PARTICLE.values()))
 
 
 def stage_mem_mb(scene, stage: str) -> float:
