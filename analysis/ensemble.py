@@ -152,6 +152,8 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
                viscosity_corr_logI_logp=(vj.corr_logI_logp, NAN), viscosity_cells=(vj.n_cells, NAN))
     n_mob = mobile_count(fields)
     out["n_mobile"] = (float(n_mob) if n_mob is not None else NAN, NAN)
+    settled = int(fields.attrs.get("packing_settled", -1))  # -1: a run from before the record was kept
+    out["packing_settled"] = (float(settled) if settled in (0, 1) else NAN, NAN)
     return out
 
 

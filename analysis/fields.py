@@ -288,6 +288,7 @@ class ContinuumFields:
         self._result = {
             "grid": grid, "values": values, "se": se, "mask": mask, "times": times_all[sel],
             "mass_total": float(mass.sum()), "consts": consts, "scene_json": ds.attrs["scene"],
+            "packing": {k: v for k, v in ds.attrs.items() if k.startswith("packing_")},
             "geom": geom, "omega_o": 2.0 * math.pi * float(scene["shear"]["f_o"]),
             "line_stats": line_stats if line else None,
         }
@@ -308,6 +309,7 @@ class ContinuumFields:
         ds["mask"].attrs.update(MASK_ATTRS)
         geom = res["geom"]
         ds.attrs.update({
+            **res["packing"],  # the packing's settling record (simcore.shear.packing_record)
             "method": st.method, "kernel_width": st.kernel_width if st.method == "gauss" else 0.0,
             "weighting": st.weighting if st.method == "bins" else "none",
             "weighting_definition": WEIGHTING_DEFINITION[st.weighting if st.method == "bins" else "none"],

@@ -93,16 +93,34 @@ def _ensemble_lines(ensembles: dict, refs: dict[float, str]) -> list[str]:
     if not ensembles:
         return []
     names = sorted(ensembles, key=lambda n: (mu_of(ensembles[n]), fill_height_of(ensembles[n])))
-    out = ["| (H, μ) | μ | H set / m | H measured / m (± SE, n) | seeds | N mobile | used for |",
-           "|---|---|---|---|---|---|---|"]
+    out = ["| (H, μ) | μ | H set / m | H measured / m (± SE, n) | seeds | N mobile | packings settled | used for |",
+           "|---|---|---|---|---|---|---|---|"]
     for n in names:
         ds = ensembles[n]
         H, N = E.stat(ds, "H_measured"), E.stat(ds, "n_mobile")
         role = "tables, Figs. 1–6, scaling" if n in refs.values() else "scaling"
         seeds = ", ".join(str(int(s)) for s in np.atleast_1d(ds["seed"].values))
         out.append(f"| {n} | {mu_of(ds):g} | {fmt_number(fill_height_of(ds))} | {fmt_stat(H, 4)} | {seeds} | "
-                   f"{fmt_number(N.mean, 5)} | {role} |")
+                   f"{fmt_number(N.mean, 5)} | {_settled_text(ds)} | {role} |")
     return out
+
+
+SETTLED_NOTE = ("*packings settled*: the seeds whose packing met its settling criterion (kinetic energy below "
+                "`preparation.ke_ratio` × elastic energy) before `preparation.max_time`; the others were sheared "
+                "from a packing that still moved when its settling stopped.")
+
+
+def _settled_text(ds) -> str:
+    """'2 of 3': the seeds whose packing met its settling criterion before preparation.max_time ('not recorded'
+    for ensembles made before the packings' record reached them)."""
+    if "packing_settled_per_seed" not in ds:
+        return "not recorded"
+    flags = np.asarray(ds["packing_settled_per_seed"].values, float)
+    known = flags[np.isfinite(flags)]
+    if not known.size:
+        return "not recorded"
+    return f"{int(known.sum())} of {known.size}" + ("" if known.size == flags.size else
+                                                   f" ({flags.size - known.size} not recorded)")
 
 
 def _averaging(ensembles: dict, refs: dict[float, str]) -> str:
@@ -222,7 +240,7 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
               f"| f_o / s-1 | {c.get('f_o', 'n/a')} | 0.01 |", ""]
     table = _ensemble_lines(ens, refs)
     if table:
-        lines += ["Ensembles:", ""] + table + [""]
+        lines += ["Ensembles:", ""] + table + ["", SETTLED_NOTE, ""]
     if run_record:
         lines += [_run_record_line(run_record), ""]
     timing = timing_lines(benchmarks)

@@ -238,6 +238,8 @@ ENSEMBLE_SCALARS: dict[str, tuple[str, str]] = {
     "viscosity_corr_logI_logp": ("1", "correlation of ln I and ln p over the band cells"),
     "viscosity_cells": ("1", "band cells of the joint viscosity fit"),
     "n_mobile": ("1", "mobile particles of the run"),
+    "packing_settled": ("1", "1 if the run's packing met its settling criterion (kinetic energy below "
+                             "preparation.ke_ratio x elastic energy) before preparation.max_time, 0 if not"),
 }
 #: per-height profiles of the erf fits, dim z
 ENSEMBLE_PROFILES: dict[str, tuple[str, str]] = {

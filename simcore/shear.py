@@ -78,6 +78,19 @@ def _truncate_records(path: Path, n_snap: int, n_energy: int) -> None:
     os.replace(tmp, path)
 
 
+#: the packing's settling record, carried into the shear file (and on into the fields) as packing_<name>
+PACKING_RECORD = ("settled", "settle_time", "ke_to_elastic")
+
+
+def packing_record(pack_attrs: dict) -> dict:
+    """``packing_settled`` (1 if the settling met its criterion E_kin < preparation.ke_ratio E_el before
+    preparation.max_time, 0 if it stopped at max_time, -1 unknown), ``packing_settle_time`` (s) and
+    ``packing_ke_to_elastic`` (1) of a packing's attributes."""
+    return {"packing_settled": int(pack_attrs.get("settled", -1)),
+            "packing_settle_time": float(pack_attrs.get("settle_time", math.nan)),
+            "packing_ke_to_elastic": float(pack_attrs.get("ke_to_elastic", math.nan))}
+
+
 def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=print, progress_seconds=30.0,
               config_hash: str = "", stop_after_steps: int | None = None) -> Path:
     """Shear a packing; see the module docstring. ``stop_after_steps`` (tests) simulates a kill.
@@ -97,6 +110,7 @@ def run_shear(scene: Scene, packing_path, out_path, checkpoint_dir=None, log=pri
               "glued": state.glued}
     attrs = ncio.provenance_attrs("shear", scene.to_json(), inputs=[packing_path], config_hash=config_hash)
     attrs.update({"fill_height": float(pack_attrs.get("fill_height", math.nan)),
+                  **packing_record(pack_attrs),
                   "n_mobile": state.n_mobile, "n_glued": state.n_glued, "dt": dt,
                   "omega_o": sh.omega_o, "effects_on": " ".join(scene.effects.names_on())})
     effects_on = set(scene.effects.names_on())

@@ -95,6 +95,26 @@ def long_reference(tiny_run):
     return SimpleNamespace(scene=scene, run=d / "long_ref.nc")
 
 
+def test_the_packings_settling_record_reaches_the_fields_and_the_ensemble(tiny_run, analysed):
+    """Whether a packing met its settling criterion is said by the packing, the shear run, the fields and the
+    ensemble (and the report's ensembles table, analysis.report._settled_text)."""
+    import netCDF4
+
+    from analysis.ensemble import ensemble_dataset
+    from analysis.report import _settled_text
+
+    with netCDF4.Dataset(tiny_run.packing) as pack, netCDF4.Dataset(tiny_run.run) as run, \
+            netCDF4.Dataset(analysed.fields) as fields:
+        settled = int(pack.getncattr("settled"))
+        assert settled in (0, 1)
+        for ds in (run, fields):
+            assert int(ds.getncattr("packing_settled")) == settled
+            assert float(ds.getncattr("packing_settle_time")) == float(pack.getncattr("settle_time"))
+    ens = ensemble_dataset([analysed.bands], [analysed.fields])
+    assert ens["packing_settled_per_seed"].values.tolist() == [float(settled)]
+    assert _settled_text(ens) == f"{settled} of 1"
+
+
 # ---------------------------------------------------------------- the command itself
 
 def test_help_lists_every_subcommand_and_a_usage_error_exits_2(tmp_path):
