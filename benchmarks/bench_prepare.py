@@ -1,6 +1,7 @@
 """Which settling settings prepare the same packing faster?
 
 Usage:  .venv/bin/python benchmarks/bench_prepare.py [--seeds 1 2 3] [--variants baseline dt2 ...] [--scene default]
+                                                     [--max-time S]
 
 Prepares the default profile's deepest scenes (H = 0.03 m, 15-degree wedge, R_i = 0.0314 m, mu = 0 and 0.4;
 ``--scene standard``: the 30-degree wedge of the reproduction campaign at H = 0.038 m) with each variant of
@@ -76,7 +77,12 @@ def main(argv=None) -> None:
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--scene", default="default", choices=list(SCENES))
     ap.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.4])
+    ap.add_argument("--max-time", type=float, help="preparation.max_time of every variant, s (default the scene's "
+                    "0.6 s; a longer one lets the frictionless packings meet the criterion, so that settled states "
+                    "are compared)")
     args = ap.parse_args(argv)
+    if args.max_time is not None:
+        SCENES[args.scene] = merged(SCENES[args.scene], {"preparation": {"max_time": args.max_time}})
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores", flush=True)
     results: dict = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -38,8 +38,9 @@ scene_defaults:
     energy_interval: 0.01
     checkpoint_interval: 0.5
   preparation:
-    max_time: 0.6
-    dt_factor: 1.0     # dt is already near the stability limit; no larger settling step
+    max_time: 1.5      # s: the frictionless packings meet the settling criterion at 0.45-0.92 s (5 of 5 seeds at
+                       # H = 30 mm, benchmarks/bench_prepare.py --max-time 2.0); 0.6 s cut most of them short
+    dt_factor: 1.0     # the settling step: 43 % of the step at which its 10x damped contacts grow (simcore.stability)
     skin: 0.35         # the wedge's periodic images allow at most 0.366 (R_i sin(7.5 deg) = 4.1 mm)
   numerics:
     dt: 2.0e-5

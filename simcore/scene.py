@@ -108,6 +108,7 @@ class Preparation:
     ke_ratio: float
     dt_factor: float
     skin: float
+    stability_margin: float
     insertion_layers_gap: float
 
 
@@ -375,7 +376,7 @@ def load_scene(source: str | Path | dict, *, unfitted_intervals: bool = False) -
         unfitted_intervals=bool(unfitted_intervals),
     )
     check_time_step(scene)
-    check_time_step(scene, scene.numerics.dt * scene.preparation.dt_factor, "preparation.dt_factor * numerics.dt")
+    check_settling_step(scene)
     errors = [] if unfitted_intervals else interval_errors(scene, what)
     if errors:
         raise SceneError("\n".join(errors))
@@ -393,6 +394,25 @@ def check_time_step(scene: Scene, dt: float | None = None, what: str = "numerics
             f"t_c,min = {tc:.4g} s (two particles of radius_min), dt/t_c,min = {dt / tc:.3g}; "
             f"allowed: dt <= numerics.dt_max_fraction * t_c,min = {limit:.4g} s "
             "(or set numerics.allow_unstable_dt: true)")
+
+
+def check_settling_step(scene: Scene) -> None:
+    """Refuse a settling step above preparation.stability_margin x the step at which the settling's damped
+    contacts grow (simcore.stability: the settling needs stability, not a collision's accuracy), unless
+    allow_unstable_dt is set."""
+    from simcore.stability import settling_step_limit
+
+    dt = scene.numerics.dt * scene.preparation.dt_factor
+    limit = settling_step_limit(scene)
+    allowed = scene.preparation.stability_margin * limit
+    if dt > allowed and not scene.numerics.allow_unstable_dt:
+        raise SceneError(
+            f"scene: preparation.dt_factor * numerics.dt = {dt:.4g} s is too large for settling: the contacts of "
+            f"two radius_min particles, damped {scene.preparation.damping_factor:g}x while settling, grow above "
+            f"dt = {limit:.4g} s (simcore.stability); allowed: dt_factor * dt <= preparation.stability_margin "
+            f"({scene.preparation.stability_margin:g}) x {limit:.4g} = {allowed:.4g} s, i.e. preparation.dt_factor "
+            f"<= {allowed / scene.numerics.dt:.3g} (or a smaller preparation.damping_factor, or "
+            "numerics.allow_unstable_dt: true)")
 
 
 def scene_from_json(text: str) -> Scene:

@@ -66,7 +66,8 @@ properties:
       damping_factor: {type: number, minimum: 1, maximum: 1000, default: 10.0, description: "normal and tangential damping multiplied by this while settling, 1"}
       max_time: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, default: 3.0, description: "longest settling time, s"}
       ke_ratio: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0e-3, description: "settling stops when kinetic energy < ke_ratio * elastic energy, 1"}
-      dt_factor: {type: number, minimum: 0.1, maximum: 10, default: 2.0, description: "settling time step = dt_factor * numerics.dt (checked against the same stability limit), 1"}
+      dt_factor: {type: number, minimum: 0.1, maximum: 10, default: 2.0, description: "settling time step = dt_factor * numerics.dt (checked against stability_margin x the settling step limit, simcore.stability), 1"}
+      stability_margin: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.5, description: "the settling step may be at most this fraction of the step at which the damped contacts' integration grows (simcore.stability.settling_step_limit), 1"}
       skin: {type: number, exclusiveMinimum: 0, maximum: 5, default: 1.0, description: "Verlet skin while settling, in units of the largest radius (particles fall fast), 1"}
       insertion_layers_gap: {type: number, minimum: 1.0, maximum: 2.0, default: 1.02, description: "nearest-neighbour distance of the FCC insertion lattice in units of the largest diameter, 1"}
   shear:

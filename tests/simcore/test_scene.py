@@ -169,3 +169,15 @@ def test_the_wedge_rule_holds_for_the_settling_skin_too():
         load_scene({"geometry": {**geometry, "R_i": 0.999 * r_settle}})
     assert "preparation.skin = 1" in str(err.value) and "preparation.skin <=" in str(err.value)
     load_scene({"geometry": {**geometry, "R_i": 0.999 * r_settle}, "preparation": {"skin": 0.9}})
+
+
+def test_a_settling_step_past_its_stability_margin_is_refused_naming_the_limit():
+    """The settling step is checked against the step at which its damped contacts grow (simcore.stability),
+    not against the collision's accuracy: 2 x 2e-5 s with 10x damping is 85 % of that step."""
+    from simcore.stability import settling_step_limit
+
+    ok = load_scene({"numerics": {"dt": 2.0e-5}, "preparation": {"dt_factor": 1.0}})
+    assert settling_step_limit(ok) == pytest.approx(4.69e-5, rel=0.01)
+    with pytest.raises(SceneError, match=r"preparation.dt_factor \* numerics.dt = 4e-05 s is too large for settling"):
+        load_scene({"numerics": {"dt": 2.0e-5}, "preparation": {"dt_factor": 2.0}})
+    load_scene({"numerics": {"dt": 2.0e-5}, "preparation": {"dt_factor": 2.0, "damping_factor": 4.0}})  # less damped

@@ -190,3 +190,43 @@ def test_empty_scene_runs():
     sim = make_sim(scene(), np.zeros((0, 3)), np.zeros(0))
     sim.run(100)
     assert sim.state.n == 0 and sim.kinetic_potential() == (0.0, 0.0)
+
+
+def test_stable_step_of_the_undamped_spring_is_two_over_omega_and_damping_lowers_it():
+    from simcore.stability import stable_step, verlet_growth
+
+    assert stable_step(1.0e4, 0.0) == pytest.approx(2.0e-4, rel=1e-6)
+    assert verlet_growth(1.0e4, 0.0, 1.9e-4) == pytest.approx(1.0, abs=1e-9)  # undamped: on the unit circle
+    steps = [stable_step(1.0e4, c) for c in (1.0e3, 1.0e4, 3.0e4, 1.0e5)]
+    assert steps[0] > 1.7e-4 and all(b < a for a, b in zip(steps, steps[1:], strict=False))
+
+
+@pytest.mark.parametrize("factor, stable", [(0.8, True), (1.25, False)])
+def test_the_stable_step_is_where_the_engines_damped_contact_starts_to_grow(factor, stable):
+    """A radius_min particle resting on the bottom under gravity, its contact damped 10x as while settling
+    (overdamped), released 50 % past its resting overlap mg/k: below the stable step of its contact
+    (simcore.stability.stable_step, m_r = m) it comes to rest; above it the engine's own step makes the
+    contact ring up until the particle jumps off the floor."""
+    from simcore.spheres import sphere_mass
+    from simcore.stability import settling_step_limit, stable_step
+
+    sc = scene(effects={"rough_walls": False, "friction": False}, numerics={"allow_unstable_dt": True})
+    mat, damping = sc.material, sc.preparation.damping_factor
+    a = mat.radius_min
+    m = sphere_mass(a, mat.density)
+    limit = stable_step(math.sqrt(mat.k_n / m), damping * mat.gamma_n / m)
+    assert settling_step_limit(sc) < limit  # the pair contact (m_r = m/2) is the stiffer one
+    rest = m * GRAVITY_ACCELERATION / mat.k_n
+    sim = make_sim(sc, [at_azimuth(0.06, 0.5, a - 1.5 * rest)], a, damp_scale=damping, dt=factor * limit)
+    try:
+        sim.run(2000)
+        gap = float(sim.state.pos[0, 2]) - a   # > 0: off the floor
+        finite = bool(np.all(np.isfinite(sim.state.vel)))
+    except SimulationError:
+        gap, finite = math.inf, False
+    if stable:
+        assert finite and gap == pytest.approx(-rest, rel=1e-3)  # at rest at the overlap mg/k
+    else:
+        assert not (finite and abs(gap + rest) < 1e-3 * rest), gap
+
+
