@@ -182,7 +182,7 @@ SCALING = register(FileKind(
      _s("n_used", "1", "number of heights used in the fits", "i4"),
      _s("fit_ok", "1", "1 if at least 2 heights were usable and the fits were done", "i1"),
      _s("fit_reason", "1", "why the fits were not done or are incomplete; empty if complete", "U"),
-     # from the seed ensembles (analysis.scaling, issue 16): H is the measured fill height
+     # from the seed ensembles (analysis.scaling): H is the measured fill height
      _h("H_se", "m", "error of the measured H: across-seed SE (within-run SE where one seed)"),
      _h("H_nominal", "m", "configured fill height filling.fill_height (the fits use the measured H)"),
      _h("n_seeds", "1", "seeds with a usable surface fit at this height", "i4"),
