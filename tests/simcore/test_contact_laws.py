@@ -91,7 +91,8 @@ def test_undamped_collision_is_elastic():
 
 def test_normal_force_never_pulls():
     """The dashpot is clamped: the force on separating particles is never attractive."""
-    sc = free_space_scene(friction=False).replace(material={"gamma_n": 0.05})  # strong damping
+    # strong damping (25x the default; never settled here: no extra settling damping, or its step would be refused)
+    sc = free_space_scene(friction=False).replace(material={"gamma_n": 0.05}, preparation={"damping_factor": 1.0})
     phi = 0.6
     ex = radial(phi)
     pos = [at_azimuth(0.06, phi, 0.02) - 0.99 * A * ex, at_azimuth(0.06, phi, 0.02) + 0.99 * A * ex]
