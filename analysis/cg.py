@@ -52,8 +52,6 @@ KERNELS = ("bins", "gauss")
 WEIGHTINGS = ("centre", "volume")  # bins: whole particle at its centre's cell, or its volume fraction per cell
 BALL_SHELLS, BALL_SHELL_POINTS = 4, 12  # quadrature of the unit ball: K = 48 points
 
-SYM6_NAMES = ("rr", "phiphi", "zz", "rphi", "rz", "zphi")
-TENS9_NAMES = ("rr", "rphi", "rz", "phir", "phiphi", "phiz", "zr", "zphi", "zz")
 
 
 @dataclass(frozen=True)
@@ -362,7 +360,8 @@ def cylindrical_sym6(t: np.ndarray, phi: np.ndarray) -> np.ndarray:
 
 
 def cylindrical_tens9(t: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """General tensors (row-major xx xy xz yx yy yz zx zy zz) -> cylindrical, same order (TENS9_NAMES)."""
+    """General tensors (row-major xx xy xz yx yy yz zx zy zz) -> cylindrical, in the order of
+    analysis.schema.TENS9_NAMES."""
     c, s = np.cos(phi), np.sin(phi)
     rot = np.zeros((len(phi), 3, 3))
     rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, s, -s, c, 1.0

@@ -57,11 +57,11 @@ from simcore.spheres import sphere_volume
 from . import continuum as law
 from .files import open_output
 from .settings import FIELD_SETTING_KEYS, check, defaults
-from .cg import (SYM6_NAMES, TENS9_NAMES, Grid, cylindrical_sym6, cylindrical_tens9,
+from .cg import (Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
 from .schema import (MASK_ATTRS, MASK_FEW_PARTICLES, MASK_P_FULL_NONPOSITIVE, MASK_P_NONPOSITIVE,
-                     MASK_ZERO_STRAIN_RATE, STRAIN_RATE_DEFINITION, annotate)
+                     MASK_ZERO_STRAIN_RATE, STRAIN_RATE_DEFINITION, SYM6_NAMES, TENS9_NAMES, annotate)
 
 SURFACE_DEFINITION = ("per r column: bulk nu_b = median of nu over cells with nu >= max(nu)/2; surface height = "
                       "top-most crossing of nu = nu_b/2, linear interpolation between cell centres; v_phi_surface "

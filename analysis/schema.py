@@ -20,11 +20,15 @@ from __future__ import annotations
 
 from simcore.ncio import FileKind, Var, annotate, register, standard_error_of
 
-from .cg import SYM6_NAMES, TENS9_NAMES
 
 __all__ = ["annotate", "with_se", "FIELDS", "BANDS", "SCALING", "BAND_PARAMS", "STRAIN_RATE_DEFINITION",
            "MASK_ATTRS", "MASK_FEW_PARTICLES", "MASK_P_NONPOSITIVE", "MASK_ZERO_STRAIN_RATE",
            "MASK_P_FULL_NONPOSITIVE"]
+
+#: the cylindrical components of a symmetric tensor (stresses, fabric) and of a general one (the full stress
+#: moment), in the order the fields store them (analysis.cg's conversions write them so)
+SYM6_NAMES = ("rr", "phiphi", "zz", "rphi", "rz", "zphi")
+TENS9_NAMES = ("rr", "rphi", "rz", "phir", "phiphi", "phiz", "zr", "zphi", "zz")
 
 STRAIN_RATE_DEFINITION = ("tensor norm, eq. (3): gamma_dot = 0.5*sqrt((dv_phi/dr - v_phi/r)^2 + (dv_phi/dz)^2) "
                           "= (r/2)|grad omega|; the engineering shear rate is 2*gamma_dot")
