@@ -1,4 +1,4 @@
-# The accuracy-cost study (issue 18), merged OVER config/config.yaml:
+# The accuracy-cost study, merged OVER config/config.yaml:
 #   snakemake accuracy_cost --configfile config/accuracy.yaml -c2
 # The reference is one scene: H = 0.012 m, mu = 0.4, a 30-degree wedge at R_i = 0.016 m,
 # f_o = 0.1 s-1 sheared 4 s (0.4 turns), averaged over 1-4 s (60 snapshots), dt = t_c,min / 20.

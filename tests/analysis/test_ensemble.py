@@ -1,4 +1,4 @@
-"""Seed ensembles (issue 16): per-seed values, mean, sd, across-seed SE = sd/sqrt(n), n and the mean within-run SE,
+"""Seed ensembles: per-seed values, mean, sd, across-seed SE = sd/sqrt(n), n and the mean within-run SE,
 on synthetic runs with a known mean and scatter; fields averaged cell by cell; one seed works and is flagged."""
 import json
 import math

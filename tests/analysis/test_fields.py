@@ -159,7 +159,7 @@ def test_simple_cubic_lattice_nu_and_C(method):
 
 @pytest.mark.parametrize("method, weighting", [("bins", "centre"), ("bins", "volume"), ("gauss", "volume")])
 def test_fcc_crystal_in_a_torus_section_has_nu_0_7405_and_C_12(method, weighting):
-    """Issue 4's crystal: touching equal spheres (overlap 1e-4 d, so that the engine sees the contacts) on
+    """A crystal: touching equal spheres (overlap 1e-4 d, so that the engine sees the contacts) on
     an FCC lattice filling 0.03 < r < 0.09 m, 0 < z < 0.02 m of the periodic wedge (the lattice maps onto
     itself across the seam). C comes from the engine's own contact counts (measure() on the static lattice)."""
     from analysis.synthetic import fcc_positions

@@ -1,5 +1,5 @@
 """Scaling of the surface band with fill height from seed ensembles: (R_s - R_c)/R_s = a (H/R_s)^(5/2)
-(Fenistein & van Hecke), fitted against the measured H with across-seed errors (issue 16)."""
+(Fenistein & van Hecke), fitted against the measured H with across-seed errors."""
 import math
 
 import numpy as np

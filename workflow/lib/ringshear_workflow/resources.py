@@ -6,7 +6,7 @@ grid scene or an accuracy-study point); ``job_mem_mb(config, name, stage)`` and
 its siblings do the same for a grid scene by name. Used by ``resources:`` in
 workflow/rules/simulate.smk; see docs/cluster.md.
 
-Memory (issue 19, item 5; the table and the commands in benchmarks/README.md): peak RSS of the
+Memory (the table and the commands in benchmarks/README.md): peak RSS of the
 job's Python process, measured with workflow/cluster/measure_job_resources.py on scenes of the
 paper's geometry (config/paper.yaml, mu = 0.4, 2 threads), prepare and shear each in its own
 process, at 5 300, 15 000, 29 800 and 66 200 particles. RSS = base + slope x N fits every point
