@@ -41,7 +41,8 @@ scene_defaults:
     energy_interval: 0.02
     checkpoint_interval: 1.0
   preparation:
-    max_time: 0.6
+    max_time: 1.5       # s: the frictionless packings meet the settling criterion at 0.45-1.11 s; 0.6 s cut most
+                        # of them short (the packing files' `settled` record; the report's ensembles table)
     dt_factor: 1.0
     skin: 0.35
   numerics:
