@@ -22,10 +22,13 @@ Modules, one concept each (layers import downward only; ``analysis`` sits above 
 * :mod:`analysis.verdicts`   tolerances and verdicts against the paper
 * :mod:`analysis.timings`    the stages' wall and CPU times from Snakemake's benchmark files
 * :mod:`analysis.figure_style` the figures' look: colours, markers, rate classes, saving with captions
-* :mod:`analysis.figures`    the paper's Figs. 1-6 and the scaling figure
+* :mod:`analysis.figures`    the paper's Figs. 1-6, the shear planes, the scaling and the convergence figures
 * :mod:`analysis.causes`     why a claim is not reproduced: reduction, definition or physics, measured where it can be
-* :mod:`analysis.report_stats` statistics of the report's rows (agreement SE, friction shifts)
-* :mod:`analysis.report_rows` the report's claim rows: paper, ringshear ± SE, deviation, tolerance, verdict
+* :mod:`analysis.report_stats` statistics of the report's rows (differences of ensembles, friction shifts)
+* :mod:`analysis.claims` the paper's claims: the sentence each row tests, and a claim's verdict from its readings
+* :mod:`analysis.convergence` sub-windows of a run, the drift of its surface band and the stationarity test
+* :mod:`analysis.report_rows` the report's claim rows: reading, paper, ringshear ± SE, deviation, tolerance, verdict
+* :mod:`analysis.report_sections` the report's claim counts, convergence, particle number and per-height tables
 * :mod:`analysis.report_html` the report's Markdown as a standalone HTML page (markdown-it-py)
 * :mod:`analysis.report`     the reproduction report, claim by claim, assembled
 * :mod:`analysis.rebuild`    a committed report rebuilt from its data/ (no simulation)

@@ -17,6 +17,13 @@ Rejections, in order: fewer than 5 finite points (4 parameters + 1 dof);
 flat profile (max − min < ``flat_threshold``: no band); no convergence;
 non-finite covariance; a parameter at its bound; R_c outside the data;
 band touching the inner wall, R_c − 2W < R_i.
+
+Sub-windows (:mod:`analysis.convergence`): the surface profile of each sub-window of the fields
+(``v_phi_surface_t``) is fitted the same way (``surface_<p>_t``, ``surface_usable_t``, dim window, with the
+fields' ``window_*``), and the drift of R_c and W over the usable sub-windows inside the averaging window
+gives ``surface_R_c_drift``, ``surface_W_drift`` (m, with ``_se``) and the verdict ``stationary``
+(``STATIONARITY_DEFINITION``). Fields without sub-windows (older files) give no dim window and
+``stationary = -1`` with ``stationarity_reason`` saying so.
 """
 from __future__ import annotations
 
@@ -33,6 +40,7 @@ from scipy.special import erf
 
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
+from .convergence import STATIONARITY_DEFINITION, drift_fit, stationarity_verdict
 from .files import open_output
 from .settings import defaults
 from .schema import BAND_PARAMS, annotate
@@ -170,6 +178,7 @@ def fit_bands(fields, *, flat_threshold: float = FLAT_THRESHOLD, sigma_floor: fl
         data[name] = (("z",), arr)
         value = getattr(surface, name)
         data["surface_" + name] = ((), np.int8(value) if isinstance(value, bool) else value)
+    data.update(_sub_window_fits(ds, omega_o, R_i, flat_threshold, sigma_floor))
     h = ds["surface_height"].values
     data["surface_height_median"] = ((), float(np.nanmedian(h)) if np.any(np.isfinite(h)) else math.nan)
     out = xr.Dataset(data, coords={"z": ds["z"].values})
@@ -179,12 +188,61 @@ def fit_bands(fields, *, flat_threshold: float = FLAT_THRESHOLD, sigma_floor: fl
     out.attrs.update(fit_function="v_phi/(r Omega_o) = A + B erf((r - R_c)/W), eq. (2)",
                      fit_method="scipy.optimize.curve_fit, trf, bounded, weighted by v_phi_se/(r Omega_o) "
                                 f"floored at {sigma_floor}, absolute_sigma",
-                     flat_threshold=flat_threshold, sigma_floor=sigma_floor)
+                     flat_threshold=flat_threshold, sigma_floor=sigma_floor,
+                     stationarity_definition=STATIONARITY_DEFINITION)
+    if "sub_window_definition" in ds.attrs:
+        out.attrs["sub_window_definition"] = ds.attrs["sub_window_definition"]
     if "scene" in ds.attrs:
         scene = json.loads(ds.attrs["scene"])
         out.attrs["fill_height"] = float(scene.get("filling", {}).get("fill_height", math.nan))
         out.attrs["mu"] = float(scene.get("material", {}).get("mu", math.nan))
     return out
+
+
+#: the fields' variables on dim window that the bands file copies
+WINDOW_VARIABLES = ("window_t0", "window_t1", "window_time", "window_snapshots", "window_in_average")
+
+
+def _sub_window_fits(ds: xr.Dataset, omega_o: float, R_i: float, flat_threshold: float,
+                     sigma_floor: float) -> dict:
+    """Data entries of the surface fits per sub-window of the fields ``ds`` and of the stationarity test;
+    fields without sub-windows: the drift entries only (NaN) and stationary = -1 with the reason."""
+    data = {}
+    if "v_phi_surface_t" not in ds:
+        why = ("no sub-window of the fields holds 2 snapshots" if "sub_window_definition" in ds.attrs else
+               "the fields file has no sub-windows (written before the time-resolved surface profile)")
+        for q in ("R_c", "W"):
+            data[f"surface_{q}_drift"] = ((), math.nan)
+            data[f"surface_{q}_drift_se"] = ((), math.nan)
+        data["stationary"] = ((), np.int8(-1))
+        data["stationarity_reason"] = ((), why + "; no stationarity test")
+        return data
+    r = ds["r"].values
+    v, v_se = ds["v_phi_surface_t"].values, ds["v_phi_surface_t_se"].values
+    fits = [_fit_fields_profile(r, v[w], v_se[w], omega_o, R_i, flat_threshold, sigma_floor)
+            for w in range(ds.sizes["window"])]
+    for p in BAND_PARAMS:
+        data[f"surface_{p}_t"] = (("window",), np.array([getattr(f, p) for f in fits], dtype=float))
+        data[f"surface_{p}_t_se"] = (("window",), np.array([getattr(f, p + "_se") for f in fits], dtype=float))
+    usable = np.array([f.usable for f in fits], dtype=bool)
+    data["surface_usable_t"] = (("window",), usable.astype(np.int8))
+    data["surface_reason_t"] = (("window",), np.array([f.reason for f in fits], dtype=str))
+    for name in WINDOW_VARIABLES:
+        data[name] = (("window",), ds[name].values)
+    inside = ds["window_in_average"].values.astype(bool)
+    use = inside & usable
+    span = (float(ds["window_t1"].values[inside].max() - ds["window_t0"].values[inside].min()) if inside.any()
+            else math.nan)   # t_end - t_start, as the sub-windows inside the window cover it
+    t = ds["window_time"].values[use]
+    drifts = {q: drift_fit(t, data[f"surface_{q}_t"][1][use], data[f"surface_{q}_t_se"][1][use], span)
+              for q in ("R_c", "W")}
+    for q, f in drifts.items():
+        data[f"surface_{q}_drift"] = ((), f.drift)
+        data[f"surface_{q}_drift_se"] = ((), f.drift_se)
+    stationary, reason = stationarity_verdict(drifts)
+    data["stationary"] = ((), np.int8(stationary))
+    data["stationarity_reason"] = ((), reason)
+    return data
 
 
 def compute_bands(fields_path, out_path, *, flat_threshold: float = FLAT_THRESHOLD, sigma_floor: float = SIGMA_FLOOR,

@@ -46,17 +46,23 @@ class Cause(NamedTuple):
 STUDY_QUANTITY = {
     "mu_eff": ("mu_eff", lambda c: 1.0),
     "tau_over_p": ("mu_eff", lambda c: 1.0),
-    # psi = arcsin(mu) in degrees: d psi / d mu = (180/pi) / cos(psi)
-    "psi": ("mu_eff", lambda c: 180.0 / math.pi / math.cos(math.radians(c.get("value", math.nan)))),
+    "tau_over_p_high_rate": ("mu_eff", lambda c: 1.0),
     "nu": ("nu", lambda c: 1.0),
     "C": ("C", lambda c: 1.0),
     # a = (R_s − R_c)/R_s / (H/R_s)^(5/2): dR_c moves a by −dR_c / (R_s (H/R_s)^(5/2)) at the reference H
     "prefactor": ("R_c", lambda c: 1.0 / (c["R_s"] * (c["H"] / c["R_s"]) ** 2.5) if c.get("H") else math.nan),
+    "prefactor_law": ("R_c", lambda c: 1.0 / (c["R_s"] * (c["H"] / c["R_s"]) ** 2.5) if c.get("H") else math.nan),
     "narrower": ("W", lambda c: math.sqrt(2.0)),   # a difference of two runs: twice the variance
     "inward": ("R_c", lambda c: math.sqrt(2.0)),
 }
 
 #: the cause of a row that the run's measured reductions do not explain (or that the study cannot measure)
+_SCATTER = Cause("physics", False, "the effect is smaller than the scatter between seeds at this scale")
+_NOISE = Cause("reduction", False, "noise per cell: a 2.5 mm toroidal bin of this run's wedge holds wedge/90° of the "
+               "paper's particles, averaged over fewer snapshots than the paper's 40–60, and a statistic over cells "
+               "(a range, a median angle, a rank correlation) carries each cell's scatter")
+_RATE_RHEOLOGY = Cause("physics", False, "the stress ratio of a μ(I) rheology grows with the inertial number; the band "
+                       "here is at I of order 1e-2, the paper's at about 1e-3")
 TABLE = {
     "nu": Cause("reduction", False, "noise per cell: the range of cell values widens with each cell's scatter; a "
                 "2.5 mm toroidal bin of this run's wedge holds wedge/90° of the paper's particles, averaged over "
@@ -68,38 +74,53 @@ TABLE = {
                 "= 0.75 mm, 8.3 above 1.25 mm); the fabric weights each particle by its volume, and the size "
                 "weighting alone gives ⟨a³C⟩/(⟨a³⟩⟨C⟩) = 1.28 for this size distribution (../shared/PHYSICS.md). "
                 "The paper's 1.1 may count C without rattlers or without the size weighting"),
-    "gamma_dot_c": Cause("definition", False, "ringshear fits the onset of the |τ|/p plateau (definition above); "
-                         "the paper reads γ̇_c off its Fig. 5"),
-    "tau_over_p": Cause("physics", False, "the stress ratio of a μ(I) rheology grows with the inertial number; "
-                        "the band here is at I of order 1e-2, the paper's at about 1e-3"),
-    "psi": Cause("physics", False, "as |τ|/p: ψ = arcsin(|τ|/p)"),
-    "mu_eff": Cause("physics", False, "as |τ|/p: the fit of |τ| against p over the band's cells"),
-    "viscosity": Cause("physics", False, "the paper's ∝ I^-1 is the rate-independent limit (|τ|/p constant); a "
-                       "μ(I) that grows with I makes the exponent less negative than −1"),
-    "viscosity_1var": Cause("definition", True, "the one-variable slope is confounded by p: ln I and ln p are "
-                            "anti-correlated across the band's cells (the correlation is in the joint row); the "
-                            "exponent at fixed p (the joint fit) is the number comparable with the paper's"),
-    "viscosity_p": Cause("physics", False, "the pressure dependence at fixed I; the paper states ∝ p without a fit"),
+    "gamma_dot_c": Cause("definition", False, "ringshear finds the onset of the |τ|/p plateau by a criterion (its "
+                         "range is in the row); the paper reads γ̇_c off its Fig. 5, and calls it possibly \"an "
+                         "artefact due to the statistical fluctuations\""),
+    "tau_over_p": _RATE_RHEOLOGY,
+    "mu_eff": _RATE_RHEOLOGY,
+    "tau_over_p_high_rate": _RATE_RHEOLOGY,
+    "tau_peak_p": _NOISE,
+    "tau_I_vs_p": Cause("reduction", False, "the rate: at f_o = 0.05 s-1 the band spans a wider range of I, over which "
+                        "a μ(I) rheology makes |τ|/p vary with I"),
+    "viscosity": Cause("physics", False, "by eq. (6) the exponent of I at fixed p is −1 + ∂ln(|τ|/p)/∂ln I: a "
+                       "μ(I) that grows with I makes it less negative than −1"),
+    "viscosity_1var": Cause("definition", True, "the slope over all band cells mixes the variation with I and with "
+                            "p, which are anti-correlated across the band's cells (the correlation is in the joint "
+                            "row)"),
+    "viscosity_columns": Cause("definition", False, "along a column of cells p and γ̇ change together (p with depth, "
+                               "γ̇ across the band), so the slope is that of both"),
+    "viscosity_p": Cause("definition", False, "the one-variable slope against p absorbs the variation with I"),
+    "viscosity_p_joint": Cause("physics", True, "by eq. (6) the exponent of p at fixed I is ½ + ∂ln(|τ|/p)/∂ln p: "
+                               "1 needs |τ|/p to grow as p^(1/2), which it does not (the |τ|/p rows)"),
     "A": Cause("definition", False, "the paper fits A and B of eq. (2) free; ringshear fits them to the "
                "seed's angular velocity profile at the surface, in 2.5 mm bins"),
     "B": Cause("definition", False, "as A"),
-    "AB": Cause("definition", False, "as A, and the median runs over the heights of the fit's usable layers"),
-    "H": Cause("reduction", True, "the fill height is set by the particle count of the configuration (its "
-               "configured H), not measured physics: the paper's 0.037 / 0.039 m is its N = 34518 in a "
-               "quarter ring"),
-    "beta": Cause("physics", False, "the band's centre shifts with H differently from the experiment's law in "
-                  "this geometry, or the band has not reached its steady position within the window"),
+    "beta_free": Cause("physics", False, "the band's centre shifts with H differently from the experiment's law in "
+                       "this geometry, or the band has not reached its steady position within the window"),
     "alpha": Cause("definition", False, "the paper calls the width \"almost linear\" in H without a fit; the "
                    "experiment finds W ∝ H^(2/3) (Fenistein et al. 2004), the tolerance is around 1"),
-    "prefactor": Cause("physics", False, "the band's centre follows the 5/2 law with another prefactor in "
-                       "this geometry, or has not reached its steady position within the window"),
-    "agreement": Cause("definition", True, "the paper's figure is its mean relative deviation over 9 heights "
-                       "with one run each; here over the heights whose shift the seeds resolve (named in the "
-                       "row), so the shallow heights, whose expected shift is below the seed scatter, are left out"),
-    "narrower": Cause("physics", False, "the friction effect on the width is smaller than the scatter at this "
-                      "scale"),
-    "inward": Cause("physics", False, "the friction effect on the centre is smaller than the scatter at this "
-                    "scale"),
+    "prefactor": Cause("physics", False, "the band's centre follows the 5/2 law with another prefactor in this "
+                       "geometry, or has not reached its steady position within the window (see the convergence)"),
+    "prefactor_offset": Cause("physics", False, "as the prefactor"),
+    "prefactor_law": Cause("physics", False, "as the prefactor: the paper itself finds 80–90 % of the law"),
+    "agreement": Cause("definition", True, "the paper's figure is its mean relative deviation over 9 heights with "
+                       "one run each; here over the heights whose expected shift exceeds a bin (named in the row)"),
+    "narrower": _SCATTER, "inward": _SCATTER, "inward_prefactor": _SCATTER, "taller": _SCATTER,
+    "A_friction": _SCATTER, "B_friction": _SCATTER, "g2_friction": _SCATTER,
+    "nu_friction": _SCATTER, "C_friction": _SCATTER, "trF_friction": _SCATTER,
+    "nu_dz": _NOISE, "C_dz": _NOISE, "trF_dz": _NOISE, "nu_band": _NOISE, "C_band": _NOISE, "trF_band": _NOISE,
+    "p_dz": _NOISE, "p_trF": _NOISE, "surface_dip": _NOISE, "stress_angle_rate": _NOISE,
+    "shift_deep": Cause("physics", False, "the band's centre line R_c(z) bends inward in the upper half in this "
+                        "geometry, or has not reached its steady shape within the window"),
+    "tilt_centre": Cause("definition", False, "θ is computed from the smoothed gradient of ω on 2.5 mm cells, the "
+                         "centre line from the erf fits per height: both carry the cells' resolution"),
+    "tilt_horizontal": Cause("physics", False, "the shear planes are (nearly) vertical or horizontal in the band"),
+    "spin": Cause("physics", False, "a particle's mean spin follows half the local vorticity, which lies in the "
+                  "shear plane (normal to both the flow and γ̂), not along γ̂"),
+    "spin_rel": Cause("physics", False, "as the spin: with the local rotation removed, half the vorticity of the "
+                      "shear is normal to γ̂"),
+    "stress_angle": _NOISE,
 }
 
 
@@ -176,8 +197,8 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
 
 
 def cause_lines(findings: list[Finding], models: dict | None, settings: dict | None) -> list[str]:
-    """The report's section of causes, one line per finding that does not agree."""
-    todo = [f for f in findings if f.verdict not in ("agrees",)]
+    """The report's section of causes, one line per finding that was measured and does not agree."""
+    todo = [f for f in findings if f.verdict not in ("agrees", "not measured")]
     if not todo:
         return []
     out = ["## Why the claims that are not reproduced are not",

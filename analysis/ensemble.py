@@ -12,11 +12,16 @@ report use (``ENSEMBLE_SCALARS`` and the profiles ``ENSEMBLE_PROFILES`` of
   NaN for n < 2), ``<q>_n`` and ``<q>_run_se`` (mean within-run SE),
 
 over the seeds whose value is valid (finite; band parameters only from usable
-fits). The rows of the file kind ``ensemble`` (simcore.ncio's one table) are
-generated in ``analysis.schema`` from those three tables and the statistics kept of each. The
+fits). The per-run values are ``seed_quantities``: the band measures over the one band
+selection ``analysis.paper_measures.in_band`` (interior cells above the threshold) and the
+paper's further claims from the groups of ``analysis.paper_measures`` (defined in its
+``MEASURE_DEFINITIONS``; carried quantities of the bands file NaN where it has none). The
+rows of the file kind ``ensemble`` (simcore.ncio's one table) are generated in
+``analysis.schema`` from those three tables and the statistics kept of each. The
 fields the figures read (``ENSEMBLE_FIELDS``) are averaged cell by cell:
 ``field_<f>_mean``, ``field_<f>_se`` (across seeds), ``field_<f>_n``,
-``field_<f>_run_se``, on the union of the seeds' (r, z) grids.
+``field_<f>_run_se``, on the union of the seeds' (r, z) grids; a seed without a field (spin
+without rotation) gives NaN there.
 ``fields_view`` / ``bands_view`` turn an ensemble back into a fields-like and
 a bands-like dataset (means, with the across-seed SE as ``_se``, the
 within-run one where n = 1), so that the per-run measures and figures apply to
@@ -39,10 +44,13 @@ import xarray as xr
 
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
+from .convergence import convergence_arrays
 from .files import mu_of, open_output, scene_of
 from .paper_measures import (
-    band_friction, band_shape, measured_height, mobile_count, paper_window_stats, plateau_onset, viscosity_exponent,
-    viscosity_joint, viscosity_pressure_exponent,
+    PLATEAU_DEVIATION, band_friction, band_shape, carried_from_bands, depth_measures, measured_height, mobile_count,
+    onset_measures, paper_window_stats, plateau_onsets, spin_measures, stress_measures, structure_measures,
+    tilt_measures, unmasked_measures, viscosity_column_measures, viscosity_exponent, viscosity_joint,
+    viscosity_pressure_exponent,
 )
 from .schema import ENSEMBLE_FIELDS, ENSEMBLE_SCALARS, FIELDS, annotate
 
@@ -118,7 +126,11 @@ def _seed_of(ds: xr.Dataset | None) -> int | None:
 
 
 def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, tuple[float, float]]:
-    """Every quantity of ENSEMBLE_SCALARS of one run: name -> (value, within-run SE)."""
+    """Every quantity of ENSEMBLE_SCALARS of one run: name -> (value, within-run SE; NaN where none).
+
+    Band parameters from usable fits only; the band measures over ``analysis.paper_measures.in_band`` (the interior
+    cells above the threshold); the paper's further claims from the groups of ``analysis.paper_measures`` (their
+    definitions in its MEASURE_DEFINITIONS). Without fields, only the bands' quantities are finite."""
     out = {name: (NAN, NAN) for name in ENSEMBLE_SCALARS}
     usable = bool(int(bands.get("surface_usable", 0)))
     for p in ("R_c", "W", "A", "B"):
@@ -128,6 +140,8 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
     bs = band_shape(bands)
     out["A_median_z"], out["B_median_z"] = (bs.A_median_z, NAN), (bs.B_median_z, NAN)
     out["H_measured"] = measured_height(fields, bands)
+    out.update(carried_from_bands(bands))
+    out.update(depth_measures(fields, bands))
     if fields is None:
         return out
     ws = paper_window_stats(fields)
@@ -136,7 +150,8 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
     bf = band_friction(fields)
     out.update(tau_over_p=(bf.tau_over_p, bf.tau_over_p_se), psi_deg=(bf.psi_deg, bf.psi_deg_se),
                mu_eff=(bf.mu_eff, bf.mu_eff_se), band_cells=(bf.n_cells, NAN))
-    po = plateau_onset(fields)
+    onsets = plateau_onsets(fields)
+    po = onsets[PLATEAU_DEVIATION]
     ln_g = math.log(po.gamma_dot_c_paper) if po.gamma_dot_c_paper > 0 else NAN
     out.update(gamma_dot_c=(po.gamma_dot_c, po.gamma_dot_c * po.se_log),
                gamma_dot_c_paper=(po.gamma_dot_c_paper, po.gamma_dot_c_paper * po.se_log),
@@ -150,6 +165,13 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
                viscosity_I_exponent_joint=(vj.I_exponent, vj.I_exponent_se),
                viscosity_p_exponent_joint=(vj.p_exponent, vj.p_exponent_se),
                viscosity_corr_logI_logp=(vj.corr_logI_logp, NAN), viscosity_cells=(vj.n_cells, NAN))
+    out.update(unmasked_measures(fields))
+    out.update(onset_measures(onsets))
+    out.update(viscosity_column_measures(fields))
+    out.update(tilt_measures(fields, bands))
+    out.update(spin_measures(fields))
+    out.update(structure_measures(fields))
+    out.update(stress_measures(fields))
     n_mob = mobile_count(fields)
     out["n_mobile"] = (float(n_mob) if n_mob is not None else NAN, NAN)
     settled = int(fields.attrs.get("packing_settled", -1))  # -1: a run from before the record was kept
@@ -234,6 +256,7 @@ def ensemble_dataset(bands, fields) -> xr.Dataset:
             st = seed_statistics(grid[f], grid[f + "_se"])
             for key in ("mean", "se", "n", "run_se"):
                 data[f"field_{f}_{key}"] = (dims, st[key])
+    data.update(convergence_arrays(bands, seeds))   # the surface band per sub-window of every seed
     data["n_seeds"] = ((), np.int32(len(seeds)))
     out = xr.Dataset(data, coords=coords)
     annotate(out, "ensemble")

@@ -40,6 +40,17 @@ the gauss kernel ignores the weighting):
 Standard errors ``<name>_se``: block jackknife over ``n_blocks`` contiguous
 time blocks (leave one block out, recompute every field from the sums), so
 derived fields (γ̇, I, surface) get errors through the same pipeline.
+
+Time-resolved surface (dim ``window``, :mod:`analysis.convergence`): the window is split into
+``FieldSettings.sub_windows`` equal sub-windows and sub-windows of that length are tiled back from
+t_start towards t = 0 (``SUB_WINDOW_DEFINITION``: ``window_t0``, ``window_t1``, ``window_time``,
+``window_snapshots``, ``window_in_average``). Per sub-window ``v_phi_surface_t`` and ``omega_surface_t``
+(window, r) follow the rule of ``v_phi_surface`` applied to that sub-window's average, from five cheap
+sums per snapshot and cell (count, mass, volume, m v_phi, m v_phi/r; no contacts, no stresses: the
+snapshots before t_start cost one kernel evaluation each), on the window's grid (a particle above it is
+lost, a column whose surface lies above it is NaN); ``_se`` by a delete-one jackknife over the
+sub-window's snapshots. The sub-windows inside the window reuse its sums, so the window's own variables
+are those of a file without sub-windows.
 """
 from __future__ import annotations
 
@@ -55,8 +66,9 @@ from simcore.ncio import provenance_attrs, write_dataset_atomic
 from simcore.spheres import sphere_volume
 
 from . import continuum as law
+from .convergence import SUB_WINDOW_DEFINITION, tile_sub_windows
 from .files import open_output
-from .settings import FIELD_SETTING_KEYS, check, defaults
+from .settings import FIELD_SECTION_KEYS, FIELD_SETTING_KEYS, check, defaults
 from .cg import (Grid, cylindrical_sym6, cylindrical_tens9,
                  cylindrical_vectors, line_sums, make_grid, make_kernel)
 from .contacts import ContactGeometry, rebuild_contacts
@@ -88,6 +100,7 @@ WEIGHTING_DEFINITION = {
     "none": "gauss: Gaussian kernel of the particle centres; the weighting setting does not apply",
 }
 UNMASKED = ("n_particles", "rho", "nu")  # extensive densities stay defined (0) in empty cells: mass is conserved
+SUB_WINDOW_SE_METHOD = "delete-one jackknife over the snapshots of the sub-window"
 
 
 def in_window(times: np.ndarray, t_start: float, t_end: float) -> np.ndarray:
@@ -99,15 +112,17 @@ def in_window(times: np.ndarray, t_start: float, t_end: float) -> np.ndarray:
 
 
 _DEFAULT = {key: defaults()[key] for key in FIELD_SETTING_KEYS}
+_DEFAULT.update({name: defaults(section)[key] for name, (section, key) in FIELD_SECTION_KEYS.items()})
 
 
 @dataclass(frozen=True)
 class FieldSettings:
     """What to average and how. Lengths in m, times in s.
 
-    The keys of the analysis settings (``FIELD_SETTING_KEYS``) take their defaults and allowed ranges
-    from their schema (:mod:`analysis.settings`): the averaging window t_start .. t_end, the cells dr and
-    dz, the method and the Gaussian width, the stress integration and the weighting. The rest are the
+    The keys of the analysis settings (``FIELD_SETTING_KEYS``, ``FIELD_SECTION_KEYS``) take their defaults
+    and allowed ranges from their schema (:mod:`analysis.settings`): the averaging window t_start .. t_end,
+    the cells dr and dz, the method and the Gaussian width, the stress integration, the weighting and the
+    number of sub-windows of the time-resolved surface (``convergence.sub_windows``). The rest are the
     averaging's own knobs.
     """
 
@@ -126,6 +141,7 @@ class FieldSettings:
     #                                                           centres) or 'line' (along the branch vectors)
     line_points: int = _DEFAULT["line_points"]  # midpoint-rule points per branch vector ('line')
     weighting: str = _DEFAULT["weighting"]      # bins: 'volume' (fraction of each sphere per cell, eq. 1) or 'centre'
+    sub_windows: int = _DEFAULT["sub_windows"]  # equal sub-windows of the window (time-resolved surface profile)
 
     @classmethod
     def whole_file(cls, **settings) -> "FieldSettings":
@@ -134,6 +150,8 @@ class FieldSettings:
 
     def __post_init__(self):
         check({key: getattr(self, key) for key in FIELD_SETTING_KEYS}, "FieldSettings")
+        for name, (section, key) in FIELD_SECTION_KEYS.items():
+            check({key: getattr(self, name)}, "FieldSettings", section)
         for key in ("dr", "dz", "kernel_width", "t_start"):
             if not math.isfinite(getattr(self, key)):
                 raise ValueError(f"FieldSettings: {key} = {getattr(self, key)!r}: allowed: a finite number")
@@ -204,6 +222,12 @@ class ContinuumFields:
     @property
     def times(self) -> np.ndarray:
         return self._need()["times"]
+
+    @property
+    def sub_windows(self) -> dict | None:
+        """The time-resolved surface: arrays by variable name (dim window first; see the module docstring),
+        None when no sub-window holds 2 snapshots."""
+        return self._need()["windows"]
 
     # --- computation -------------------------------------------------------------------
     def compute(self, data) -> "ContinuumFields":
@@ -285,12 +309,20 @@ class ContinuumFields:
         consts = {"d0": 2.0 * float(radius.mean()), "density": float(mat["density"])}
         values, mask = _derive(sums.mean(axis=0), grid, layout, consts, st)
         se = _jackknife(sums, grid, layout, consts, st)
+        tiles = tile_sub_windows(times_all, st.t_start, st.t_end, st.sub_windows)
+        cheap = {int(t): sums[j][:, _cheap_columns(layout)] for j, t in enumerate(sel)}
+        for t in sorted({int(i) for m in tiles.members for i in m} - set(cheap)):
+            snap = ds.isel(time=t)
+            cheap[t] = _cheap_sums(np.asarray(snap["position"].values, dtype=float)[mobile],
+                                   np.asarray(snap["velocity"].values, dtype=float)[mobile], mass, vol_p, radius,
+                                   weights_fn)
+        windows = _window_surfaces(tiles, cheap, grid, st.min_particles) if tiles.n else None
         self._result = {
             "grid": grid, "values": values, "se": se, "mask": mask, "times": times_all[sel],
             "mass_total": float(mass.sum()), "consts": consts, "scene_json": ds.attrs["scene"],
             "packing": {k: v for k, v in ds.attrs.items() if k.startswith("packing_")},
             "geom": geom, "omega_o": 2.0 * math.pi * float(scene["shear"]["f_o"]),
-            "line_stats": line_stats if line else None,
+            "line_stats": line_stats if line else None, "windows": windows, "window_length": tiles.length,
         }
         return self
 
@@ -304,6 +336,8 @@ class ContinuumFields:
             data[name] = (dims, arr)
             data[name + "_se"] = (dims, res["se"][name])
         data["mask"] = (("r", "z"), res["mask"].astype(np.int8))
+        for name, arr in (res["windows"] or {}).items():
+            data[name] = (("window", "r") if arr.ndim == 2 else ("window",), arr)
         ds = xr.Dataset(data, coords={"r": grid.r, "z": grid.z})
         annotate(ds, "fields")   # units and long_name of every variable, r and z too, from the schema table
         ds["mask"].attrs.update(MASK_ATTRS)
@@ -333,6 +367,9 @@ class ContinuumFields:
             "coordination": "C counts contacts with particles (mobile and glued); C_walls adds smooth-wall contacts",
             "surface_definition": SURFACE_DEFINITION,
             "standard_error_method": "block jackknife over contiguous time blocks of snapshots",
+            "sub_windows": st.sub_windows, "sub_window_length": res["window_length"],
+            "sub_window_definition": SUB_WINDOW_DEFINITION,
+            "sub_window_standard_error_method": SUB_WINDOW_SE_METHOD,
             "scene": res["scene_json"],
         })
         if res["line_stats"] is not None:
@@ -395,13 +432,68 @@ def _derive(mean_sums: np.ndarray, grid: Grid, layout: dict, consts: dict, st: F
     for name in out:
         arr = np.where(np.isfinite(out[name]), out[name], np.nan)
         out[name] = arr if name in UNMASKED else np.where(few, np.nan, arr)
-    height, top = law.free_surface(out["nu"], grid.z)
-    idx = np.arange(nr)
-    ok = top >= 0
-    out["surface_height"] = height
-    out["v_phi_surface"] = np.where(ok, out["v_phi"][idx, np.maximum(top, 0)], np.nan)
-    out["omega_surface"] = np.where(ok, out["omega"][idx, np.maximum(top, 0)], np.nan)
+    out["surface_height"], (out["v_phi_surface"], out["omega_surface"]) = _at_surface(out["nu"], grid.z,
+                                                                                    out["v_phi"], out["omega"])
     return out, mask
+
+
+def _at_surface(nu: np.ndarray, z: np.ndarray, *profiles: np.ndarray):
+    """(surface height (nr,) in m, [each (nr, nz) profile in the top-most cell with nu >= half the bulk value,
+    NaN where the column has none]): ``SURFACE_DEFINITION``, one rule for the window and its sub-windows."""
+    height, top = law.free_surface(nu, z)
+    idx, ok = np.arange(nu.shape[0]), top >= 0
+    return height, [np.where(ok, p[idx, np.maximum(top, 0)], np.nan) for p in profiles]
+
+
+def _cheap_columns(layout: dict) -> list[int]:
+    """Columns of the full per-snapshot sums that the sub-windows use: count, mass, volume, m v_phi, m v_phi/r."""
+    return [layout["n"].start, layout["m"].start, layout["vol"].start, layout["mv"].start + 1, layout["mw"].start]
+
+
+def _cheap_sums(position, velocity, mass, vol_p, radius, weights_fn) -> np.ndarray:
+    """(n_cells, 5) sums of one snapshot's mobile particles: count, mass (kg), volume (m3), m v_phi (kg m s-1),
+    m v_phi/r (kg s-1), kernel-weighted as the window's (``_cheap_columns`` of its sums)."""
+    r, phi = np.hypot(position[:, 0], position[:, 1]), np.arctan2(position[:, 1], position[:, 0])
+    v_phi = cylindrical_vectors(velocity, phi)[:, 1]
+    q = np.stack([np.ones_like(mass), mass, vol_p, mass * v_phi, mass * v_phi / np.where(r > 0, r, np.inf)],
+                 axis=1)
+    return weights_fn(r, position[:, 2], radius).T @ q
+
+
+def _surface_profiles(mean_sums: np.ndarray, grid: Grid, min_particles: float) -> tuple[np.ndarray, np.ndarray]:
+    """v_phi_surface (m s-1) and omega_surface (rad s-1), (nr,), from averaged cheap sums (n_cells, 5): the
+    values ``_derive`` gives from the same sums (few-particle cells NaN, nu unmasked)."""
+    s = mean_sums.reshape(*grid.shape, -1)
+    n, m = s[..., 0], s[..., 1]
+    few = n < min_particles
+    nu = s[..., 2] / grid.volume
+    nu = np.where(np.isfinite(nu), nu, np.nan)
+    v_phi, omega = (np.where(few | ~np.isfinite(a), np.nan, a)
+                    for a in (law.safe_ratio(s[..., 3], m), law.safe_ratio(s[..., 4], m)))
+    return tuple(_at_surface(nu, grid.z, v_phi, omega)[1])
+
+
+def _window_surfaces(tiles, cheap: dict, grid: Grid, min_particles: float) -> dict[str, np.ndarray]:
+    """The time-resolved surface of the sub-windows ``tiles`` (analysis.convergence.SubWindows) from the cheap
+    sums of their snapshots (snapshot index -> (n_cells, 5)): the window variables and the profiles with their
+    delete-one jackknife SE over each sub-window's snapshots (NaN with fewer than 2)."""
+    out = {name: np.full((tiles.n, grid.shape[0]), np.nan)
+           for name in ("v_phi_surface_t", "v_phi_surface_t_se", "omega_surface_t", "omega_surface_t_se")}
+    for w, members in enumerate(tiles.members):
+        sums = np.stack([cheap[int(i)] for i in members])
+        n = sums.shape[0]
+        value = _surface_profiles(sums.mean(axis=0), grid, min_particles)
+        total = sums.sum(axis=0)
+        reps = [_surface_profiles((total - sums[i]) / (n - 1), grid, min_particles) for i in range(n)] \
+            if n >= 2 else []
+        for k, name in enumerate(("v_phi_surface_t", "omega_surface_t")):
+            out[name][w] = value[k]
+            if reps:
+                stack = np.stack([rep[k] for rep in reps])
+                out[name + "_se"][w] = np.sqrt((n - 1) / n * np.sum((stack - stack.mean(axis=0)) ** 2, axis=0))
+    out.update(window_t0=tiles.t0, window_t1=tiles.t1, window_time=tiles.time, window_snapshots=tiles.n_snapshots,
+               window_in_average=tiles.in_average.astype(np.int8))
+    return out
 
 
 def _jackknife(sums: np.ndarray, grid: Grid, layout: dict, consts: dict, st: FieldSettings) -> dict:

@@ -40,6 +40,12 @@ RATE_MARKERS = ("o", "s", "^", "D", "*")
 RATE_COLORS = tuple(matplotlib.colors.to_hex(plt.cm.viridis(v)) for v in np.linspace(0.0, 0.85, len(RATE_CLASSES)))
 BELOW_CLASSES_COLOR = "0.65"   # cells below the lowest strain-rate class
 LAW_COLOR = "k"                # the paper's / the experiment's laws and reference slopes
+SHEAR_NORMAL_COLOR = "k"       # Fig. 3b: the shear-plane normal
+SPIN_COLOR = "#E69F00"         # Fig. 3b: the mean spin direction (Okabe-Ito orange, apart from the viridis classes)
+BAND_CENTRE_COLOR = "0.45"     # Fig. 3b: R_c(z) under the black normals
+FADED_ALPHA = 0.35             # Fig. 3b: the strain-rate classes as a background
+WINDOW_SHADE_COLOR = "0.88"    # Fig. 8: the averaging window
+ROLE_LINESTYLES = {"reference": "-", "deepest": "--"}   # Fig. 8: line style per height (its role)
 
 
 def subplots(nrows: int, ncols: int, height: float, width: float = PAGE_WIDTH, **kw):

@@ -37,6 +37,16 @@ PAPER = {
 }
 
 
+for _mu, _prefactor in ((0.0, 0.80), (0.4, 0.90)):
+    # "the agreement is 80 %, i.e., the simulations without friction lead to a somewhat slower shift of the
+    # shearband inwards" (and about 90 % with friction): the shift is that fraction of the experimental law's
+    PAPER[_mu]["prefactor"] = _prefactor
+#: "an increase up to p = 200 Nm-2 and a weak decrease for higher p" (text of Fig. 5), Pa
+TAU_OVER_P_PEAK_P = 200.0
+#: "the eigen-system of the stress is tilted by a few degrees from the eigen-system of the strain": 1-10 degrees
+STRESS_STRAIN_ANGLE_DEG = (1.0, 10.0)
+
+
 def paper_scale(ds) -> float:
     """Geometric scale of the run, R_o / 0.110 m (1 for the paper's cell)."""
     return float(ds.attrs.get("R_o", PAPER_R_O)) / PAPER_R_O

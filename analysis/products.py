@@ -41,9 +41,11 @@ FIGURES: dict[str, str] = {
     "fig1_snapshots": "top and front views coloured by r dphi per second (Fig. 1)",
     "fig2_fabric": "trF vs nu C and p vs trF (eq. 1, Fig. 2)",
     "fig3_strain_rate": "strain-rate maps with R_c(z) and R_c +- W (eq. 3, Fig. 3)",
+    "fig3b_shear_planes": "shear-plane normals and mean spin directions on the band cells (after eq. 3)",
     "fig4_stress": "|tau| vs p (eqs. 4-5, Fig. 4)",
     "fig5_stress_ratio": "|tau|/p vs p and I (eq. 6, Fig. 5)",
     "fig6_viscosity": "|tau|/gamma-dot vs I (Fig. 6)",
     "fig7_scaling": "surface R_c(H), W(H) against (H/R_s)^(5/2)",
+    "fig8_convergence": "surface R_c(t), W(t) per seed over sub-windows of the runs",
 }
 FIGURE_NAMES = tuple(FIGURES)

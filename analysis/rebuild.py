@@ -12,7 +12,7 @@ Contract: ``rebuild_report(report_dir)`` reads ``<report_dir>/data/``:
 - optionally ``accuracy_models.json`` (else ``reports/accuracy/data/models.json`` beside ``report_dir``'s
   parent, when present): the accuracy study's models, with which the report measures the causes;
 
-and writes ``<report_dir>/figures/`` (Figs. 2-7: PNG and caption) and ``report.md`` / ``report.html``.
+and writes ``<report_dir>/figures/`` (Figs. 2-8 and 3b: PNG and caption) and ``report.md`` / ``report.html``.
 Fig. 1 draws particles, which are not committed: its committed PNG and caption are kept and shown as
 they are, and the report says that it was not redrawn. Every file is written to a temporary name and
 moved into place, so an interrupted rebuild leaves the previous files whole.
@@ -25,7 +25,8 @@ import tempfile
 from pathlib import Path
 
 #: figures a rebuild draws (Fig. 1 needs particle snapshots, which are not committed)
-REDRAWN = ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity", "fig7_scaling")
+REDRAWN = ("fig2_fabric", "fig3_strain_rate", "fig3b_shear_planes", "fig4_stress", "fig5_stress_ratio",
+           "fig6_viscosity", "fig7_scaling", "fig8_convergence")
 SNAPSHOT_FIGURE = "fig1_snapshots"
 
 
@@ -71,7 +72,7 @@ def _copy(src: Path, dst: Path) -> None:
 
 
 def rebuild_report(report_dir, accuracy_models=None) -> dict:
-    """Rebuild ``report_dir``'s figures 2-7 and report from its ``data/`` (module docstring); returns
+    """Rebuild ``report_dir``'s figures 2-8 and 3b and report from its ``data/`` (module docstring); returns
     {"figures": [png paths], "report": md path, "html": html path}."""
     from .figures import make_figures
     from .files import open_output

@@ -27,17 +27,30 @@ from .files import fill_height_of, mu_of, open_output, scene_of
 from .number_format import fmt_number, fmt_pm
 from .paper import PAPER_MU, PAPER_N_MOBILE
 from .paper_measures import PLATEAU_ONSET_DEFINITION, VISCOSITY_JOINT_DEFINITION, reference_scenes
+
+#: eq. (6) makes the viscosity's exponents readings of |τ|/p: stated beside the rows
+VISCOSITY_IDENTITY = ("With I = γ̇ d0 √(ρ/p) (eq. 6), |τ|/γ̇ = (|τ|/p) d0 √ρ p^(1/2) I^(−1) identically, so a fit on "
+                      "ln I and ln p returns −1 + ∂ln(|τ|/p)/∂ln I and ½ + ∂ln(|τ|/p)/∂ln p: an exponent of I near −1 "
+                      "says that |τ|/p is nearly constant, and one of p near 1 needs |τ|/p to grow as p^(1/2). Every "
+                      "reading is shown; none is chosen because it agrees.")
+try:   # the stationarity test's definition (analysis.convergence), quoted by the convergence section
+    from .convergence import STATIONARITY_DEFINITION
+except ImportError:  # pragma: no cover - the module comes with the bands' sub-window fits
+    STATIONARITY_DEFINITION = ""
 from .report_html import markdown_to_html
-from .report_rows import fmt_stat, qualitative_rows, report_rows, table_lines
-from .report_stats import AGREEMENT_SE_DEFINITION, friction_shifts
-from .scaling import AGREEMENT_DEFINITION, PREFACTOR_DEFINITION
+from .report_rows import fmt_stat, friction_rows, report_rows, table_lines
+from .report_sections import (claim_count_text, convergence_lines, not_tested_lines, particle_number_lines,
+                              scaling_height_lines, unsteady_flags)
+from .report_stats import friction_shifts
+from .scaling import (AGREEMENT_ABOVE_BIN_DEFINITION, ERROR_MODEL_DEFINITION, PREFACTOR_DEFINITION,
+                      PREFACTOR_OFFSET_DEFINITION)
 from .timings import timing_lines
 from .verdicts import RESOLVE_RULE, SEEDS_ESTIMATE_LIMIT, VERDICT_RULE, reduced_scale_notes, tolerance_notes
 
 
 # ----------------------------------------------------------------------------- friction
 
-def _shift_lines(ensembles: dict, scaling: dict | None = None) -> list[str]:
+def _shift_lines(ensembles: dict) -> list[str]:
     shifts = friction_shifts(ensembles)
     if not shifts:
         return []
@@ -50,15 +63,6 @@ def _shift_lines(ensembles: dict, scaling: dict | None = None) -> list[str]:
         out.append(f"| {fmt_number(H)} | {fmt_pm(r0.mean * 1e3, r0.se * 1e3)} | {fmt_pm(r4.mean * 1e3, r4.se * 1e3)} "
                    f"| {fmt_pm(d * 1e3, se * 1e3)} | {sig} | {r0.n}, {r4.n} |")
     out.append("")
-    k0, k4 = (scaling or {}).get(0.0), (scaling or {}).get(0.4)
-    if k0 is not None and k4 is not None and "prefactor" in k0 and "prefactor" in k4:
-        a0, a4 = float(k0["prefactor"]), float(k4["prefactor"])
-        se = math.hypot(float(k0["prefactor_se"]), float(k4["prefactor_se"]))
-        sig = f", {abs(a4 - a0) / se:.1f} SE" if se > 0 else ""
-        out += ["At the same **measured** H (the 5/2-law fits use it; the frictional packing is looser, so the same "
-                f"particles fill a higher layer): a(0.4) − a(0) = {fmt_pm(a4 - a0, se)}{sig}, a > 0 of the "
-                "difference meaning a band further inward with friction. The paper compares equal particle "
-                "numbers, i.e. the rows above; this line is not a verdict.", ""]
     return out
 
 
@@ -193,7 +197,8 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     notes = reduced_scale_notes(c)
 
     models = _load_models(accuracy_models)
-    sections, all_rows, unresolved, findings = [], [], [], []
+    sections, all_rows, unresolved, findings, claim_sections = [], [], [], [], []
+    flags = unsteady_flags(ens, refs, scaling)
     for mu in sorted(set(refs) | set(scaling) | set(PAPER_MU)):
         name = refs.get(mu)
         e, s = (ens.get(name) if name else None), scaling.get(mu)
@@ -201,7 +206,8 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
         if e is None and s is None:
             sections += lines + [f"No ringshear output for μ = {mu:g}: nothing to compare.", ""]
             continue
-        rows = report_rows(mu, e, s, c, unresolved, findings)
+        rows = report_rows(mu, e, s, c, unresolved, findings, flags.get(mu))
+        claim_sections.append(rows)
         all_rows += rows
         lines += table_lines(rows) + [""]
         if s is not None and "H" in s.coords:
@@ -211,11 +217,16 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
                 lines += ["Heights excluded from the scaling fits:", ""] + [f"- {x}" for x in excl] + [""]
             lines += [f"Scaling errors: {s.attrs.get('error_source', 'n/a')}; {s.attrs.get('ci_method', '')}.", ""]
         sections += lines
-    qual = qualitative_rows({mu: ens[name] for mu, name in refs.items()}, unresolved, findings)
+    qual = friction_rows({mu: ens[name] for mu, name in refs.items()}, scaling, unresolved, findings, c,
+                         {"reference": any(f["reference"] for f in flags.values()),
+                          "scaling": any(f["scaling"] for f in flags.values())})
     if qual:
         all_rows += qual
-        sections += ["## Friction: qualitative findings", ""] + table_lines(qual) + [""]
-    sections += _shift_lines(ens, scaling)
+        claim_sections.append(qual)
+        sections += ["## Friction: μ = 0.4 against μ = 0", ""] + table_lines(qual) + [""]
+    sections += scaling_height_lines(scaling)
+    sections += convergence_lines(ens, STATIONARITY_DEFINITION)
+    sections += _shift_lines(ens)
     ref_ds = ens.get(refs.get(0.4) or next(iter(refs.values()), ""))
     sections += cause_lines(findings, models, _run_settings(ref_ds, models))
 
@@ -233,6 +244,7 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
               f"| geometry R_i, R_s, R_o / m | {geom} | 0.0147, 0.085, 0.110 |",
               f"| wedge / ° | {c.get('wedge_angle_deg', 'n/a')} | 90 |",
               f"| N mobile (reference ensembles) | {c.get('N', 'n/a')} | {PAPER_N_MOBILE} |",
+              f"| N mobile per degree of wedge | {_per_degree(c)} | {PAPER_N_MOBILE / 90:.4g} |",
               f"| seeds per (H, μ) | {n_text} | 1 |",
               f"| duration / s | {c.get('duration', 'n/a')} | > 50 |",
               f"| averaging window / s | {_averaging(ens, refs)} | larger times, typically 40–60 snapshots |",
@@ -241,6 +253,7 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     table = _ensemble_lines(ens, refs)
     if table:
         lines += ["Ensembles:", ""] + table + ["", SETTLED_NOTE, ""]
+    lines += particle_number_lines(c, refs, ens)
     if run_record:
         lines += [_run_record_line(run_record), ""]
     timing = timing_lines(benchmarks)
@@ -257,20 +270,26 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     lines += ["Window of Fig. 2: 0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m times R_o/0.110, and at least 7 mm "
               "(times R_o/0.110) below the local free surface and 10 mm from the inner cylinder (the paper's "
               "window ends 7 mm below its surface and 10 mm from its outer wall); "
-              "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)). "
+              "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)), in the "
+              "cells at least 7 mm below the local free surface, 10 mm from both cylinders and 5 mm above the bottom "
+              "(times R_o/0.110; the window's margins, `analysis.paper_measures.in_band`), the one band selection of "
+              "every band row. "
               "Within one run, the SE of cell means treats cells as independent.",
               "", f"Definition of the measured {PLATEAU_ONSET_DEFINITION}.",
-              "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}.",
+              "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}. {VISCOSITY_IDENTITY}",
               "", "Scaling: H is the measured fill height (mean over seeds of the median free-surface height).",
-              "", f"Agreement (a), prefactor (analysis/scaling.py): {PREFACTOR_DEFINITION}.",
-              "", f"Agreement (b), the paper's definition (analysis/scaling.py): {AGREEMENT_DEFINITION}; "
-              f"{AGREEMENT_SE_DEFINITION}.", "",
+              "", f"Errors of the scaling fits (analysis/scaling.py): {ERROR_MODEL_DEFINITION}.",
+              "", f"Prefactor: {PREFACTOR_DEFINITION}. With a free offset: {PREFACTOR_OFFSET_DEFINITION}.",
+              "", f"The paper's agreement: {AGREEMENT_ABOVE_BIN_DEFINITION}.", "",
               f"Verdicts ({VERDICT_RULE}); tolerances:", ""]
     lines += [f"- {t}" for t in tolerance_notes()] + [""]
     if all_rows:
-        lines += [f"Verdicts over all rows: {_verdict_counts(all_rows)}.", ""]
+        lines += [f"**{claim_count_text(claim_sections)}.** Over all rows (a claim has one or more readings, the "
+                  f"first its primary one): {_verdict_counts(all_rows)}. A claim's verdict is its primary "
+                  "reading's, or *depends on the reading* where another reading reaches the opposite verdict.", ""]
     lines += _unresolved_lines(unresolved)
     lines += sections
+    lines += not_tested_lines()
     figs = [Path(p) for p in (figure_paths or [])]
     if figs:
         lines += ["## Figures", ""]
@@ -285,6 +304,11 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     out_html = out_md.with_suffix(".html")
     out_html.write_text(markdown_to_html("\n".join(lines)))
     return out_md, out_html
+
+
+def _per_degree(c: dict) -> str:
+    N, wedge = c.get("N"), c.get("wedge_angle_deg")
+    return f"{float(N) / float(wedge):.4g}" if N is not None and wedge else "n/a"
 
 
 def _load_models(models) -> dict | None:

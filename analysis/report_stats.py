@@ -3,8 +3,7 @@
 Contract: ``stat_difference(a, b)`` is b − a of two ensembles' ``analysis.ensemble.Stat`` with its SE (the
 two SEs in quadrature: the ensembles are independent runs); ``friction_shifts(ensembles)`` gives, per
 configured fill height with both μ = 0 and μ = 0.4, the shift of the surface band centre R_c(0.4) − R_c(0)
-and its SE; ``agreement_se(scaling)`` is the SE of the paper's agreement (b) by the delta method
-(``AGREEMENT_SE_DEFINITION``). Each SE is the ensembles' ``Stat`` SE: across seeds when n >= 2, else
+and its SE (the SE of the paper's agreement is the scaling fits', ``analysis.scaling``). Each SE is the ensembles' ``Stat`` SE: across seeds when n >= 2, else
 within the run. Numbers only: the claim rows (``analysis.report_rows``) and the report's sections
 (``analysis.report``) write them.
 """
@@ -18,27 +17,11 @@ import xarray as xr
 from . import ensemble as E
 from .files import fill_height_of, mu_of
 
-AGREEMENT_SE_DEFINITION = ("SE of agreement (b): sqrt(sum over its heights of (SE of the shift / expected shift)^2) / "
-                           "n, the SE of a mean of independent heights, each |relative deviation| moving one for one "
-                           "with its shift (delta method; the SE of the shift is that of R_c, across seeds)")
 
 
 def stat_difference(a: E.Stat, b: E.Stat) -> tuple[float, float]:
     """(b − a, its SE): the means' difference, the SEs in quadrature (independent ensembles)."""
     return b.mean - a.mean, math.hypot(a.se, b.se)
-
-
-def agreement_se(scaling: xr.Dataset) -> float:
-    """The SE of agreement (b) from the per-height SEs of the shift (AGREEMENT_SE_DEFINITION); NaN where the
-    scaling has no resolved height or lacks the per-height SEs."""
-    need = ("agreement_resolved", "shift_se", "shift_law")
-    if not all(k in scaling for k in need):
-        return math.nan
-    use = scaling["agreement_resolved"].values.astype(bool)
-    if not use.any():
-        return math.nan
-    rel = scaling["shift_se"].values[use] / scaling["shift_law"].values[use]
-    return float(np.sqrt(np.sum(rel ** 2)) / use.sum())
 
 
 def _by_height(ensembles: dict) -> dict[float, dict[float, xr.Dataset]]:
@@ -60,4 +43,4 @@ def friction_shifts(ensembles: dict) -> list[tuple[float, E.Stat, E.Stat, float,
     return out
 
 
-__all__ = ["AGREEMENT_SE_DEFINITION", "agreement_se", "friction_shifts", "stat_difference"]
+__all__ = ["friction_shifts", "stat_difference"]

@@ -96,6 +96,31 @@ _field_vars += [
     _field("omega_surface", "rad s-1", "omega in the top-most cell with nu >= half the bulk value", dims=("r",)),
 ]
 
+#: the time-resolved surface (analysis.fields, analysis.convergence): per sub-window of the averaging window and
+#: of the same length before it
+_WINDOW = ("window",)
+
+
+def _sub_window_profile(name: str, units: str, what: str) -> list[Var]:
+    """The row of a per-sub-window surface profile (window, r) and of its delete-one jackknife SE."""
+    long_name = f"per sub-window: {what} in the top-most cell with nu >= half the bulk value of the sub-window"
+    return [Var(name, _WINDOW + ("r",), "f8", units, long_name),
+            Var(name + "_se", _WINDOW + ("r",), "f8", units, "standard error (delete-one jackknife over the "
+                "snapshots of the sub-window) of " + long_name)]
+
+
+_SUB_WINDOW_ROWS = [
+    Var("window_t0", _WINDOW, "f8", "s", "start of the sub-window (shear time); the averaging window split into "
+        "equal sub-windows, tiled back towards t = 0 (see attribute sub_window_definition)"),
+    Var("window_t1", _WINDOW, "f8", "s", "end of the sub-window (shear time)"),
+    Var("window_time", _WINDOW, "f8", "s", "mean time of the snapshots of the sub-window"),
+    Var("window_snapshots", _WINDOW, "i4", "1", "number of snapshots in the sub-window"),
+    Var("window_in_average", _WINDOW, "i1", "1", "1 if the sub-window lies inside the averaging window "
+        "[t_start, t_end], 0 if before it"),
+    *_sub_window_profile("v_phi_surface_t", "m s-1", "v_phi"),
+    *_sub_window_profile("omega_surface_t", "rad s-1", "omega"),
+]
+
 FIELDS = register(FileKind(
     "fields", "coarse-grained continuum fields on the (r, z) grid, averaged over the window; each field "
     "with its block-jackknife standard error", "results/{scene}/fields.nc", "analysis.fields.compute_fields",
@@ -103,7 +128,8 @@ FIELDS = register(FileKind(
      Var("z", ("z",), "f8", "m", "height above the bottom (cell centre)"),
      _field("volume", "m3", "volume of the toroidal cell inside the wedge, Theta (r_hi^2 - r_lo^2)/2 dz"),
      *with_se(*_field_vars),
-     Var("mask", RZ, "i1", "1", "bit flags of undefined values (see flag_masks / flag_meanings)"))))
+     Var("mask", RZ, "i1", "1", "bit flags of undefined values (see flag_masks / flag_meanings)"),
+     *_SUB_WINDOW_ROWS)))
 
 MASK_FEW_PARTICLES, MASK_P_NONPOSITIVE, MASK_ZERO_STRAIN_RATE, MASK_P_FULL_NONPOSITIVE = 1, 2, 4, 8
 MASK_ATTRS = {
@@ -138,13 +164,39 @@ def _band_vars(prefix: str, dims: tuple) -> list[Var]:
         [r for r in rows if r.name not in params]
 
 
+#: the surface fit per sub-window (dim window, analysis.convergence) and the stationarity test over them
+_BAND_WINDOW_ROWS = [
+    *(Var(f"surface_{p}_t{se}", _WINDOW, "f8", units, SURFACE_PHRASE + "per sub-window, "
+          + ("fit standard error of the " if se else "") + long)
+      for p, units, long in (("A", "1", "offset A of eq. (2)"), ("B", "1", "amplitude B of eq. (2)"),
+                             ("R_c", "m", "shear-band centre R_c of eq. (2)"),
+                             ("W", "m", "shear-band width W of eq. (2)"))
+      for se in ("", "_se")),
+    Var("surface_usable_t", _WINDOW, "i1", "1", SURFACE_PHRASE + "per sub-window, 1 if the erf fit converged and "
+        "was not rejected"),
+    Var("surface_reason_t", _WINDOW, "U", "1", SURFACE_PHRASE + "per sub-window, why the erf fit failed or was "
+        "rejected; empty if usable"),
+    *(row for row in _SUB_WINDOW_ROWS if row.name.startswith("window_")),
+    Var("surface_R_c_drift", (), "f8", "m", SURFACE_PHRASE + "drift of R_c over the averaging window: slope of R_c "
+        "on time over the usable sub-windows inside it x (t_end - t_start) (see attribute stationarity_definition)"),
+    Var("surface_R_c_drift_se", (), "f8", "m", "standard error of surface_R_c_drift: the slope's from the weighted "
+        "fit, times the Birge ratio sqrt(chi2_red) where chi2_red > 1"),
+    Var("surface_W_drift", (), "f8", "m", SURFACE_PHRASE + "drift of W over the averaging window, as "
+        "surface_R_c_drift"),
+    Var("surface_W_drift_se", (), "f8", "m", "standard error of surface_W_drift, as surface_R_c_drift_se"),
+    Var("stationary", (), "i1", "1", SURFACE_PHRASE + "1 if |drift| <= t SE (Student t, n - 2 dof, 95 %) for both R_c and W, 0 if not, -1 if "
+        "untested (fewer than 3 usable sub-windows inside the averaging window)"),
+    Var("stationarity_reason", (), "U", "1", "why the band is not stationary or untested; empty if stationary"),
+]
+
 BANDS = register(FileKind(
     "bands", "erf fits of eq. (2) to v_phi/(r Omega_o) per height z and at the free surface",
     "results/{scene}/bands.nc", "analysis.bands.compute_bands",
     (Var("z", ("z",), "f8", "m", "height above the bottom (field cell centre)"),
      *_band_vars("", ("z",)), *_band_vars("surface_", ()),
      Var("surface_height_median", (), "f8", "m", SURFACE_PHRASE + "median over r of the free-surface height of "
-         "the fields"))))
+         "the fields"),
+     *_BAND_WINDOW_ROWS)))
 
 # ----------------------------------------------------------------------------- scaling
 
@@ -162,9 +214,11 @@ SCALING = register(FileKind(
     "results/scaling/{group}.nc", "analysis.scaling.compute_scaling",
     (_h("H", "m", "measured fill height, mean over seeds of the median free-surface height"),
      _h("R_c", "m", "surface shear-band centre, mean over seeds"),
-     _h("R_c_se", "m", "error of the surface R_c used as weight: across-seed SE (within-run where one seed)"),
+     _h("R_c_se", "m", "across-seed SE sd/sqrt(n) of the surface R_c (within-run SE where one seed); the fits use "
+        "R_c_err"),
      _h("W", "m", "surface shear-band width, mean over seeds"),
-     _h("W_se", "m", "error of the surface W used as weight: across-seed SE (within-run where one seed)"),
+     _h("W_se", "m", "across-seed SE sd/sqrt(n) of the surface W (within-run SE where one seed); the fits use "
+        "W_err"),
      _h("shift", "1", "(R_s - R_c)/R_s"),
      _h("shift_law", "1", "experimental law (H/R_s)^(5/2)"),
      _h("relative_deviation", "1", "((R_s - R_c) - R_s (H/R_s)^(5/2)) / (R_s (H/R_s)^(5/2))"),
@@ -172,17 +226,24 @@ SCALING = register(FileKind(
      _h("surface_usable", "1", "1 if the surface erf fit of this height was usable", "i1"),
      _h("used", "1", "1 if the height enters the fits", "i1"),
      _h("reason", "1", "why the height was excluded; empty if used", "U"),
-     *with_se(_s("beta", "1", "exponent beta of (R_s - R_c)/R_s = (H/R_s)^beta (prefactor 1); experiment 5/2")),
+     *with_se(_s("beta", "1", "exponent beta of (R_s - R_c)/R_s = (H/R_s)^beta with the prefactor fixed at 1; "
+                 "experiment 5/2")),
      _s("beta_ci_low", "1", "lower end of the 95 % confidence interval of beta (± 1.96 SE)"),
      _s("beta_ci_high", "1", "upper end of the 95 % confidence interval of beta"),
-     *with_se(_s("beta_free", "1", "exponent of (R_s - R_c)/R_s = a (H/R_s)^beta with a free prefactor a")),
-     _s("prefactor_free", "1", "prefactor a of the free-prefactor fit"),
+     *with_se(_s("beta_free", "1", "exponent of a x^beta with a free prefactor a: beta of (R_s - R_c)/R_s = "
+                 "a (H/R_s)^beta (n >= 3)")),
+     _s("beta_free_ci_low", "1", "lower end of the 95 % confidence interval of the exponent of a x^beta with a free "
+        "prefactor a (± 1.96 SE)"),
+     _s("beta_free_ci_high", "1", "upper end of the 95 % confidence interval of the exponent of a x^beta with a "
+        "free prefactor a"),
+     *with_se(_s("prefactor_free", "1", "prefactor a of a x^beta with a free exponent beta, x = H/R_s, fitted to "
+                 "(R_s - R_c)/R_s (n >= 3)")),
      *with_se(_s("alpha", "1", "exponent alpha of W = c H^alpha")),
      _s("alpha_ci_low", "1", "lower end of the 95 % confidence interval of alpha (± 1.96 SE)"),
      _s("alpha_ci_high", "1", "upper end of the 95 % confidence interval of alpha"),
      _s("W_prefactor", "m", "W at H = 1 m of the power law W = c H^alpha"),
-     _s("agreement", "1", "1 - mean |relative_deviation| over the used heights whose expected shift exceeds 2 R_c_se "
-        "(see attrs)"),
+     _s("agreement", "1", "1 - mean |relative_deviation| over the used heights whose expected shift exceeds 2 "
+        "R_c_err (see attrs)"),
      _s("n_used", "1", "number of heights used in the fits", "i4"),
      _s("fit_ok", "1", "1 if at least 2 heights were usable and the fits were done", "i1"),
      _s("fit_reason", "1", "why the fits were not done or are incomplete; empty if complete", "U"),
@@ -194,8 +255,8 @@ SCALING = register(FileKind(
      _h("R_c_sd", "m", "standard deviation over seeds of the surface R_c"),
      _h("R_c_run_se", "m", "mean over seeds of the within-run SE of the surface R_c"),
      _h("W_sd", "m", "standard deviation over seeds of the surface W"),
-     _h("shift_se", "1", "error of (R_s - R_c)/R_s, R_c_se/R_s"),
-     _h("agreement_resolved", "1", "1 if the expected shift R_s (H/R_s)^(5/2) exceeds 2 R_c_se: in the agreement",
+     _h("shift_se", "1", "error of (R_s - R_c)/R_s used by the fits and the agreements, R_c_err/R_s"),
+     _h("agreement_resolved", "1", "1 if the expected shift R_s (H/R_s)^(5/2) exceeds 2 R_c_err: in the agreement",
         "i1"),
      _s("beta_chi2_red", "1", "reduced chi-square of the fit of beta (effective variance)"),
      *with_se(_s("prefactor", "1", "prefactor a of (R_s - R_c)/R_s = a (H/R_s)^(5/2), exponent fixed; a = 1 is "
@@ -204,8 +265,38 @@ SCALING = register(FileKind(
      _s("prefactor_ci_high", "1", "upper end of the 95 % confidence interval of the prefactor a"),
      _s("prefactor_chi2_red", "1", "reduced chi-square of the prefactor fit (effective variance)"),
      _s("alpha_chi2_red", "1", "reduced chi-square of the fit of alpha (effective variance)"),
-     _s("n_agreement", "1", "heights in the agreement (expected shift > 2 R_c_se)", "i4"),
-     _s("agreement_all_heights", "1", "1 - mean over every used height of |relative_deviation| (unrestricted)"))))
+     _s("n_agreement", "1", "heights in the agreement (expected shift > 2 R_c_err)", "i4"),
+     _s("agreement_all_heights", "1", "1 - mean over every used height of |relative_deviation| (unrestricted)"),
+     # the error model (attribute error_model): error = max(across-seed SE, mean within-run SE) per height
+     _h("R_c_err", "m", "error of the surface R_c used by every fit: max(across-seed SE, mean within-run SE); "
+        "within-run SE where one seed"),
+     _h("W_err", "m", "error of the surface W used by every fit: max(across-seed SE, mean within-run SE); "
+        "within-run SE where one seed"),
+     _h("error_floor_used", "1", "1 if the mean within-run SE of R_c exceeds its across-seed SE, so that R_c_err is "
+        "the within-run SE (0 where one seed)", "i1"),
+     # leverage: each height's share of a fit's information
+     _h("prefactor_weight", "1", "share of the prefactor fit's information, w_i u_i^2 / sum over used heights, "
+        "u = (H/R_s)^(5/2), w = 1/effective variance; 0 where unused"),
+     _h("beta_weight", "1", "share of the information of the fit of beta (prefactor 1), w_i g_i^2 / sum over used "
+        "heights, g = x^beta ln x, x = H/R_s; 0 where unused"),
+     _s("prefactor_weight_max", "1", "largest prefactor_weight over the used heights"),
+     _s("beta_weight_max", "1", "largest beta_weight over the used heights"),
+     # the law with a free offset: (R_s - R_c)/R_s = delta + a (H/R_s)^(5/2)
+     *with_se(_s("prefactor_offset_fit", "1", "prefactor a of (R_s - R_c)/R_s = delta + a (H/R_s)^(5/2), free "
+                 "offset delta, exponent fixed (n >= 3)")),
+     _s("prefactor_offset_fit_ci_low", "1", "lower end of the 95 % confidence interval of prefactor_offset_fit "
+        "(± 1.96 SE)"),
+     _s("prefactor_offset_fit_ci_high", "1", "upper end of the 95 % confidence interval of prefactor_offset_fit"),
+     *with_se(_s("offset", "1", "offset delta of (R_s - R_c)/R_s = delta + a (H/R_s)^(5/2): the shift of the band "
+                 "at H -> 0 over R_s")),
+     _s("offset_chi2_red", "1", "reduced chi-square of the free-offset fit (effective variance)"),
+     # agreement (b) per height and above the radial resolution of the fields
+     _h("agreement_term", "1", "the paper's term |(R_s - R_c) - R_s (H/R_s)^(5/2)| / (R_s (H/R_s)^(5/2))"),
+     _h("above_bin", "1", "1 if the expected shift R_s (H/R_s)^(5/2) exceeds one radial bin of the fields (attribute "
+        "bin_width)", "i1"),
+     *with_se(_s("agreement_above_bin", "1", "1 - mean agreement_term over the used heights above one radial bin "
+                 "(SE by the delta method, see attrs)")),
+     _s("n_agreement_above_bin", "1", "used heights whose expected shift exceeds one radial bin", "i4"))))
 
 
 # ----------------------------------------------------------------------------- ensemble
@@ -225,10 +316,11 @@ ENSEMBLE_SCALARS: dict[str, tuple[str, str]] = {
     "C_max": ("1", "highest coordination number C of the cells of the paper's window"),
     "g2": ("1", "g2 of trF = g2 nu C, least squares through the origin over the window cells"),
     "window_cells": ("1", "cells of the paper's window with finite nu, C and trF"),
-    "tau_over_p": ("1", "mean |tau|/p over the band cells (gamma_dot > 0.02 s-1 x f_o/0.01 s-1)"),
+    "tau_over_p": ("1", "mean |tau|/p over the band cells (interior cells with gamma_dot > 0.02 s-1 x f_o/0.01 "
+                        "s-1)"),
     "psi_deg": ("degree", "Mohr-Coulomb angle arcsin(|tau|/p) of the band"),
     "mu_eff": ("1", "mu_eff of |tau| = mu_eff p, least squares through the origin over the band cells (Fig. 4)"),
-    "band_cells": ("1", "band cells (gamma_dot above the threshold, p > 0)"),
+    "band_cells": ("1", "band cells (interior, gamma_dot above the threshold, p > 0)"),
     "gamma_dot_c": ("s-1", "onset gamma_dot_c of the |tau|/p plateau, in the run's units"),
     "gamma_dot_c_paper": ("s-1", "onset of the |tau|/p plateau divided by f_o/0.01 s-1 (the paper's units)"),
     "ln_gamma_dot_c_paper": ("1", "natural logarithm of gamma_dot_c_paper in s-1"),
@@ -244,6 +336,51 @@ ENSEMBLE_SCALARS: dict[str, tuple[str, str]] = {
     "n_mobile": ("1", "mobile particles of the run"),
     "packing_settled": ("1", "1 if the run's packing met its settling criterion (kinetic energy below "
                              "preparation.ke_ratio x elastic energy) before preparation.max_time, 0 if not"),
+    # the paper's further claims, per run (definitions: analysis.paper_measures.MEASURE_DEFINITIONS)
+    "tau_over_p_unmasked": ("1", "mean |tau|/p over every cell with gamma_dot above the band threshold, surface "
+                                 "layer and wall cells included (the band without the interior mask)"),
+    "band_cells_unmasked": ("1", "cells of tau_over_p_unmasked (gamma_dot above the threshold, p > 0)"),
+    "gamma_dot_c_paper_dev10": ("s-1", "onset of the |tau|/p plateau, criterion 10 %, in the paper's units"),
+    "gamma_dot_c_paper_dev20": ("s-1", "onset of the |tau|/p plateau, criterion 20 %, in the paper's units"),
+    "gamma_dot_c_paper_dev30": ("s-1", "onset of the |tau|/p plateau, criterion 30 %, in the paper's units"),
+    "viscosity_column_slope": ("1", "median over r columns of the slope of ln(|tau|/gamma_dot) against ln I over "
+                                    "each column's band cells (Fig. 6 lines)"),
+    "viscosity_columns": ("1", "r columns with a slope in viscosity_column_slope"),
+    "tilt_band_deg": ("degree", "median over the band cells of the shear-plane normal angle theta"),
+    "tilt_centre_deg": ("degree", "median over the interior usable heights of theta at the band centre r = R_c(z)"),
+    "tilt_from_Rc_deg": ("degree", "median over the same heights of the normal angle of the line r = R_c(z), "
+                                   "arctan(-dR_c/dz) in theta's convention"),
+    "tilt_centre_minus_Rc_deg": ("degree", "median over the same heights of theta at R_c(z) minus the angle from "
+                                           "dR_c/dz"),
+    "spin_gamma_angle_deg": ("degree", "median over the band cells of the angle between the lines of the spin "
+                                       "(spin_r, spin_z) and of the shear-plane normal (cos theta, sin theta)"),
+    "spin_gamma_angle_rel_deg": ("degree", "the same with the rigid rotation removed, spin (spin_r, spin_z - omega)"),
+    "nu_dz_slope": ("m-1", "least-squares slope of nu against z over the window cells"),
+    "C_dz_slope": ("m-1", "least-squares slope of C against z over the window cells"),
+    "trF_dz_slope": ("m-1", "least-squares slope of trF against z over the window cells"),
+    "nu_band_contrast": ("1", "mean nu over the window cells in the band minus that over the others"),
+    "C_band_contrast": ("1", "mean C over the window cells in the band minus that over the others"),
+    "trF_band_contrast": ("1", "mean trF over the window cells in the band minus that over the others"),
+    "nu_window_mean": ("1", "mean nu over the window cells"),
+    "C_window_mean": ("1", "mean C over the window cells"),
+    "trF_window_mean": ("1", "mean trF over the window cells"),
+    "stress_strain_angle_deg": ("degree", "median over the band cells of the angle between the lines of "
+                                          "(sigma_rphi, sigma_zphi) and (d1, d2)"),
+    "stress_strain_angle_rate_spearman": ("1", "Spearman rank correlation over the band cells of that angle with "
+                                               "gamma_dot"),
+    "p_trF_spearman": ("1", "Spearman rank correlation of p with trF over the window cells"),
+    "p_dz_slope": ("Pa m-1", "least-squares slope of p against z over the window cells"),
+    "tau_over_p_p_spearman": ("1", "Spearman rank correlation of |tau|/p with p over the band cells"),
+    "tau_over_p_I_spearman": ("1", "Spearman rank correlation of |tau|/p with I over the band cells"),
+    "tau_over_p_peak_p": ("Pa", "centre of the log-spaced p bin of the band cells with the largest median |tau|/p"),
+    "tau_over_p_p_variation": ("1", "(max - min)/mean of the median |tau|/p of the band's p bins"),
+    "shift_fraction_half_height": ("1", "(R_s - R_c(H/2)) / (R_s - R_c at the surface): the part of the band's "
+                                        "inward shift reached at half the fill height"),
+    "surface_dip": ("m", "mean free-surface height within W of the surface R_c minus that over the other r away "
+                         "from the walls"),
+    "surface_R_c_drift": ("m", "drift of the surface R_c over the averaging window (from the bands file)"),
+    "surface_W_drift": ("m", "drift of the surface W over the averaging window (from the bands file)"),
+    "stationary": ("1", "1 if the bands file flags the run as stationary, 0 if not, -1 if it could not be tested"),
 }
 #: per-height profiles of the erf fits, dim z
 ENSEMBLE_PROFILES: dict[str, tuple[str, str]] = {
@@ -254,7 +391,8 @@ ENSEMBLE_PROFILES: dict[str, tuple[str, str]] = {
 }
 #: fields averaged cell by cell over the seeds (those Figs. 2-6 and the bands view read)
 ENSEMBLE_FIELDS = ("n_particles", "nu", "C", "trF", "g2", "v_phi", "omega", "gamma_dot", "p", "tau", "tau_over_p",
-                   "I", "viscosity", "surface_height", "v_phi_surface")
+                   "I", "viscosity", "surface_height", "v_phi_surface", "d1", "d2", "theta", "spin_r", "spin_z",
+                   "sigma_rphi", "sigma_zphi")
 #: suffix -> (units of the row: '{}' the quantity's, long_name template)
 STAT_SUFFIXES = {
     "_per_seed": ("{}", "per seed: {}"),
@@ -274,7 +412,22 @@ def _ensemble_rows() -> list[Var]:
             Var("n_seeds", (), "i4", "1", "number of seeds in the ensemble"),
             Var("surface_usable_per_seed", ("seed",), "i1", "1", "per seed: 1 if the surface erf fit was usable"),
             Var("usable_z_per_seed", ("seed", "z"), "i1", "1", "per seed: 1 if the erf fit at height z was usable"),
-            Var("gamma_dot_c_bound_any", (), "i1", "1", "1 if gamma_dot_c of any seed is an upper bound")]
+            Var("gamma_dot_c_bound_any", (), "i1", "1", "1 if gamma_dot_c of any seed is an upper bound"),
+            # the surface band per sub-window of every seed (analysis.convergence.convergence_arrays)
+            Var("window_t0", ("window",), "f8", "s", "start of the sub-window (shear time)"),
+            Var("window_t1", ("window",), "f8", "s", "end of the sub-window (shear time)"),
+            Var("window_time", ("window",), "f8", "s", "mean time of the snapshots of the sub-window"),
+            Var("window_snapshots", ("window",), "i4", "1", "number of snapshots in the sub-window"),
+            Var("window_in_average", ("window",), "i1", "1", "1 if the sub-window lies inside the averaging window"),
+            Var("surface_R_c_t_per_seed", ("seed", "window"), "f8", "m",
+                "per seed: surface R_c of eq. (2) per sub-window"),
+            Var("surface_R_c_t_per_seed_se", ("seed", "window"), "f8", "m",
+                "per seed: standard error of the surface R_c of eq. (2) per sub-window"),
+            Var("surface_W_t_per_seed", ("seed", "window"), "f8", "m", "per seed: surface W of eq. (2) per sub-window"),
+            Var("surface_W_t_per_seed_se", ("seed", "window"), "f8", "m",
+                "per seed: standard error of the surface W of eq. (2) per sub-window"),
+            Var("surface_usable_t_per_seed", ("seed", "window"), "i1", "1",
+                "per seed: 1 if the sub-window's surface fit was usable")]
     for table, dims in ((ENSEMBLE_SCALARS, ()), (ENSEMBLE_PROFILES, ("z",))):
         for q, (units, long_name) in table.items():
             for suffix, (u, text) in STAT_SUFFIXES.items():

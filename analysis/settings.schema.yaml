@@ -23,6 +23,13 @@ properties:
     properties:
       flat_threshold: {type: number, minimum: 0, maximum: 1.0, default: 0.1, description: "a profile v_phi/(r Omega_o) with max - min below this has no band and is not fitted, 1"}
       sigma_floor: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.001, description: "smallest standard error used as a fit weight, 1 (units of v_phi/(r Omega_o))"}
+  convergence:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "settings of the time-resolved surface profile of each run and its stationarity test (analysis.convergence)"
+    properties:
+      sub_windows: {type: integer, minimum: 2, maximum: 50, default: 4, description: "the averaging window [t_start, t_end] is split into this many equal sub-windows, and sub-windows of the same length are tiled back from t_start towards t = 0 (whole ones with >= 2 snapshots); each gets a surface profile v_phi_surface_t and an erf fit, and the drift of R_c, W over the sub-windows inside the window tests whether the band is stationary, 1"}
   scaling:
     type: object
     additionalProperties: false

@@ -21,15 +21,19 @@ from .paper import PAPER_DURATION, PAPER_F_O, PAPER_N_MOBILE, PAPER_R_O
 
 # ----------------------------------------------------------------------------- comparison
 
-def deviation(value: float, se: float, paper: float, paper_se: float = 0.0) -> str:
-    """'+12 % (1.3 σ)': relative deviation from the paper's value and its size in combined standard errors."""
+def deviation(value: float, se: float, paper: float, paper_se: float = 0.0, systematic: str = "") -> str:
+    """'+12 % (1.3 SE)': relative deviation from the paper's value and its size in combined standard errors; where
+    the definition carries a known systematic of that size (``systematic``, a phrase naming it), the phrase instead
+    of the SE count, which would read the systematic as significance."""
     if not (np.isfinite(value) and np.isfinite(paper)):
         return "not measured"
     rel = (value - paper) / paper * 100 if paper != 0 else math.nan
     text = f"{rel:+.0f} %" if np.isfinite(rel) else f"{value - paper:+.3g}"
     sig = math.hypot(se if np.isfinite(se) else math.nan, paper_se)
-    if np.isfinite(sig) and sig > 0:
-        text += f" ({abs(value - paper) / sig:.1f} σ)"
+    if systematic:
+        text += f"; {systematic}: no SE count"
+    elif np.isfinite(sig) and sig > 0:
+        text += f" ({abs(value - paper) / sig:.1f} SE)"
     return text
 
 
@@ -85,9 +89,11 @@ def reduced_scale_notes(config_summary: dict | None) -> list[str]:
 
 #: which reductions make which rows not comparable (row key -> kinds); 'duration' affects every row
 NOT_COMPARABLE_UNDER = {
-    "H": {"geometry"}, "R_c": {"geometry"}, "W": {"geometry"}, "viscosity": {"rate"}, "viscosity_p": {"rate"},
-    "gamma_dot_c": {"rate"}, "viscosity_1var": {"rate"},
-    "beta": {"geometry"}, "prefactor": {"geometry"}, "alpha": {"geometry"}, "agreement": {"geometry"},
+    "viscosity": {"rate"}, "viscosity_p": {"rate"}, "viscosity_1var": {"rate"}, "viscosity_columns": {"rate"},
+    "viscosity_p_joint": {"rate"}, "gamma_dot_c": {"rate"}, "tau_I_vs_p": {"rate"},
+    "beta_free": {"geometry"}, "prefactor": {"geometry"}, "prefactor_offset": {"geometry"},
+    "prefactor_law": {"geometry"}, "alpha": {"geometry"}, "agreement": {"geometry"}, "shift_deep": {"geometry"},
+    "narrower": {"geometry"}, "inward": {"geometry"}, "inward_prefactor": {"geometry"}, "taller": {"geometry"},
 }
 
 
@@ -105,7 +111,8 @@ class Tolerance:
 
     ``kind``: 'rel' |v - p| <= value |p|; 'abs' |v - p| <= value; 'factor' max(v/p, p/v) <= value;
     'range' both ends of the measured range within value x (the paper's span) of the paper's ends;
-    'sign' the difference has the sign the paper states (value 0). ``why`` is shown in the report.
+    'sign' the difference has the sign the paper states (the value passed is the one the paper says is
+    negative); 'below' / 'above' the value lies below / above the bound ``value``. ``why`` is shown in the report.
     """
 
     kind: str
@@ -125,6 +132,10 @@ class Tolerance:
         if self.kind == "range":
             span = (paper[1] - paper[0]) if paper is not None else math.nan
             return f"ends ± {self.value * span:.2g}" if np.isfinite(span) else f"ends ± {self.value:g} of the span"
+        if self.kind == "below":
+            return f"< {self.value:g}"
+        if self.kind == "above":
+            return f"> {self.value:g}"
         return "sign"
 
     def excess(self, value, se: float, paper) -> tuple[float, float]:
@@ -139,6 +150,10 @@ class Tolerance:
             return d - self.value * (paper[1] - paper[0]), se
         if self.kind == "sign":
             return float(value), se
+        if self.kind == "below":
+            return float(value) - self.value, se
+        if self.kind == "above":
+            return self.value - float(value), se
         if self.kind == "factor":
             if not (value > 0 and paper > 0):
                 return math.nan, se
@@ -151,34 +166,67 @@ VERDICT_RULE = ("agrees: ringshear's value lies inside the tolerance around the 
                 "errors; disagrees: outside it by more than 2 SE; inconclusive: within 2 SE of its edge (an unknown "
                 "SE counts as 0)")
 
+_APPROX = "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"
+_EXPONENT = "exponents: ± 0.25, which tells −1 from −2 (the two slopes of Fig. 6) and 5/2 from 2 or 3"
+_RANGE = "ranges of ν and C: each end within a quarter of the paper's span"
+_AB = "A, B: ± 0.02, twice the paper's own ± 0.01"
+_PREFACTOR = ("prefactor a of the 5/2 law: ± 0.05, half the step between the paper's 80 % (μ = 0), its 90 % (μ = 0.4) "
+              "and the experimental law's 100 %, so that the three are told apart")
+_SIGN = "a direction the paper states (decreases, smaller, larger, correlated): the sign of the value"
+_ANGLE_PARALLEL = "“parallel within the rather strong fluctuations”: an axis angle below 30°"
+
 #: row key -> tolerance; the paper's values it is applied to are those of PAPER
 TOLERANCES = {
-    "nu": Tolerance("range", 0.25, "ranges of ν and C: each end within a quarter of the paper's span"),
-    "C": Tolerance("range", 0.25, "ranges of ν and C: each end within a quarter of the paper's span"),
-    "g2": Tolerance("rel", 0.10, "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"),
-    "tau_over_p": Tolerance("rel", 0.10, "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"),
-    "psi": Tolerance("rel", 0.10, "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"),
-    "mu_eff": Tolerance("rel", 0.10, "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"),
-    "H": Tolerance("rel", 0.10, "values the paper gives as approximate (“≈”, 1–2 digits): 10 %"),
+    "nu": Tolerance("range", 0.25, _RANGE),
+    "C": Tolerance("range", 0.25, _RANGE),
+    "g2": Tolerance("rel", 0.10, _APPROX),
+    "tau_over_p": Tolerance("rel", 0.10, _APPROX),
+    "mu_eff": Tolerance("rel", 0.10, _APPROX),
+    "tau_over_p_high_rate": Tolerance("rel", 0.10, _APPROX),
     "gamma_dot_c": Tolerance("factor", 2.0, "γ̇_c: a factor 2, one strain-rate class of Fig. 3 (classes a factor "
-                                           "2 apart)"),
-    "viscosity": Tolerance("abs", 0.25, "exponents: ± 0.25, which tells −1 from −2 (the two slopes of Fig. 6) and "
-                                        "5/2 from 2 or 3"),
-    "viscosity_p": Tolerance("abs", 0.25, "exponents: ± 0.25, which tells −1 from −2 (the two slopes of Fig. 6) "
-                                          "and 5/2 from 2 or 3"),
-    "beta": Tolerance("abs", 0.25, "exponents: ± 0.25, which tells −1 from −2 (the two slopes of Fig. 6) and 5/2 "
-                                   "from 2 or 3"),
-    "alpha": Tolerance("abs", 0.25, "exponents: ± 0.25, which tells −1 from −2 (the two slopes of Fig. 6) and 5/2 "
-                                    "from 2 or 3"),
-    "A": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
-    "B": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
-    "AB": Tolerance("abs", 0.02, "A, B: ± 0.02, twice the paper's own ± 0.01"),
-    "prefactor": Tolerance("abs", 0.20, "prefactor a of the 5/2 law: ± 0.2, the deviation of the band shift that "
-                                        "the paper's own 80 % agreement (μ = 0) leaves"),
-    "agreement": Tolerance("abs", 0.10, "agreement with experiment: ± 10 points, the step between the paper's 80 % "
-                                        "and 90 %", label="± 10 points"),
-    "narrower": Tolerance("sign", 0.0, "friction's effect on the band: the sign of the difference"),
-    "inward": Tolerance("sign", 0.0, "friction's effect on the band: the sign of the difference"),
+                                           "2 apart), at every plateau criterion from 0.1 to 0.3"),
+    "tau_peak_p": Tolerance("factor", 2.0, "the pressure of the |τ|/p maximum: a factor 2 (the p bins are a factor "
+                                           "1.5–2 wide)"),
+    "tau_I_vs_p": Tolerance("below", 0.0, "“less clearly with I”: |rank correlation with I| − |rank correlation "
+                                          "with p| < 0"),
+    "viscosity_1var": Tolerance("abs", 0.25, _EXPONENT),
+    "viscosity": Tolerance("abs", 0.25, _EXPONENT),
+    "viscosity_columns": Tolerance("abs", 0.25, _EXPONENT),
+    "viscosity_p": Tolerance("abs", 0.25, _EXPONENT),
+    "viscosity_p_joint": Tolerance("abs", 0.25, _EXPONENT),
+    "beta_free": Tolerance("abs", 0.25, _EXPONENT),
+    "alpha": Tolerance("abs", 0.25, _EXPONENT),
+    "A": Tolerance("abs", 0.02, _AB),
+    "B": Tolerance("abs", 0.02, _AB),
+    "prefactor": Tolerance("abs", 0.05, _PREFACTOR),
+    "prefactor_offset": Tolerance("abs", 0.05, _PREFACTOR),
+    "prefactor_law": Tolerance("abs", 0.05, _PREFACTOR),
+    "agreement": Tolerance("abs", 0.05, "the paper's agreement with experiment: ± 5 points, half the step between its "
+                                        "80 %, 90 % and 100 %", label="± 5 points"),
+    "nu_dz": Tolerance("sign", 0.0, _SIGN), "C_dz": Tolerance("sign", 0.0, _SIGN),
+    "trF_dz": Tolerance("sign", 0.0, _SIGN),
+    "nu_band": Tolerance("sign", 0.0, _SIGN), "C_band": Tolerance("sign", 0.0, _SIGN),
+    "trF_band": Tolerance("sign", 0.0, _SIGN),
+    "p_dz": Tolerance("sign", 0.0, _SIGN), "p_trF": Tolerance("above", 0.0, _SIGN),
+    "shift_deep": Tolerance("above", 0.5, "“the inwards shift takes place deep in the bulk”: more than half of the "
+                                          "surface's shift reached at half the height"),
+    "surface_dip": Tolerance("sign", 0.0, _SIGN),
+    "tilt_centre": Tolerance("abs", 10.0, "angles the paper states without a number: ± 10°"),
+    "tilt_horizontal": Tolerance("abs", 40.0, "“tilted from the horizontal”: θ between 5° and 85°, neither a "
+                                              "vertical nor a horizontal shear plane"),
+    "spin": Tolerance("below", 30.0, _ANGLE_PARALLEL),
+    "spin_rel": Tolerance("below", 30.0, _ANGLE_PARALLEL),
+    "stress_angle": Tolerance("abs", 4.5, "“a few degrees”: 1–10°"),
+    "stress_angle_rate": Tolerance("sign", 0.0, _SIGN),
+    "g2_friction": Tolerance("abs", 0.055, "“not at all affected by friction”: g2 of the two μ within 5 % of the "
+                                           "paper's 1.1 of each other"),
+    "nu_friction": Tolerance("sign", 0.0, _SIGN), "C_friction": Tolerance("sign", 0.0, _SIGN),
+    "trF_friction": Tolerance("sign", 0.0, _SIGN),
+    "narrower": Tolerance("sign", 0.0, _SIGN),
+    "inward": Tolerance("sign", 0.0, _SIGN),
+    "inward_prefactor": Tolerance("sign", 0.0, _SIGN),
+    "taller": Tolerance("sign", 0.0, _SIGN),
+    "A_friction": Tolerance("sign", 0.0, _SIGN), "B_friction": Tolerance("sign", 0.0, _SIGN),
 }
 
 

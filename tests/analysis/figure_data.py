@@ -19,10 +19,18 @@ def _scene_json(mu, fill_height, packing_seed):
     return json.dumps(scene)
 
 
+def shear_tilt(z, fill_height):
+    """The fixture's shear-plane normal angle theta (rad) at height z (m): 0.2 rad at the bottom, 1.0 at H."""
+    return 0.2 + 0.8 * np.asarray(z) / fill_height
+
+
 def make_fields(mu=0.4, *, tau_over_p=0.3, g2=1.1, fill_height=0.037, nr=30, nz=14, all_nan=False, seed=0,
-                packing_seed=1, surface_height=None):
+                packing_seed=1, surface_height=None, spin_offset=math.pi / 2):
     """Fields on the paper's cell (R_o = 0.110 m, f_o = 0.01 s-1): nu, C varying, trF = g2 nu C exactly,
-    p = 100 + 5000 (H - z) Pa, |tau| = tau_over_p p, gamma_dot peaked at r = 0.07 m, v_phi an erf band."""
+    p = 100 + 5000 (H - z) Pa, |tau| = tau_over_p p, gamma_dot peaked at r = 0.07 m, v_phi an erf band;
+    (d1, d2) = gamma_dot (cos theta, sin theta) with theta = ``shear_tilt(z)``, (sigma_rphi, sigma_zphi) = |tau|
+    (cos theta, sin theta); for mu > 0 the spin (spin_r, spin_z) = 0.5 gamma_dot (cos, sin)(theta + spin_offset),
+    for mu = 0 no spin (rotation off), as the runs write it."""
     rng = np.random.default_rng(seed)
     scene = make_scene_dict(mu=mu, fill_height=fill_height)
     r = np.linspace(0.0147 + 1.6e-3, 0.110 - 1.6e-3, nr)
@@ -37,8 +45,12 @@ def make_fields(mu=0.4, *, tau_over_p=0.3, g2=1.1, fill_height=0.037, nr=30, nz=
     gd = 0.001 + 0.1 * np.exp(-((R - 0.07) / 0.01) ** 2)
     I = gd * 2e-3 * np.sqrt(2000.0 / p)
     v_phi = R * omega_o * erf_profile(R, 0.5, 0.5, 0.07, 0.012)
+    theta = shear_tilt(Z, fill_height)
     values = dict(nu=nu, C=C, trF=trF, gamma_dot=gd, p=p, tau=tau, tau_over_p=tau / p, I=I, viscosity=tau / gd,
-                  v_phi=v_phi, omega=v_phi / R)
+                  v_phi=v_phi, omega=v_phi / R, d1=gd * np.cos(theta), d2=gd * np.sin(theta), theta=theta,
+                  sigma_rphi=tau * np.cos(theta), sigma_zphi=tau * np.sin(theta))
+    if mu > 0:
+        values.update(spin_r=0.5 * gd * np.cos(theta + spin_offset), spin_z=0.5 * gd * np.sin(theta + spin_offset))
     data = {}
     for name, arr in values.items():
         arr = np.full(R.shape, np.nan) if all_nan else arr
@@ -92,9 +104,35 @@ def make_ensemble(mu=0.4, *, seeds=(1, 2, 3), R_c=0.07, R_c_spread=0.0, fields=T
     return ensemble_dataset(bands, flds)
 
 
-def make_scaling(mu=0.4, beta=2.5, heights=(0.02, 0.03, 0.04, 0.06), all_nan=False, seeds=(1,)):
-    """Scaling from ensembles whose surface R_c follow (R_s - R_c)/R_s = (H/R_s)^beta exactly; W = 0.3 H."""
+def make_scaling(mu=0.4, beta=2.5, heights=(0.02, 0.03, 0.04, 0.06), all_nan=False, seeds=(1,), se_fraction=0.01):
+    """Scaling from ensembles whose surface R_c follow (R_s - R_c)/R_s = (H/R_s)^beta exactly; W = 0.3 H; within-run
+    SEs ``se_fraction`` of each parameter."""
     R_s = 0.085
     ens = [make_ensemble(mu, seeds=seeds, R_c=R_s * (1 - (h / R_s) ** beta), W=0.3 * h, fill_height=h,
-                         fields=False, all_nan=all_nan) for h in heights]
-    return fit_scaling(ens)
+                         fields=False, all_nan=all_nan, se_fraction=se_fraction) for h in heights]
+    return fit_scaling(ens, bin_width=0.0025)   # the ensembles have no fields: the campaign's radial bin
+
+
+def with_windows(ens, *, n_window=6, t_end=3.0, n_average=3, settle=2e-3, tau_t=0.5, drift=True):
+    """``ens`` with per-seed surface fits over ``n_window`` consecutive sub-windows of [0, t_end] s, the last
+    ``n_average`` inside the averaging window: R_c(t) = R_c of the seed + ``settle`` exp(-t/tau_t) (m), W(t) =
+    W of the seed (1 + exp(-t/tau_t)), within-run SEs 1e-4 m, the first window of seed 0 unusable; with
+    ``drift`` also surface_R_c_drift_per_seed = (seed index + 1) 1e-4 m, SE 5e-5 m (and W's: half of those)."""
+    edges = np.linspace(0.0, t_end, n_window + 1)
+    t = 0.5 * (edges[:-1] + edges[1:])
+    Rc = ens["surface_R_c_per_seed"].values[:, None] + settle * np.exp(-t / tau_t)[None, :]
+    W = ens["surface_W_per_seed"].values[:, None] * (1 + np.exp(-t / tau_t))[None, :]
+    usable = np.ones(Rc.shape, np.int8)
+    usable[0, 0] = 0
+    sw = ("seed", "window")
+    out = ens.assign(window_t0=("window", edges[:-1]), window_t1=("window", edges[1:]),
+                     window_in_average=("window", (np.arange(n_window) >= n_window - n_average).astype(np.int8)),
+                     surface_R_c_t_per_seed=(sw, Rc), surface_W_t_per_seed=(sw, W),
+                     surface_R_c_t_per_seed_se=(sw, np.full(Rc.shape, 1e-4)),
+                     surface_W_t_per_seed_se=(sw, np.full(Rc.shape, 1e-4)), surface_usable_t_per_seed=(sw, usable))
+    if drift:
+        k = np.arange(ens.sizes["seed"]) + 1.0
+        for p, f in (("R_c", 1.0), ("W", 0.5)):
+            out[f"surface_{p}_drift_per_seed"] = ("seed", f * 1e-4 * k, {"units": "m"})
+            out[f"surface_{p}_drift_per_seed_se"] = ("seed", f * 5e-5 + 0 * k, {"units": "m"})
+    return out

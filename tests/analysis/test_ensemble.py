@@ -110,3 +110,42 @@ def test_compute_ensemble_writes_the_schema_file(tmp_path, runs):
     assert float(ds["surface_R_c_mean"]) == pytest.approx(R_C[:2].mean())
     for name in ds.data_vars:
         assert ds[name].attrs.get("units") is not None and ds[name].attrs.get("long_name"), name
+
+
+#: fields the ensemble averages that a run may lack (spin without rotation; d1, d2, theta, stresses in old files)
+OPTIONAL = ("spin_r", "spin_z", "d1", "d2", "theta", "sigma_rphi", "sigma_zphi")
+
+
+def _without(ds, names=OPTIONAL):
+    return ds.drop_vars([n for base in names for n in (base, base + "_se") if n in ds])
+
+
+def test_seed_quantities_give_every_row_and_the_bands_ones_without_fields(runs):
+    bands, fields = runs
+    q = E.seed_quantities(bands[0], _without(fields[0]))
+    assert set(q) == set(E.ENSEMBLE_SCALARS)
+    for name in ("tau_over_p_unmasked", "band_cells_unmasked", "nu_dz_slope", "p_dz_slope", "C_window_mean",
+                 "viscosity_column_slope", "shift_fraction_half_height", "surface_dip"):
+        assert np.isfinite(q[name][0]), name
+    assert q["tau_over_p"][0] == pytest.approx(TAU_OVER_P[0])               # the masked band of make_fields
+    assert q["band_cells"][0] < q["band_cells_unmasked"][0]                  # the mask leaves cells out
+    for name in ("spin_gamma_angle_deg", "stress_strain_angle_deg", "tilt_band_deg", "stationary",
+                 "surface_R_c_drift"):                                        # no spin, d1, theta, drift here
+        assert math.isnan(q[name][0]), name
+    bare = E.seed_quantities(bands[0], None)
+    assert bare["shift_fraction_half_height"][0] == pytest.approx(1.0)      # R_c(z) = surface R_c everywhere
+    assert math.isnan(bare["surface_dip"][0]) and math.isnan(bare["nu_dz_slope"][0])
+
+
+def test_fields_a_seed_lacks_average_over_the_seeds_that_have_them(runs):
+    bands, fields = runs
+    with_spin = _without(fields[0])
+    for name in ("spin_r", "spin_z", "d1", "d2", "theta"):
+        with_spin[name] = with_spin["nu"] * 0 + 0.01
+        with_spin[name + "_se"] = with_spin["nu"] * 0 + 0.001
+    ens = E.ensemble_dataset(bands[:2], [with_spin, _without(fields[1])])
+    assert (ens["field_spin_r_n"].values == 1).all() and np.allclose(ens["field_spin_r_mean"].values, 0.01)
+    assert np.allclose(ens["field_spin_r_run_se"].values, 0.001)
+    assert (ens["field_sigma_rphi_n"].values == 0).all() and np.isnan(ens["field_sigma_rphi_mean"].values).all()
+    view = E.fields_view(ens)
+    assert np.allclose(view["theta"].values, 0.01) and np.allclose(view["theta_se"].values, 0.001)

@@ -203,3 +203,173 @@ def test_no_text_overlaps_in_any_figure_drawn_from_the_fixture(monkeypatch):
     assert set(problems) == set(F.WORKFLOW_FIGURES)
     bad = [f"{name}: {p}" for name, ps in problems.items() for p in ps]
     assert not bad, "\n".join(bad)
+
+
+# ----------------------------------------------------------------------------- Fig. 3b: shear planes
+
+def _recording_save(monkeypatch):
+    """Make the figures' ``_save`` record each figure's axes (by stem name) before saving as usual."""
+    seen, save = {}, F._save
+
+    def record(fig, stem, caption):
+        seen[Path(stem).name] = fig.axes
+        return save(fig, stem, caption)
+
+    monkeypatch.setattr(F, "_save", record)
+    return seen
+
+
+def _segment_angles_deg(collection):
+    """Angles (degrees, mod 180) and centres of a LineCollection's segments."""
+    seg = np.array(collection.get_segments())
+    d = seg[:, 1] - seg[:, 0]
+    return np.degrees(np.arctan2(d[:, 1], d[:, 0])) % 180.0, seg.mean(axis=1)
+
+
+def _collections(ax, label):
+    from matplotlib.collections import LineCollection
+
+    return [c for c in ax.collections if isinstance(c, LineCollection) and c.get_label() == label]
+
+
+def test_shear_normal_is_the_gradient_direction():
+    theta = np.radians([0.0, 30.0, 90.0, 150.0, -40.0])
+    g = np.array([0.1, 2.0, 0.5, 1.0, 0.3])
+    cr, cz = F.shear_normal(g * np.cos(theta), g * np.sin(theta))
+    np.testing.assert_allclose(np.arctan2(cz, cr), theta, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(cr, cz), 1.0)
+    up = theta >= 0   # where d2 >= 0 it is the paper's arccos(d1/gamma_dot)
+    np.testing.assert_allclose(np.arccos(cr[up]), np.arccos(np.cos(theta[up])))
+    assert np.isnan(F.shear_normal([0.0, np.nan], [0.0, 1.0])[0]).all()
+
+
+def test_axis_angle_is_that_of_undirected_lines():
+    a = np.radians(20.0)
+    ar, az = math.cos(a), math.sin(a)
+    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -ar, -az), 0.0, atol=1e-6)   # a normal has no sign
+    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -az, ar), 90.0)
+    b = np.radians(50.0)
+    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -math.cos(b), -math.sin(b)), 30.0)
+    assert np.isnan(F.axis_angle_deg(1.0, 0.0, 0.0, 0.0)) and np.isnan(F.axis_angle_deg(np.nan, 0.0, 1.0, 0.0))
+
+
+def test_axis_segments_are_centred_and_of_the_given_length():
+    seg = F.axis_segments([0.05, 0.06, 0.07], [0.01, 0.02, 0.03], [3.0, np.nan, 0.0], [4.0, 1.0, 2.0], 0.002)
+    assert seg.shape == (2, 2, 2)   # the NaN axis is left out
+    np.testing.assert_allclose(seg.mean(axis=1), [[0.05, 0.01], [0.07, 0.03]])
+    np.testing.assert_allclose(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), 0.002)
+    np.testing.assert_allclose(seg[0, 1] - seg[0, 0], [0.0012, 0.0016])
+
+
+def test_fig3b_draws_the_normals_of_the_band_cells_and_the_spin_with_friction(tmp_path, monkeypatch):
+    from analysis.paper_measures import in_band
+
+    from .figure_data import shear_tilt
+
+    seen = _recording_save(monkeypatch)
+    fields = {mu: make_fields(mu, nr=16, nz=10) for mu in (0.0, 0.4)}
+    cap = _check(F.fig3b(fields, {mu: make_bands(mu) for mu in (0.0, 0.4)}, tmp_path / "fig3b"))
+    for ax, mu in zip(seen["fig3b"], (0.0, 0.4), strict=True):
+        ds = fields[mu]
+        (normals,) = _collections(ax, "γ̂: shear-plane normal")
+        angle, centre = _segment_angles_deg(normals)
+        assert angle.size == int(in_band(ds).sum()) > 0
+        np.testing.assert_allclose(angle, np.degrees(shear_tilt(centre[:, 1], 0.037)), atol=1e-6)
+        spins = _collections(ax, "mean spin direction")
+        if mu == 0.0:
+            assert not spins   # no rotation without friction
+        else:
+            s_angle, s_centre = _segment_angles_deg(spins[0])
+            np.testing.assert_allclose(s_centre, centre)
+            np.testing.assert_allclose(s_angle, (angle + 90.0) % 180.0, atol=1e-6)   # the fixture's spin_offset
+        assert ax.get_aspect() == 1.0   # angles read true
+    assert "angle between spin and γ̂: median 90°" in cap and "(γ̇ > 0.02 s-1)" in cap
+
+
+def test_fig3b_uses_the_averaged_gradient_not_the_averaged_angle(tmp_path, monkeypatch):
+    """Seeds of gamma_dot 1 at theta = 0 and 0.1 at 90 degrees: the mean gradient is (0.55, 0.05), at 5.2
+    degrees; the mean of the angles (45 degrees) is what a view's theta would hold."""
+    seen = _recording_save(monkeypatch)
+    ds = make_fields(0.0, nr=12, nz=8)
+    band = np.isfinite(ds["gamma_dot"].values)
+    ds["d1"] = (("r", "z"), np.where(band, 0.55, np.nan))
+    ds["d2"] = (("r", "z"), np.where(band, 0.05, np.nan))
+    ds["theta"] = (("r", "z"), np.full(band.shape, math.pi / 4))
+    _check(F.fig3b({0.0: ds}, {}, tmp_path / "fig3b"))
+    (normals,) = _collections(seen["fig3b"][0], "γ̂: shear-plane normal")
+    np.testing.assert_allclose(_segment_angles_deg(normals)[0], math.degrees(math.atan2(0.05, 0.55)))
+
+
+def test_fig3b_without_d1_d2_is_written_empty_and_says_why(tmp_path):
+    fields = {mu: make_fields(mu, nr=10, nz=6).drop_vars(["d1", "d2", "d1_se", "d2_se"]) for mu in (0.0, 0.4)}
+    cap = _check(F.fig3b(fields, {}, tmp_path / "fig3b"))
+    assert "not drawn, the fields hold no averaged d1, d2" in cap and "μ = 0, μ = 0.4" in cap
+
+
+# ----------------------------------------------------------------------------- Fig. 8: convergence
+
+@pytest.fixture(scope="module")
+def windowed():
+    from .figure_data import with_windows
+
+    return {"H0.037_mu0": with_windows(make_ensemble(0.0, seeds=(1, 2), fields=False)),
+            "H0.037_mu0.4": with_windows(make_ensemble(0.4, seeds=(1, 2), fields=False)),
+            "H0.02_mu0.4": with_windows(make_ensemble(0.4, seeds=(1, 2), fields=False, fill_height=0.02)),
+            # configured deeper, measured shallower: the deepest is the highest measured H
+            "H0.06_mu0.4": with_windows(make_ensemble(0.4, seeds=(1, 2), fields=False, fill_height=0.06,
+                                                      height_measured=0.04)),
+            "H0.05_mu0.4": with_windows(make_ensemble(0.4, seeds=(4, 5, 6), fields=False, fill_height=0.05,
+                                                      R_c=0.06))}
+
+
+def test_convergence_picks_each_mus_reference_and_deepest_measured_height(windowed):
+    assert F.convergence_ensembles(windowed) == {"H0.037_mu0": "reference, deepest", "H0.037_mu0.4": "reference",
+                                                 "H0.05_mu0.4": "deepest"}
+
+
+def test_fig8_draws_every_seed_over_the_sub_windows(tmp_path, monkeypatch, windowed):
+    seen = _recording_save(monkeypatch)
+    roles = F.convergence_ensembles(windowed)
+    cap = _check(F.fig8({k: windowed[k] for k in roles}, tmp_path / "fig8", roles=roles))
+    a, b = seen["fig8"]
+    for ax, p in ((a, "R_c"), (b, "W")):
+        lines = [c.lines[0] for c in ax.containers]
+        assert len(lines) == 2 + 2 + 3   # one line per seed
+        ds = windowed["H0.05_mu0.4"]
+        mid = 0.5 * (ds["window_t0"].values + ds["window_t1"].values)
+        for line in lines:
+            np.testing.assert_allclose(line.get_xdata(), mid)
+        ys = np.array([line.get_ydata() for line in lines[-3:]], float)   # the deepest, drawn last
+        usable = ds["surface_usable_t_per_seed"].values > 0
+        assert not usable.all()   # the first seed's first window: unusable, left out
+        np.testing.assert_allclose(ys, np.where(usable, ds[f"surface_{p}_t_per_seed"].values, np.nan))
+        assert [line.get_linestyle() for line in lines] == ["-"] * 4 + ["--"] * 3
+        (span,) = [pt for pt in ax.patches]
+        np.testing.assert_allclose(span.get_x(), 1.5)   # the averaging window: the last 3 of 6 windows of 3 s
+        np.testing.assert_allclose(span.get_width(), 1.5)
+    assert "H0.05_mu0.4 (μ = 0.4, measured H = 0.05 m, deepest): seeds [4, 5, 6]" in cap
+    assert "R_c drift over the averaging window per seed: seed 4: 0.0001 ± 5e-05 m, seed 5: 0.0002" in cap
+    assert "W drift over the averaging window per seed: seed 4: 5e-05 ± 2.5e-05 m" in cap
+
+
+def test_fig8_without_per_window_fits_is_written_empty_and_says_why(tmp_path, windowed):
+    old = {"H0.037_mu0.4": make_ensemble(0.4, seeds=(1, 2), fields=False)}
+    cap = _check(F.fig8(old, tmp_path / "fig8"))
+    assert "not drawn, no per-window surface fits in the ensemble" in cap and "H0.037_mu0.4" in cap
+    assert "mid time" not in cap   # nothing drawn is described
+    mixed = dict(old, H0_mu0=windowed["H0.037_mu0"])
+    cap = _check(F.fig8(mixed, tmp_path / "fig8_mixed"))
+    assert "H0_mu0 (μ = 0" in cap and "no per-window surface fits in the ensemble (made before" in cap
+
+
+def test_make_figures_draws_convergence_of_all_ensembles(tmp_path, windowed):
+    done = F.make_figures(windowed, {}, {}, tmp_path, names=("fig8_convergence",))
+    cap = done["fig8_convergence"][2].read_text()
+    assert "H0.05_mu0.4" in cap and "H0.037_mu0.4" in cap and "H0.02_mu0.4" not in cap and "H0.06_mu0.4" not in cap
+
+
+def test_make_figures_draws_the_shear_planes_from_the_seed_averaged_fields(tmp_path):
+    ens = {f"H0.037_mu{m:g}": make_ensemble(m, seeds=(1, 2), fields_kw={"nr": 12, "nz": 8}) for m in (0.0, 0.4)}
+    cap = F.make_figures(ens, {}, {}, tmp_path, names=("fig3b_shear_planes",))["fig3b_shear_planes"][2].read_text()
+    assert "averaged cell by cell over the seeds" in cap and "μ = 0.4: 2 seeds [1, 2]" in cap
+    assert "angle between spin and γ̂: median 90°" in cap and "not drawn" not in cap

@@ -6,7 +6,9 @@ import pytest
 
 from analysis import ensemble as E
 from analysis.files import open_output
+from analysis.number_format import fmt_pm
 from analysis.rebuild import REDRAWN, SNAPSHOT_FIGURE
+from analysis.report_rows import bare_verdict
 from ringshear_workflow.__main__ import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,16 +45,15 @@ def test_the_rebuilt_report_is_the_datas(rebuilt):
     text = (rebuilt / "report.md").read_text()
     ens = open_output(rebuilt / "data" / "ensemble" / "H0.03_mu0.4.nc", "ensemble")
     H = E.stat(ens, "H_measured")
-    assert f"| H measured | 0.039 m | {H.mean:.3g} ± " in text
+    assert f"| H0.03_mu0.4 | 0.4 | 0.03 | {fmt_pm(H.mean, H.se, 4)}" in text
     assert "| prepare | 18 |" in text                       # the committed benchmark files: 18 packings
-    # every verdict other than "agrees" of the tables has its cause
-    verdicts = [line.rsplit("|", 2)[-2].strip() for line in text.splitlines()
-                if line.startswith("| ") and line.rstrip().endswith(("agrees |", "disagrees |", "inconclusive |",
-                                                                     "agrees † |", "disagrees † |",
-                                                                     "inconclusive † |"))]
+    # every reading's verdict other than "agrees" (and "not measured") of the tables has its cause
+    cells = [line.rsplit("|", 2)[-2].strip() for line in text.split("## Why the claims")[0].splitlines()
+             if line.startswith("| ")]
+    verdicts = [bare_verdict(c) for c in cells if bare_verdict(c) in ("agrees", "disagrees", "inconclusive")]
     causes = [line for line in text.split("## Why the claims")[1].split("## Figures")[0].splitlines()
               if line.startswith("- μ")]
-    assert len(causes) == sum(not v.startswith("agrees") for v in verdicts) > 0
+    assert len(causes) == sum(v != "agrees" for v in verdicts) > 0
     assert (rebuilt / "report.html").read_text().startswith("<!DOCTYPE html>")
 
 

@@ -1,10 +1,11 @@
 """Report numbers of Luding, 'The effect of friction on wide shear bands', recovered from synthetic outputs."""
 import math
+import re
 
 import numpy as np
 import pytest
 
-from analysis import report as R, report_rows as RR, report_stats as RS
+from analysis import claims as CL, report as R, report_rows as RR
 from analysis import number_format as N, paper_measures as M, timings as T, verdicts as V
 
 from analysis.ensemble import ensemble_dataset
@@ -113,31 +114,41 @@ def test_reduced_scale_notes_and_daggers():
     kinds = V.reduction_kinds(small)
     assert set(kinds) == {"geometry", "N", "duration", "rate"}
     assert V.reduced_scale_notes({"geometry": {"R_o": 0.110}, "N": 34518, "duration": 60, "f_o": 0.01}) == []
-    assert V.not_comparable("H", {"geometry"}) and not V.not_comparable("g2", {"geometry"})
+    assert V.not_comparable("prefactor", {"geometry"}) and not V.not_comparable("g2", {"geometry"})
     ens = make_ensemble(seeds=(1,))
     rows = RR.report_rows(0.4, ens, make_scaling(), {"geometry": {"R_o": 0.04}})
-    assert all(row[5].endswith("†") for row in rows if row[0].startswith(("H measured", "agreement (a)")))
-    assert not any(row[5].endswith("†") for row in rows if row[0].startswith("g2"))
+    assert all(row[5].endswith("†") for row in rows if row.claim in ("prefactor", "experimental_law"))
+    assert not any(row[5].endswith("†") for row in rows if row.claim == "g2")
     rows = RR.report_rows(0.4, ens, None, {"f_o": 0.1})
-    assert all(row[5].endswith("†") == row[0].startswith(("γ̇_c", "exponent of |τ|/γ̇", "slope of")) for row in rows)
+    rate_rows = ("γ̇_c", "slope of ln(|τ|/γ̇) against ln", "exponent of I at fixed p", "exponent of p at fixed I",
+                 "median slope along the columns", "|rank corr. of |τ|/p with I|")
+    assert all(row[5].endswith("†") == row[0].startswith(rate_rows) for row in rows)
 
 
 def test_scaling_rows_beta_and_agreement():
-    rows = RR.report_rows(0.4, None, make_scaling(beta=2.5, seeds=(1, 2, 3)))
-    beta_row = next(row for row in rows if row[0].startswith("β"))
-    assert beta_row[2].startswith("2.5") and "inside" in beta_row[3] and beta_row[5] == "agrees"
-    a_row = next(row for row in rows if row[0].startswith("agreement (a)"))
-    assert a_row[2].startswith("1 [95 % CI") and "(n = 3)" in a_row[2] and a_row[5] == "agrees"
-    b_row = next(row for row in rows if row[0].startswith("agreement (b)"))
-    assert b_row[2].startswith("100 ± ") and "H = 20, 30, 40 mm" in b_row[0]
-    # its SE: the heights' shift SEs over their expected shifts, in quadrature, over n
-    s = make_scaling(beta=2.5, seeds=(1, 2, 3))
-    s["shift_se"] = s["shift_se"] * 0 + 0.002       # SE of (R_s - R_c)/R_s at every height
-    use = s["agreement_resolved"].values.astype(bool)
-    expect = np.sqrt(np.sum((s["shift_se"].values[use] / s["shift_law"].values[use]) ** 2)) / use.sum()
-    assert RS.agreement_se(s) == pytest.approx(expect) and expect > 0
-    b_row = next(row for row in RR.report_rows(0.4, None, s) if row[0].startswith("agreement (b)"))
-    assert f"± {expect * 100:.2g} %" in b_row[2]
+    """On the exact law (a = 1): β with a free prefactor agrees with 5/2 and a with the experimental law; the paper's
+    own reading (a ≈ 0.9 at μ = 0.4, 90 % agreement) then disagrees, and the friction's prefactor row follows the
+    sign of a(0.4) − a(0)."""
+    heights = (0.02, 0.025, 0.03, 0.035, 0.04, 0.045)
+    rows = RR.report_rows(0.4, None, make_scaling(beta=2.5, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3))
+    by = {row[0].split(",")[0]: row for row in rows}
+    beta_row = next(row for row in rows if row.claim == "experimental_law")
+    assert beta_row[2].startswith("2.5") and "with a fixed at 1: 2.5" in beta_row[2]
+    assert beta_row[5] == "agrees"
+    law = next(row for row in rows if row.claim == "experiment_prefactor")
+    assert law[2].startswith("1 [95 % CI") and "(n = 3" in law[2] and law[5] == "agrees"
+    paper = [row for row in rows if row.claim == "prefactor"]
+    assert [row[1] for row in paper][:2] == ["≈ 0.9 (“90 % agreement”)", "≈ 0.9"]
+    assert paper[0][5] == "disagrees"                       # a = 1 is not the paper's 0.9
+    agreement = paper[2]
+    assert agreement[2].startswith("100") and "H = 25, 30, 35, 40, 45 mm" in agreement[0] and agreement[5] == "disagrees"
+    assert by                                               # every row has a reading
+    steep = make_scaling(0.4, beta=2.4, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3)  # a(0.4) > a(0)
+    e0, e4 = make_ensemble(0.0, seeds=(1, 2)), make_ensemble(0.4, seeds=(1, 2))
+    rows = RR.friction_rows({0.0: e0, 0.4: e4}, {0.0: make_scaling(0.0, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3),
+                                                  0.4: steep})
+    (row,) = [r for r in rows if r[0].startswith("a(0.4) − a(0)")]
+    assert row[5] == "agrees" and row.claim == "inward"
 
 
 def test_write_report_markdown_and_html(tmp_path):
@@ -154,11 +165,16 @@ def test_write_report_markdown_and_html(tmp_path):
     assert "17.5" in text and "8.05" in text          # psi of 0.3 and of 0.14
     assert "every row is comparable" in text and "†" not in text
     assert "caption of fig 2" in text and "![fig2](fig2.png)" in text
-    assert "| band with friction narrower (surface W) | yes |" in text
+    assert "| ″ | W(0.4) − W(0), surface, equal particle number | < 0 |" not in text   # its own claim, quoted
+    assert "*“The shear band with friction moves inwards slightly more rapidly and is also somewhat narrower. [Fig. " \
+        "1:] with friction the shear band is narrower than without.”* (Fig. 3; Fig. 1) | W(0.4) − W(0), surface, " \
+        "equal particle number | < 0 |" in text
     assert text.splitlines()[0] == "# ringshear: reproduction of Luding, “The effect of friction on wide shear bands”"
-    g2_row = next(line for line in text.splitlines() if line.startswith("| g2 = trF/(νC)"))
-    assert g2_row.startswith("| g2 = trF/(νC), fit through 0 | ≈ 1.1 | 1.1 ± ") and "(n = 2) |" in g2_row
+    g2_row = next(line for line in text.splitlines() if "| g2 = trF/(νC), least squares through 0" in line)
+    assert "| ≈ 1.1 | 1.1 ± " in g2_row and "(n = 2) |" in g2_row and "no SE count" in g2_row
     assert g2_row.endswith("| ± 10 % | agrees |")
+    assert re.search(r"\*\*\d+ claims \(each claim once per μ", text)
+    assert "## Statements of the paper that no row tests" in text and "## Convergence" in text
     assert "**Seeds per (H, μ): 2** (packing seeds 1, 2)" in text
     shift = next(line for line in text.splitlines() if line.startswith("| 0.037 | 72 ± "))
     assert "| -2 ± " in shift and shift.endswith("| 2, 2 |")                   # friction shift of R_c at each H
@@ -225,8 +241,8 @@ def test_verdict_rule(tol, value, se, paper, expected):
 
 def test_every_row_key_has_a_tolerance():
     rows = RR.report_rows(0.4, make_ensemble(seeds=(1,)), make_scaling(), {})
-    assert len(rows) == 18 and all(row[4] for row in rows)
-    assert V.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and V.TOLERANCES["agreement"].text() == "± 10 points"
+    assert len(rows) == 36 and all(row[4] for row in rows) and all(row.claim in CL.CLAIMS for row in rows)
+    assert V.TOLERANCES["gamma_dot_c"].text() == "× or ÷ 2" and V.TOLERANCES["agreement"].text() == "± 5 points"
 
 
 def test_read_benchmark_means_repeats_and_reads_NA(tmp_path):
@@ -262,7 +278,7 @@ def test_joint_viscosity_fit_recovers_the_I_exponent_at_fixed_p():
     visc = 2.0 * ds["I"].values ** -0.85 * ds["p"].values ** 0.5 * np.exp(0.05 * rng.standard_normal(shape))
     ds["tau"] = (("r", "z"), visc * 0.05)
     vj = M.viscosity_joint(ds, 0.02)
-    assert vj.n_cells == shape[0] * shape[1] and vj.corr_logI_logp == pytest.approx(-0.65, abs=0.06)
+    assert vj.n_cells == int(M.interior_mask(ds).sum()) and vj.corr_logI_logp == pytest.approx(-0.65, abs=0.06)
     assert abs(vj.I_exponent + 0.85) < 3 * vj.I_exponent_se and vj.I_exponent_se < 0.01
     assert abs(vj.p_exponent - 0.5) < 3 * vj.p_exponent_se
     slope, _, _ = M.viscosity_exponent(ds, 0.02)
@@ -277,7 +293,7 @@ def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
         fields = [make_fields(0.4, tau_over_p=0.33 + spread * k, packing_seed=s) for k, s in ((-1, 1), (0, 2), (1, 3))]
         bands = [make_bands(0.4, packing_seed=s, z=fields[0]["z"].values) for s in (1, 2, 3)]
         ens = ensemble_dataset(bands, fields)
-        out = [row for row in RR.report_rows(0.4, ens, None, {}, unresolved) if row[0].startswith("|τ|/p in the band")]
+        out = [row for row in RR.report_rows(0.4, ens, None, {}, unresolved) if row[0].startswith("mean |τ|/p")]
         return out[0], ens
 
     row, _ = rows(0.002)
@@ -286,10 +302,10 @@ def test_row_flips_from_agrees_to_inconclusive_when_the_across_seed_se_grows():
     row, ens = rows(0.04, unresolved)
     se = float(ens["tau_over_p_se"])
     assert se == pytest.approx(0.04 / math.sqrt(3), rel=1e-6) and row[5] == "inconclusive"
-    (item,) = [u for u in unresolved if u[1].startswith("|τ|/p")]
+    (item,) = [u for u in unresolved if u[1].startswith("mean |τ|/p")]
     assert item[2] == 3 and item[3] == math.ceil(3 * (2 * se / (0.1 * 0.33)) ** 2)
     single = [r for r in RR.report_rows(0.4, make_ensemble(seeds=(1,), fields_kw={"tau_over_p": 0.33}), None, {})
-              if r[0].startswith("|τ|/p in the band")]
+              if r[0].startswith("mean |τ|/p")]
     assert "within-run SE, understates the scatter" in single[0][2]
 
 

@@ -96,7 +96,7 @@ def test_every_figure_builds_from_the_fixture(tmp_path, ref_fields):
         assert "averaged cell by cell over the seeds" in caps[name] and "1 seed [1]" in caps[name], name
     for mu, s in ((float(g.removeprefix("mu")), load(p, "scaling")) for g, p in scaling_paths().items()):
         assert f"prefactor a = {float(s['prefactor']):.3g} [" in caps["fig7_scaling"]
-        assert f"μ = {mu:g}: β = {float(s['beta']):.3g} [" in caps["fig7_scaling"]
+        assert f"μ = {mu:g}: β with a free prefactor = {float(s['beta_free']):.3g} [" in caps["fig7_scaling"]
 
 
 # ----------------------------------------------------------------------------- report
@@ -111,10 +111,10 @@ def report_text(tmp_path_factory):
 
 
 def _tables(text):
-    """Rows (as cell lists) of the comparison tables: those with the six-column header."""
+    """Rows (as cell lists) of the claim tables: those with the seven-column header."""
     rows, inside = [], False
     for line in text.splitlines():
-        if line.startswith("| quantity | paper |"):
+        if line.startswith("| the paper says | reading |"):
             inside = True
             continue
         if inside and line.startswith("|---"):
@@ -137,17 +137,18 @@ def test_report_first_line_says_reduced_scale(report_text):
 def test_report_table_has_tolerance_and_verdict_in_every_row(report_text):
     md, html = report_text
     rows = _tables(md)
-    assert len(rows) == 2 * 18 + 2
+    assert len(rows) == 36 + 36 + 10                        # the readings of μ = 0, μ = 0.4 and the friction rows
     for row in rows:
-        assert len(row) == 6, row
-        assert row[4], row                                  # a tolerance in every row
-        assert row[5].removesuffix(" †") in VERDICTS, row
-    names = [row[0] for row in rows]
-    for prefix in ("γ̇_c, onset of the \\|τ\\|/p plateau", "exponent of \\|τ\\|/γ̇ against p",
-                   "exponent of \\|τ\\|/γ̇ against I at fixed p", "slope of \\|τ\\|/γ̇ against I alone"):
-        hits = [row for row in rows if row[0].startswith(prefix)]
+        assert len(row) == 7, row
+        assert row[0], row                                  # the paper's sentence, or ″ below its first reading
+        assert row[5], row                                  # a tolerance in every row
+        assert RR.bare_verdict(row[6]) in VERDICTS, row
+    names = [row[1] for row in rows]
+    for prefix in ("γ̇_c, onset of the \\|τ\\|/p plateau", "slope of ln(\\|τ\\|/γ̇) against ln p",
+                   "exponent of I at fixed p", "slope of ln(\\|τ\\|/γ̇) against ln I"):
+        hits = [row for row in rows if row[1].startswith(prefix)]
         assert len(hits) == 2, (prefix, names)              # one per mu
-        assert all(row[5].removesuffix(" †") != "not measured" for row in hits)   # the fixture has a band
+        assert all(RR.bare_verdict(row[6]) != "not measured" for row in hits)   # the fixture has a band
     assert "<table>" in html and "tolerance</th>" in html
 
 
@@ -156,11 +157,13 @@ def test_report_numbers_are_the_fixture_s(report_text, ref_fields):
     for f in ref_fields.values():
         thr = P.band_threshold(f)
         vp, vp_se, n = M.viscosity_pressure_exponent(f, thr)
-        assert f"against p alone in the band | 1 (∝ p) | {vp:.3g} ± {vp_se:.2g} (n = 1: within-run SE" in md
+        assert (f"against ln p over the band | 1 (∝ p) | {vp:.3g} ± {vp_se:.2g} (n = 1: within-run SE"
+                .replace("|τ|", "\\|τ\\|") in md)
         vj = M.viscosity_joint(f, thr)
         assert f"| {vj.I_exponent:.3g} ± {vj.I_exponent_se:.2g} (n = 1: within-run SE" in md
         po = M.plateau_onset(f)
-        assert f"plateau |τ|/p = {po.plateau:.3g})".replace("|", "\\|") in md
+        plateau_rows = [line for line in md.splitlines() if "| median \\|τ\\|/p of the interior cells" in line]
+        assert any(f"| {po.plateau:.3g}" in line for line in plateau_rows), plateau_rows
 
 
 def test_report_header_has_the_wall_time_of_every_stage(report_text):
@@ -206,11 +209,10 @@ def test_tau_over_p_verdict_changes_when_the_band_stress_leaves_the_tolerance(re
     bf = M.band_friction(f, P.band_threshold(f))
     on = f.copy(deep=True)
     on["tau"] = f["tau"] * (paper / bf.tau_over_p)        # band mean exactly the paper's 0.14 / 0.33
-    assert verdict_of(_rows(mu, on), "|τ|/p in the band") == "agrees"
-    assert verdict_of(_rows(mu, on), "ψ = arcsin") == "agrees"
+    assert verdict_of(_rows(mu, on), "mean |τ|/p over the band") == "agrees"
     off = f.copy(deep=True)
     off["tau"] = on["tau"] * 1.5                          # 50 % above: far outside the 10 % tolerance
-    for prefix in ("|τ|/p in the band", "ψ = arcsin", "μ_eff"):
+    for prefix in ("mean |τ|/p over the band", "μ_eff of |τ| = μ_eff p"):
         assert verdict_of(_rows(mu, off), prefix) == "disagrees", prefix
 
 
@@ -224,9 +226,9 @@ def test_g2_verdict_changes_with_the_fabric(ref_fields):
     assert verdict_of(_rows(0.4, on), "g2") == "disagrees"
 
 
-@pytest.mark.parametrize("variable, prefix, target", [("p", "exponent of |τ|/γ̇ against p alone", 1.0),
-                                                      ("I", "exponent of |τ|/γ̇ against I at fixed p", -1.0),
-                                                      ("I", "slope of |τ|/γ̇ against I alone", -1.0)])
+@pytest.mark.parametrize("variable, prefix, target", [("p", "slope of ln(|τ|/γ̇) against ln p", 1.0),
+                                                      ("I", "exponent of I at fixed p", -1.0),
+                                                      ("I", "slope of ln(|τ|/γ̇) against ln I", -1.0)])
 def test_viscosity_exponent_verdicts_change_with_the_slope(ref_fields, variable, prefix, target):
     """The fixture's own scatter (SE ~ 0.1) leaves these rows inconclusive at best; on the fixture's cells with
     |τ|/γ̇ made an exact power law of p (or I) the verdict agrees at the paper's exponent and disagrees 0.6 off."""
@@ -261,30 +263,36 @@ def test_gamma_dot_c_verdict_follows_the_onset_of_the_plateau(ref_fields, mu):
     assert out == {0.04: "agrees", 0.1: "disagrees"}
 
 
+def _claim_verdict(rows, claim: str, reading: int = 0) -> str:
+    """The verdict of reading ``reading`` (0: the primary) of ``claim`` among ``rows``."""
+    return RR.bare_verdict([row for row in rows if row.claim == claim][reading][5])
+
+
 def test_band_shape_and_scaling_verdicts_change(ref_bands, scaling):
-    b = ref_bands[0.4].copy(deep=True)
+    b = ref_bands[0.0].copy(deep=True)
     assert int(b["surface_usable"]) == 1
     b["surface_A"] = b["surface_A"] * 0 + 0.51
-    assert verdict_of(_rows(0.4, bands=b), "A of eq. (2)") == "agrees"
+    assert verdict_of(_rows(0.0, bands=b), "A of eq. (2)") == "agrees"
     b["surface_A"] = b["surface_A"] * 0 + 0.60
-    assert verdict_of(_rows(0.4, bands=b), "A of eq. (2)") == "disagrees"
+    assert verdict_of(_rows(0.0, bands=b), "A of eq. (2)") == "disagrees"
     s = scaling[0.0].copy(deep=True)
-    s["beta"], s["beta_se"] = s["beta"] * 0 + 2.5, s["beta_se"] * 0 + 0.05
-    assert verdict_of(_rows(0.0, scaling=s), "β of") == "agrees"
-    s["beta"] = s["beta"] * 0 + 3.5
-    assert verdict_of(_rows(0.0, scaling=s), "β of") == "disagrees"
-    s["agreement"] = s["agreement"] * 0 + 0.85
-    s["shift_se"] = s["shift_se"] * 0 + 1e-4        # the agreement's SE follows the heights' shift SEs
-    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "agrees"
-    s["shift_se"] = s["shift_se"] * 0 + 0.05
-    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "inconclusive"
-    s["shift_se"] = s["shift_se"] * 0 + 1e-4
-    s["agreement"] = s["agreement"] * 0 + 0.5
-    assert verdict_of(_rows(0.0, scaling=s), "agreement (b)") == "disagrees"
-    s["prefactor"], s["prefactor_se"] = s["prefactor"] * 0 + 1.05, s["prefactor_se"] * 0 + 0.02
-    assert verdict_of(_rows(0.0, scaling=s), "agreement (a)") == "agrees"
-    s["prefactor_se"] = s["prefactor_se"] * 0 + 0.1                  # 2 SE reach past the edge of ± 0.2
-    assert verdict_of(_rows(0.0, scaling=s), "agreement (a)") == "inconclusive"
+    s["beta_free"], s["beta_free_se"] = s["beta_free"] * 0 + 2.5, s["beta_free_se"] * 0 + 0.05
+    assert _claim_verdict(_rows(0.0, scaling=s), "experimental_law") == "agrees"
+    s["beta_free"] = s["beta_free"] * 0 + 3.5
+    assert _claim_verdict(_rows(0.0, scaling=s), "experimental_law") == "disagrees"
+    s["agreement_above_bin"] = s["agreement_above_bin"] * 0 + 0.82
+    s["agreement_above_bin_se"] = s["agreement_above_bin_se"] * 0 + 1e-3
+    assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "agrees"
+    s["agreement_above_bin_se"] = s["agreement_above_bin_se"] * 0 + 0.05
+    assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "inconclusive"
+    s["agreement_above_bin"], s["agreement_above_bin_se"] = s["agreement_above_bin"] * 0 + 0.5, s["agreement_above_bin_se"] * 0 + 1e-3
+    assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "disagrees"
+    s["prefactor"], s["prefactor_se"] = s["prefactor"] * 0 + 0.82, s["prefactor_se"] * 0 + 0.01
+    rows = _rows(0.0, scaling=s)
+    assert _claim_verdict(rows, "prefactor") == "agrees"                 # the paper's 80 %
+    assert _claim_verdict(rows, "experiment_prefactor") == "disagrees"   # not the experimental law's 1
+    s["prefactor_se"] = s["prefactor_se"] * 0 + 0.03                     # 2 SE reach past the edge of ± 0.05
+    assert _claim_verdict(_rows(0.0, scaling=s), "prefactor") == "inconclusive"
 
 
 def test_friction_findings_follow_the_widths_and_centres(ref_bands):
@@ -296,8 +304,9 @@ def test_friction_findings_follow_the_widths_and_centres(ref_bands):
         b4 = ref_bands[0.4].copy(deep=True)
         b4["surface_W"] = b4["surface_W"] * 0 + factor * w0
         b4["surface_R_c"] = b4["surface_R_c"] * 0 + r0 - (1 - factor) * 0.01
-        rows = RR.qualitative_rows({0.0: ensemble_dataset([ref_bands[0.0]], [None]),
-                                   0.4: ensemble_dataset([b4], [None])})
+        rows = RR.friction_rows({0.0: ensemble_dataset([ref_bands[0.0]], [None]),
+                                 0.4: ensemble_dataset([b4], [None])})
+        rows = [next(row for row in rows if row.claim == claim) for claim in ("narrower", "inward")]
         verdicts[factor] = [row[5] for row in rows]
         assert all(row[4] == "sign" for row in rows)
     assert verdicts == {0.7: ["agrees", "agrees"], 1.3: ["disagrees", "disagrees"]}

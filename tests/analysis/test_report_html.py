@@ -95,9 +95,9 @@ def test_pipes_in_code_spans_and_escaped_bars_stay_in_their_cell():
     page = Page(markdown_to_html(md))
     check_page(page, md)
     body = [c for c in page.cells if c[0] == "td"]
-    assert len(body) == 12                               # 2 rows of 6 cells: no bar split a cell
-    assert body[0][1] == "|τ|/p in the band"
-    assert body[6][1] == "a | b as code" and "code" in body[6][2]
+    assert len(body) == 14                               # 2 rows of 7 cells: no bar split a cell
+    assert body[1][1] == "|τ|/p in the band"
+    assert body[8][1] == "a | b as code" and "code" in body[8][2]
 
 
 def test_cell_text_is_escaped_and_inline_markup_renders():

@@ -1,12 +1,14 @@
 """Scaling of the surface band with fill height from seed ensembles: (R_s - R_c)/R_s = a (H/R_s)^(5/2)
-(Fenistein & van Hecke), fitted against the measured H with across-seed errors."""
+(Fenistein & van Hecke), fitted against the measured H with the errors max(across-seed SE, within-run SE)."""
 import math
 
 import numpy as np
 import pytest
 
 from analysis.files import open_output
-from analysis.scaling import compute_scaling, fit_prefactor, fit_scaling
+from analysis.scaling import (
+    ERROR_MODEL_DEFINITION, compute_scaling, fit_prefactor, fit_scaling, prefactor_weights,
+)
 from simcore.ncio import provenance_attrs, write_dataset_atomic
 
 from .figure_data import make_ensemble
@@ -114,3 +116,107 @@ def test_compute_scaling_writes_schema_file(tmp_path):
     assert out.R_c.dims == ("H",) and float(out.beta) == pytest.approx(2.4, rel=1e-6)
     for name in out.data_vars:
         assert out[name].attrs.get("units") is not None and out[name].attrs.get("long_name"), name
+
+
+# ----------------------------------------------------------------------------- the error model, leverage, offset
+
+LUCKY_HEIGHTS = (0.016, 0.022, 0.028, 0.034, 0.040, 0.046)
+
+
+def _lucky_family():
+    """Six heights on the exact law a = 0.9. Seed k of height H has R_c = law + m(H) + sigma(H) (k - 2): seed
+    scatter sd sigma(H) = 0.3 mm (H/16 mm)^2 (growing with H), means m(H) off the law by +-1 or +-0.5 of their
+    true SE sigma/sqrt(3), within-run SE s = 0.18 mm at every height. At H = 16 mm the three seeds agree to 1e-5 m
+    (across-seed SE 2.9e-6 m), the mean still off the law by one true SE: the lucky triple."""
+    z = (1.0, -1.0, 0.5, -0.5, 1.0, -1.0)
+    sets = []
+    for i, H in enumerate(LUCKY_HEIGHTS):
+        sigma = 0.3e-3 * (H / 0.016) ** 2
+        R_c = R_S * (1 - 0.9 * (H / R_S) ** 2.5) + z[i] * sigma / math.sqrt(3)
+        sets.append(make_ensemble(0.0, seeds=(1, 2, 3), R_c=R_c, R_c_spread=5e-6 if i == 0 else sigma, W=0.3 * H,
+                                  fill_height=H, height_measured=H, fields=False, se_fraction=0.18e-3 / R_c))
+    return sets
+
+
+def test_a_lucky_triple_of_seeds_cannot_carry_the_prefactor_fit():
+    out = fit_scaling(_lucky_family())
+    assert float(out.R_c_se[0]) < 1e-5 and float(out.R_c_err[0]) == pytest.approx(0.18e-3, rel=1e-9)
+    np.testing.assert_allclose(out.R_c_err.values, np.fmax(out.R_c_se.values, out.R_c_run_se.values))
+    np.testing.assert_allclose(out.R_c_err.values[1:], out.R_c_se.values[1:])   # scatter above the floor there
+    assert out.error_floor_used.values.tolist() == [1, 0, 0, 0, 0, 0]
+    np.testing.assert_allclose(out["shift_se"].values, out.R_c_err.values / R_S)
+    w = out.prefactor_weight.values
+    assert w.max() <= 1 / 3 and float(out.prefactor_weight_max) == pytest.approx(w.max())
+    a, se = float(out.prefactor), float(out.prefactor_se)
+    assert abs(a - 0.9) < 3 * se
+    # the old model, the across-seed SE alone: the lucky height takes the fit and drags a off the law
+    x, y, sy = out.H_over_R_s.values, out["shift"].values, out.R_c_se.values / R_S
+    a_old, se_old, _ = fit_prefactor(x, y, sy)
+    w_old = prefactor_weights(x, sy, a=float(a_old))
+    assert w_old[0] > 0.5 and abs(float(a_old) - 0.9) > 3 * float(se_old)
+    assert "2 degrees of freedom" in out.attrs["error_model"] == ERROR_MODEL_DEFINITION
+    assert "max(across-seed SE, mean within-run SE)" in out.attrs["error_source"]
+
+
+def test_leverage_sums_to_one_over_the_used_heights():
+    sets = _family([0.02, 0.03, 0.04, 0.045], a=0.9, spread=2e-4)
+    sets.append(make_ensemble(R_c=0.02, W=0.01, fill_height=0.06, fields=False))   # excluded: H/R_s > 0.6
+    out = fit_scaling(sets)
+    used = out.used.values.astype(bool)
+    assert used.tolist() == [True, True, True, True, False]
+    for name in ("prefactor_weight", "beta_weight"):
+        w = out[name].values
+        assert w[used].sum() == pytest.approx(1.0, abs=1e-12) and np.all(w[~used] == 0) and np.all(w >= 0)
+        assert float(out[f"{name}_max"]) == pytest.approx(w.max())
+    # equal relative errors (se_fraction 1 % of R_c, above the 2e-4 m seed scatter): information ~ x^5
+    x, e = out.H_over_R_s.values[used], out.R_c_err.values[used]
+    expected = x ** 5 / e ** 2
+    np.testing.assert_allclose(out.prefactor_weight.values[used], expected / expected.sum(), rtol=1e-9)
+
+
+def test_free_offset_fit_recovers_offset_and_prefactor():
+    """(R_s - R_c)/R_s = delta + a (H/R_s)^(5/2) with delta = 0.014 (band 1.2 mm inside R_s at the bottom)."""
+    delta, a = 0.014, 0.98
+    Hs = [0.015, 0.022, 0.03, 0.038, 0.045]
+    sets = [make_ensemble(0.0, R_c=R_S * (1 - delta - a * (H / R_S) ** 2.5), R_c_spread=1e-5, W=0.3 * H,
+                          fill_height=H, fields=False) for H in Hs]
+    out = fit_scaling(sets)
+    assert float(out.offset) == pytest.approx(delta, rel=1e-6) and float(out.offset_se) > 0
+    assert float(out.prefactor_offset_fit) == pytest.approx(a, rel=1e-6)
+    assert float(out.prefactor_offset_fit_ci_low) < a < float(out.prefactor_offset_fit_ci_high)
+    assert float(out.offset_chi2_red) == pytest.approx(0.0, abs=1e-9)
+    assert float(out.prefactor) > a + 0.05          # the pure law takes the offset into a
+    for k in ("beta_free_ci_low", "beta_free_ci_high", "prefactor_free_se"):
+        assert np.isfinite(float(out[k])), k
+    assert float(out.beta_free_ci_low) < float(out.beta_free) < float(out.beta_free_ci_high)
+    two = fit_scaling(sets[:2])
+    assert math.isnan(float(two.offset)) and "free-offset" in str(two.fit_reason.values)
+
+
+def _bin_family(se_fraction=1e-4):
+    """a = 0.9 at H = 20, 30, 40 mm, a = 0.5 at H = 10 mm, whose expected shift (0.40 mm) is below a 1 mm bin
+    but far above 2 errors of R_c (8 um)."""
+    return [make_ensemble(R_c=R_S * (1 - (0.5 if H == 0.01 else 0.9) * (H / R_S) ** 2.5), R_c_spread=1e-6,
+                          W=0.3 * H, fill_height=H, fields=False, se_fraction=se_fraction)
+            for H in (0.01, 0.02, 0.03, 0.04)]
+
+
+def test_agreement_above_bin_leaves_out_heights_whose_law_shift_is_below_a_bin():
+    out = fit_scaling(_bin_family(), bin_width=1e-3)
+    assert out.attrs["bin_width"] == pytest.approx(1e-3) and "keyword" in out.attrs["bin_width_source"]
+    assert out.above_bin.values.tolist() == [0, 1, 1, 1] and int(out.n_agreement_above_bin) == 3
+    assert out.agreement_resolved.values.tolist() == [1, 1, 1, 1]
+    np.testing.assert_allclose(out.agreement_term.values, [0.5, 0.1, 0.1, 0.1], rtol=1e-6)
+    assert float(out.agreement_above_bin) == pytest.approx(0.9, rel=1e-6)
+    assert float(out.agreement) == pytest.approx(0.8, rel=1e-6)                   # 2-error criterion keeps 10 mm
+    assert float(out.agreement_all_heights) == pytest.approx(0.8, rel=1e-6)
+    rel = (out.R_c_err.values / R_S / out.shift_law.values)[1:]
+    assert float(out.agreement_above_bin_se) == pytest.approx(np.sqrt(np.sum(rel ** 2)) / 3, rel=1e-12)
+    # the ensembles' r coordinate (spacing 0.25 mm here) decides over the keyword: every height above a bin
+    r = np.arange(0.015, 0.110, 0.25e-3)
+    gridded = fit_scaling([e.assign_coords(r=r) for e in _bin_family()], bin_width=1e-3)
+    assert gridded.attrs["bin_width"] == pytest.approx(0.25e-3) and "r coordinate" in gridded.attrs["bin_width_source"]
+    assert gridded.above_bin.values.tolist() == [1, 1, 1, 1]
+    assert float(gridded.agreement_above_bin) == pytest.approx(0.8, rel=1e-6)
+    unknown = fit_scaling(_bin_family())
+    assert math.isnan(float(unknown.agreement_above_bin)) and "bin width unknown" in str(unknown.fit_reason.values)

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_field_settings_defaults_are_the_schemas():
     st = fields.FieldSettings()
     assert {key: getattr(st, key) for key in FIELD_SETTING_KEYS} == {key: defaults()[key] for key in FIELD_SETTING_KEYS}
-    assert set(FIELD_SETTING_KEYS) == set(analysis_schema()["properties"]) - {"bands", "scaling"}
+    assert set(FIELD_SETTING_KEYS) == set(analysis_schema()["properties"]) - {"bands", "scaling", "convergence"}
 
 
 def test_fit_defaults_are_the_schemas():
@@ -50,7 +50,7 @@ def test_config_readme_states_the_schemas_defaults():
     """config/README.md's table of the analysis keys gives each key's default as the schema does."""
     readme = (ROOT / "config" / "README.md").read_text()
     rows = re.findall(r"^\| `analysis\.([A-Za-z_.]+)` \| [^|]+ \| `?([^|`]+)`? \|", readme, re.M)
-    assert len(rows) == 12
+    assert len(rows) == 13
     for key, text in rows:
         *section, name = key.split(".")
         want = defaults(*section)[name]

@@ -89,11 +89,11 @@ def job_scene(scene_json_text: str, threads: int, **load_options):
 
 
 def field_settings(config: dict) -> dict:
-    """Keyword arguments of ``analysis.fields.FieldSettings`` from config ``analysis`` (m, s): the same names."""
-    from analysis.settings import FIELD_SETTING_KEYS
+    """Keyword arguments of ``analysis.fields.FieldSettings`` from config ``analysis`` (m, s): the same names, and
+    the sub-sections' keys the fields use (``analysis.settings.field_setting_values``)."""
+    from analysis.settings import field_setting_values
 
-    a = config["analysis"]
-    return {key: a[key] for key in sorted(FIELD_SETTING_KEYS)}
+    return field_setting_values(config["analysis"])
 
 
 def band_settings(config: dict) -> dict:
