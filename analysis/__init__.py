@@ -16,13 +16,17 @@ Modules, one concept each (layers import downward only; ``analysis`` sits above 
 * :mod:`analysis.bands`      erf fits of eq. (2) per height and at the surface -> ringshear.bands
 * :mod:`analysis.paper_measures` the paper's quantities measured from fields and bands (window stats, the band
   ``in_band`` and its friction, exponents, plateau onset, measured H), each with its error
+* :mod:`analysis.claim_measures` the paper's further claims measured per run (tilt, spin, structure, stress,
+  depth, onset per criterion, ...), name -> (value, SE), and their definitions ``MEASURE_DEFINITIONS``
 * :mod:`analysis.ensemble`   statistics across the seeds of one (H, mu) and the seed-averaged fields
   -> ringshear.ensemble
 * :mod:`analysis.scaling`    R_c(H), W(H) across fill heights from the ensembles -> ringshear.scaling
 * :mod:`analysis.verdicts`   tolerances and verdicts against the paper
 * :mod:`analysis.timings`    the stages' wall and CPU times from Snakemake's benchmark files
 * :mod:`analysis.figure_style` the figures' look: colours, markers, rate classes, saving with captions
-* :mod:`analysis.figures`    the paper's Figs. 1-6, the shear planes, the scaling and the convergence figures
+* :mod:`analysis.figures_band` the band's figures: its shear planes (Fig. 3b), its scaling R_c(H), W(H) (Fig. 7)
+  and the convergence of its surface fits (Fig. 8)
+* :mod:`analysis.figures`    the paper's Figs. 1-6 and ``make_figures``, the figures rule's entry (all figures)
 * :mod:`analysis.causes`     why a claim is not reproduced: reduction, definition or physics, measured where it can be
 * :mod:`analysis.report_stats` statistics of the report's rows (differences of ensembles, friction shifts)
 * :mod:`analysis.claims` the paper's claims: the sentence each row tests, and a claim's verdict from its readings

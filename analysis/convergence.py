@@ -1,8 +1,8 @@
 """Is the band still moving? Sub-windows of a run and the stationarity test of its surface band.
 
 Contract: the paper averages "only larger times ... so that the systems quasi-steady state flow is examined"
-(paper, "Material and system parameters"); this module says whether a run's averaging window [t_start, t_end] is such a state, from the
-surface band of eq. (2) fitted per sub-window.
+(paper, "Material and system parameters"); this module says whether a run's averaging window [t_start, t_end]
+is such a state, from the surface band of eq. (2) fitted per sub-window.
 
 ``tile_sub_windows(times, t_start, t_end, n_sub)`` -> :class:`SubWindows`: the averaging window split into
 ``n_sub`` equal sub-windows, and sub-windows of the same length tiled back from t_start towards t = 0,

@@ -14,7 +14,7 @@ report use (``ENSEMBLE_SCALARS`` and the profiles ``ENSEMBLE_PROFILES`` of
 over the seeds whose value is valid (finite; band parameters only from usable
 fits). The per-run values are ``seed_quantities``: the band measures over the one band
 selection ``analysis.paper_measures.in_band`` (interior cells above the threshold) and the
-paper's further claims from the groups of ``analysis.paper_measures`` (defined in its
+paper's further claims from the groups of ``analysis.claim_measures`` (defined in its
 ``MEASURE_DEFINITIONS``; carried quantities of the bands file NaN where it has none). The
 rows of the file kind ``ensemble`` (simcore.ncio's one table) are generated in
 ``analysis.schema`` from those three tables and the statistics kept of each. The
@@ -46,11 +46,13 @@ from simcore.ncio import provenance_attrs, write_dataset_atomic
 
 from .convergence import convergence_arrays
 from .files import mu_of, open_output, scene_of
+from .claim_measures import (
+    carried_from_bands, depth_measures, onset_measures, plateau_onsets, spin_measures, stress_measures,
+    structure_measures, tilt_measures, unmasked_measures, viscosity_column_measures,
+)
 from .paper_measures import (
-    PLATEAU_DEVIATION, band_friction, band_shape, carried_from_bands, depth_measures, measured_height, mobile_count,
-    onset_measures, paper_window_stats, plateau_onsets, spin_measures, stress_measures, structure_measures,
-    tilt_measures, unmasked_measures, viscosity_column_measures, viscosity_exponent, viscosity_joint,
-    viscosity_pressure_exponent,
+    PLATEAU_DEVIATION, band_friction, band_shape, measured_height, mobile_count, paper_window_stats,
+    viscosity_exponent, viscosity_joint, viscosity_pressure_exponent,
 )
 from .schema import ENSEMBLE_FIELDS, ENSEMBLE_SCALARS, FIELDS, annotate
 
@@ -129,7 +131,7 @@ def seed_quantities(bands: xr.Dataset, fields: xr.Dataset | None) -> dict[str, t
     """Every quantity of ENSEMBLE_SCALARS of one run: name -> (value, within-run SE; NaN where none).
 
     Band parameters from usable fits only; the band measures over ``analysis.paper_measures.in_band`` (the interior
-    cells above the threshold); the paper's further claims from the groups of ``analysis.paper_measures`` (their
+    cells above the threshold); the paper's further claims from the groups of ``analysis.claim_measures`` (their
     definitions in its MEASURE_DEFINITIONS). Without fields, only the bands' quantities are finite."""
     out = {name: (NAN, NAN) for name in ENSEMBLE_SCALARS}
     usable = bool(int(bands.get("surface_usable", 0)))

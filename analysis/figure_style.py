@@ -2,7 +2,9 @@
 displacement classes, figures with constrained layout and legends outside the data, saving a figure with its
 caption, and small helpers for empty or missing data.
 
-Contract: everything here is used by several figures of :mod:`analysis.figures`; nothing here draws data. Every
+Contract: everything here is used by several figures of :mod:`analysis.figures` and :mod:`analysis.figures_band`;
+nothing here draws data. Both read ``STYLE`` and ``_save`` from this module at each call (``figure_style.STYLE``),
+so that one change here (a test's lower dpi) reaches every figure. Every
 colour of the figures is defined here, once: mu = 0 and 0.4 have the same colour and marker in every figure
 (Okabe & Ito's colour-blind-safe blue and vermillion; the paper's crosses and circles), the ordered classes of
 strain rate a truncated viridis (ordered in lightness, colour-blind safe, no pale yellow on white), the
@@ -21,7 +23,8 @@ import numpy as np  # noqa: E402
 from matplotlib.legend_handler import HandlerTuple  # noqa: E402
 
 from .files import open_output  # noqa: E402
-from .paper import PAPER_MU, rate_scale  # noqa: E402
+from .paper import (GAMMA_DOT_BAND, PAPER_MU, PAPER_WALL_GAP, PAPER_WINDOW_DEPTH, PAPER_WINDOW_Z,  # noqa: E402
+                    rate_scale)
 
 COLUMN_WIDTH = 3.4   # in: one journal column
 PAGE_WIDTH = 7.0     # in: two columns
@@ -46,6 +49,11 @@ BAND_CENTRE_COLOR = "0.45"     # Fig. 3b: R_c(z) under the black normals
 FADED_ALPHA = 0.35             # Fig. 3b: the strain-rate classes as a background
 WINDOW_SHADE_COLOR = "0.88"    # Fig. 8: the averaging window
 ROLE_LINESTYLES = {"reference": "-", "deepest": "--"}   # Fig. 8: line style per height (its role)
+#: the captions' definition of the band cells, those of analysis.paper_measures.in_band (Figs. 3b, 4, 5)
+BAND_CELLS_TEXT = (f"the band cells, those of analysis.paper_measures.in_band: γ̇ above the threshold "
+                   f"{GAMMA_DOT_BAND:g} s-1 (times f_o/0.01 s-1) and at least {PAPER_WINDOW_DEPTH * 1e3:g} mm below "
+                   f"the local free surface, {PAPER_WALL_GAP * 1e3:g} mm from both cylinders and "
+                   f"{PAPER_WINDOW_Z[0] * 1e3:g} mm above the bottom (times R_o/0.110)")
 
 
 def subplots(nrows: int, ncols: int, height: float, width: float = PAGE_WIDTH, **kw):

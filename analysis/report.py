@@ -23,20 +23,12 @@ import xarray as xr
 
 from . import ensemble as E
 from .causes import cause_lines, run_settings
+from .claim_measures import MEASURE_DEFINITIONS
+from .convergence import STATIONARITY_DEFINITION
 from .files import fill_height_of, mu_of, open_output, scene_of
 from .number_format import fmt_number, fmt_pm
 from .paper import PAPER_MU, PAPER_N_MOBILE
 from .paper_measures import PLATEAU_ONSET_DEFINITION, VISCOSITY_JOINT_DEFINITION, reference_scenes
-
-#: eq. (6) makes the viscosity's exponents readings of |τ|/p: stated beside the rows
-VISCOSITY_IDENTITY = ("With I = γ̇ d0 √(ρ/p) (eq. 6), |τ|/γ̇ = (|τ|/p) d0 √ρ p^(1/2) I^(−1) identically, so a fit on "
-                      "ln I and ln p returns −1 + ∂ln(|τ|/p)/∂ln I and ½ + ∂ln(|τ|/p)/∂ln p: an exponent of I near −1 "
-                      "says that |τ|/p is nearly constant, and one of p near 1 needs |τ|/p to grow as p^(1/2). Every "
-                      "reading is shown; none is chosen because it agrees.")
-try:   # the stationarity test's definition (analysis.convergence), quoted by the convergence section
-    from .convergence import STATIONARITY_DEFINITION
-except ImportError:  # pragma: no cover - the module comes with the bands' sub-window fits
-    STATIONARITY_DEFINITION = ""
 from .report_html import markdown_to_html
 from .report_rows import fmt_stat, friction_rows, report_rows, table_lines
 from .report_sections import (claim_count_text, convergence_lines, not_tested_lines, particle_number_lines,
@@ -46,6 +38,10 @@ from .scaling import (AGREEMENT_ABOVE_BIN_DEFINITION, ERROR_MODEL_DEFINITION, PR
                       PREFACTOR_OFFSET_DEFINITION)
 from .timings import timing_lines
 from .verdicts import RESOLVE_RULE, SEEDS_ESTIMATE_LIMIT, VERDICT_RULE, reduced_scale_notes, tolerance_notes
+
+#: eq. (6) makes the viscosity's exponents readings of |τ|/p: stated beside the rows
+VISCOSITY_IDENTITY = (MEASURE_DEFINITIONS["viscosity_identity"]
+                      + ". Every reading is shown; none is chosen because it agrees.")
 
 
 # ----------------------------------------------------------------------------- friction

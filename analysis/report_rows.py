@@ -272,7 +272,7 @@ def _band_rows(out: _Rows, mu: float, ens: xr.Dataset, paper: dict, add) -> None
 def _gamma_dot_c_row(out: _Rows, ens: xr.Dataset, add) -> None:
     """γ̇_c over the plateau criteria 0.1–0.3: a range; a verdict only where every criterion and every seed agree."""
     s = rate_scale(ens)
-    per, lines, verdicts, missing = {}, [], [], []
+    per, verdicts, missing = {}, [], []
     for crit, name in GAMMA_DOT_C_CRITERIA.items():
         values, _ = per_seed(ens, name)
         n_all = values.size

@@ -196,14 +196,15 @@ def scaling_height_lines(scaling: dict) -> list[str]:
         if "H" not in s.coords:
             continue
         R_s = float(s.attrs.get("R_s", math.nan))
-        col = lambda k: s[k].values if k in s else np.full(s.sizes["H"], np.nan)  # noqa: E731
+        col = lambda k, s=s: s[k].values if k in s else np.full(s.sizes["H"], np.nan)  # noqa: E731
         err = col("R_c_err")
         floor = col("error_floor_used")
         for i, H in enumerate(s["H"].values):
             src = "within run" if floor[i] == 1 else "across seeds" if np.isfinite(floor[i]) else "n/a"
             out.append(f"| {mu:g} | {fmt_number(float(H) * 1e3, 3)} | {fmt_pm(col('R_c')[i] * 1e3, err[i] * 1e3)} | "
                        f"{src} | {fmt_number(col('prefactor_weight')[i] * 100, 2)} % | "
-                       f"{fmt_number(col('shift_law')[i] * R_s * 1e3, 3)} | {fmt_number(col('shift')[i] * R_s * 1e3, 3)} "
+                       f"{fmt_number(col('shift_law')[i] * R_s * 1e3, 3)} | "
+                       f"{fmt_number(col('shift')[i] * R_s * 1e3, 3)} "
                        f"| {fmt_number(col('agreement_term')[i], 2)} | {'yes' if col('above_bin')[i] == 1 else 'no'} "
                        f"| {'yes' if col('used')[i] == 1 else 'no'} |")
     return out + [""]

@@ -1,17 +1,16 @@
-"""Statistics of the report beyond one ensemble's mean ± SE: differences of ensembles and the SE of the agreement.
+"""Statistics of the report beyond one ensemble's mean ± SE: differences of ensembles, friction shifts.
 
 Contract: ``stat_difference(a, b)`` is b − a of two ensembles' ``analysis.ensemble.Stat`` with its SE (the
 two SEs in quadrature: the ensembles are independent runs); ``friction_shifts(ensembles)`` gives, per
 configured fill height with both μ = 0 and μ = 0.4, the shift of the surface band centre R_c(0.4) − R_c(0)
-and its SE (the SE of the paper's agreement is the scaling fits', ``analysis.scaling``). Each SE is the ensembles' ``Stat`` SE: across seeds when n >= 2, else
-within the run. Numbers only: the claim rows (``analysis.report_rows``) and the report's sections
-(``analysis.report``) write them.
+and its SE (the SE of the paper's agreement is the scaling fits', ``analysis.scaling``). Each SE is the
+ensembles' ``Stat`` SE: across seeds when n >= 2, else within the run. Numbers only: the claim rows
+(``analysis.report_rows``) and the report's sections (``analysis.report``) write them.
 """
 from __future__ import annotations
 
 import math
 
-import numpy as np
 import xarray as xr
 
 from . import ensemble as E

@@ -184,7 +184,8 @@ _BAND_WINDOW_ROWS = [
     Var("surface_W_drift", (), "f8", "m", SURFACE_PHRASE + "drift of W over the averaging window, as "
         "surface_R_c_drift"),
     Var("surface_W_drift_se", (), "f8", "m", "standard error of surface_W_drift, as surface_R_c_drift_se"),
-    Var("stationary", (), "i1", "1", SURFACE_PHRASE + "1 if |drift| <= t SE (Student t, n - 2 dof, 95 %) for both R_c and W, 0 if not, -1 if "
+    Var("stationary", (), "i1", "1", SURFACE_PHRASE + "1 if |drift| <= t SE (Student t, n - 2 dof, 95 %) for "
+        "both R_c and W, 0 if not, -1 if "
         "untested (fewer than 3 usable sub-windows inside the averaging window)"),
     Var("stationarity_reason", (), "U", "1", "why the band is not stationary or untested; empty if stationary"),
 ]
@@ -336,7 +337,7 @@ ENSEMBLE_SCALARS: dict[str, tuple[str, str]] = {
     "n_mobile": ("1", "mobile particles of the run"),
     "packing_settled": ("1", "1 if the run's packing met its settling criterion (kinetic energy below "
                              "preparation.ke_ratio x elastic energy) before preparation.max_time, 0 if not"),
-    # the paper's further claims, per run (definitions: analysis.paper_measures.MEASURE_DEFINITIONS)
+    # the paper's further claims, per run (definitions: analysis.claim_measures.MEASURE_DEFINITIONS)
     "tau_over_p_unmasked": ("1", "mean |tau|/p over every cell with gamma_dot above the band threshold, surface "
                                  "layer and wall cells included (the band without the interior mask)"),
     "band_cells_unmasked": ("1", "cells of tau_over_p_unmasked (gamma_dot above the threshold, p > 0)"),

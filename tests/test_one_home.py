@@ -51,6 +51,6 @@ def _defined(name: str) -> list[str]:
 
 @pytest.mark.parametrize("name", ["fmt_number", "fmt_pm", "deep_merge", "canonical_json", "drop_none",
                                   "energy_balance", "sphere_mass", "sphere_volume", "band_threshold", "in_band",
-                                  "open_output", "fill_defaults", "range_text", "schema_errors"])
+                                  "open_output", "fill_defaults", "range_text", "schema_errors", "axis_angle_deg"])
 def test_defined_once(name):
     assert len(_defined(name)) == 1, f"{name} is defined in {_defined(name)}"

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from analysis import figures as F
+from analysis import figure_style as FS, figures as F, figures_band as FB
 from analysis.synthetic import erf_velocity, make_scene_dict, make_synthetic_snapshots
 
 from .figure_data import make_bands, make_ensemble, make_fields, make_scaling
@@ -19,10 +19,13 @@ def _check(paths):
     return paths[2].read_text()
 
 
+LOW_DPI = 40   # dpi of the figures drawn here (analysis.figure_style.STYLE patched: every figure reads it)
+
+
 @pytest.fixture(autouse=True)
 def low_dpi(monkeypatch):
     """Same drawing code, fewer pixels: keeps the suite fast."""
-    monkeypatch.setattr(F, "STYLE", dict(F.STYLE, **{"figure.dpi": 40, "savefig.dpi": 40}))
+    monkeypatch.setattr(FS, "STYLE", dict(FS.STYLE, **{"figure.dpi": LOW_DPI, "savefig.dpi": LOW_DPI}))
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +46,7 @@ def test_field_figures(tmp_path, both, case):
         scaling = {mu: make_scaling(mu, all_nan=True) for mu in (0.0, 0.4)}
     caps = [_check(F.fig2(fields, tmp_path / "fig2")), _check(F.fig3(fields, bands, tmp_path / "fig3")),
             _check(F.fig4(fields, tmp_path / "fig4")), _check(F.fig5(fields, tmp_path / "fig5")),
-            _check(F.fig6(fields, tmp_path / "fig6")), _check(F.fig_scaling(scaling, tmp_path / "fig_scaling"))]
+            _check(F.fig6(fields, tmp_path / "fig6")), _check(FB.fig_scaling(scaling, tmp_path / "fig_scaling"))]
     if case == "mu0_missing":
         assert all("no ringshear output passed in: μ = 0." in c for c in caps)
     if case == "both":
@@ -88,7 +91,14 @@ def test_make_figures_draws_every_workflow_figure(tmp_path, both):
     for name, paths in done.items():
         assert [p.suffix for p in paths] == [".png", ".pdf", ".rst"], name
         assert all(p.stat().st_size > 0 for p in paths)
+        width_px = int.from_bytes(paths[0].read_bytes()[16:20], "big")   # the PNG's IHDR
+        assert width_px == round(FS.PAGE_WIDTH * LOW_DPI), name   # the patched style reaches every figure
     assert "μ = 0.4: no run passed in" in (tmp_path / "figs" / "fig1_snapshots.rst").read_text()
+    for name in ("fig3b_shear_planes", "fig4_stress", "fig5_stress_ratio"):   # the band: in_band's cells
+        cap = (tmp_path / "figs" / f"{name}.rst").read_text()
+        assert ("analysis.paper_measures.in_band: γ̇ above the threshold 0.02 s-1 (times f_o/0.01 s-1) and at "
+                "least 7 mm below the local free surface, 10 mm from both cylinders and 5 mm above the bottom "
+                "(times R_o/0.110)") in cap, name
     for name in ("fig2_fabric", "fig3_strain_rate", "fig4_stress", "fig5_stress_ratio", "fig6_viscosity"):
         cap = (tmp_path / "figs" / f"{name}.rst").read_text()
         assert "averaged cell by cell over the seeds" in cap and "μ = 0.4: 2 seeds [1, 2]" in cap, name
@@ -198,7 +208,7 @@ def test_no_text_overlaps_in_any_figure_drawn_from_the_fixture(monkeypatch):
         plt.close(fig)
         return [Path(stem).with_suffix(s) for s in (".png", ".pdf", ".rst")]
 
-    monkeypatch.setattr(F, "_save", check_instead_of_save)
+    monkeypatch.setattr(FS, "_save", check_instead_of_save)
     F.make_figures(ensemble_paths(), scaling_paths(), snapshot_paths(), "unused")
     assert set(problems) == set(F.WORKFLOW_FIGURES)
     bad = [f"{name}: {p}" for name, ps in problems.items() for p in ps]
@@ -209,13 +219,13 @@ def test_no_text_overlaps_in_any_figure_drawn_from_the_fixture(monkeypatch):
 
 def _recording_save(monkeypatch):
     """Make the figures' ``_save`` record each figure's axes (by stem name) before saving as usual."""
-    seen, save = {}, F._save
+    seen, save = {}, FS._save
 
     def record(fig, stem, caption):
         seen[Path(stem).name] = fig.axes
         return save(fig, stem, caption)
 
-    monkeypatch.setattr(F, "_save", record)
+    monkeypatch.setattr(FS, "_save", record)
     return seen
 
 
@@ -235,26 +245,16 @@ def _collections(ax, label):
 def test_shear_normal_is_the_gradient_direction():
     theta = np.radians([0.0, 30.0, 90.0, 150.0, -40.0])
     g = np.array([0.1, 2.0, 0.5, 1.0, 0.3])
-    cr, cz = F.shear_normal(g * np.cos(theta), g * np.sin(theta))
+    cr, cz = FB.shear_normal(g * np.cos(theta), g * np.sin(theta))
     np.testing.assert_allclose(np.arctan2(cz, cr), theta, atol=1e-12)
     np.testing.assert_allclose(np.hypot(cr, cz), 1.0)
     up = theta >= 0   # where d2 >= 0 it is the paper's arccos(d1/gamma_dot)
     np.testing.assert_allclose(np.arccos(cr[up]), np.arccos(np.cos(theta[up])))
-    assert np.isnan(F.shear_normal([0.0, np.nan], [0.0, 1.0])[0]).all()
-
-
-def test_axis_angle_is_that_of_undirected_lines():
-    a = np.radians(20.0)
-    ar, az = math.cos(a), math.sin(a)
-    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -ar, -az), 0.0, atol=1e-6)   # a normal has no sign
-    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -az, ar), 90.0)
-    b = np.radians(50.0)
-    np.testing.assert_allclose(F.axis_angle_deg(ar, az, -math.cos(b), -math.sin(b)), 30.0)
-    assert np.isnan(F.axis_angle_deg(1.0, 0.0, 0.0, 0.0)) and np.isnan(F.axis_angle_deg(np.nan, 0.0, 1.0, 0.0))
+    assert np.isnan(FB.shear_normal([0.0, np.nan], [0.0, 1.0])[0]).all()
 
 
 def test_axis_segments_are_centred_and_of_the_given_length():
-    seg = F.axis_segments([0.05, 0.06, 0.07], [0.01, 0.02, 0.03], [3.0, np.nan, 0.0], [4.0, 1.0, 2.0], 0.002)
+    seg = FB.axis_segments([0.05, 0.06, 0.07], [0.01, 0.02, 0.03], [3.0, np.nan, 0.0], [4.0, 1.0, 2.0], 0.002)
     assert seg.shape == (2, 2, 2)   # the NaN axis is left out
     np.testing.assert_allclose(seg.mean(axis=1), [[0.05, 0.01], [0.07, 0.03]])
     np.testing.assert_allclose(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), 0.002)
@@ -268,7 +268,7 @@ def test_fig3b_draws_the_normals_of_the_band_cells_and_the_spin_with_friction(tm
 
     seen = _recording_save(monkeypatch)
     fields = {mu: make_fields(mu, nr=16, nz=10) for mu in (0.0, 0.4)}
-    cap = _check(F.fig3b(fields, {mu: make_bands(mu) for mu in (0.0, 0.4)}, tmp_path / "fig3b"))
+    cap = _check(FB.fig3b(fields, {mu: make_bands(mu) for mu in (0.0, 0.4)}, tmp_path / "fig3b"))
     for ax, mu in zip(seen["fig3b"], (0.0, 0.4), strict=True):
         ds = fields[mu]
         (normals,) = _collections(ax, "γ̂: shear-plane normal")
@@ -283,7 +283,7 @@ def test_fig3b_draws_the_normals_of_the_band_cells_and_the_spin_with_friction(tm
             np.testing.assert_allclose(s_centre, centre)
             np.testing.assert_allclose(s_angle, (angle + 90.0) % 180.0, atol=1e-6)   # the fixture's spin_offset
         assert ax.get_aspect() == 1.0   # angles read true
-    assert "angle between spin and γ̂: median 90°" in cap and "(γ̇ > 0.02 s-1)" in cap
+    assert "angle between spin and γ̂: median 90°" in cap and "(threshold 0.02 s-1)" in cap
 
 
 def test_fig3b_uses_the_averaged_gradient_not_the_averaged_angle(tmp_path, monkeypatch):
@@ -295,14 +295,14 @@ def test_fig3b_uses_the_averaged_gradient_not_the_averaged_angle(tmp_path, monke
     ds["d1"] = (("r", "z"), np.where(band, 0.55, np.nan))
     ds["d2"] = (("r", "z"), np.where(band, 0.05, np.nan))
     ds["theta"] = (("r", "z"), np.full(band.shape, math.pi / 4))
-    _check(F.fig3b({0.0: ds}, {}, tmp_path / "fig3b"))
+    _check(FB.fig3b({0.0: ds}, {}, tmp_path / "fig3b"))
     (normals,) = _collections(seen["fig3b"][0], "γ̂: shear-plane normal")
     np.testing.assert_allclose(_segment_angles_deg(normals)[0], math.degrees(math.atan2(0.05, 0.55)))
 
 
 def test_fig3b_without_d1_d2_is_written_empty_and_says_why(tmp_path):
     fields = {mu: make_fields(mu, nr=10, nz=6).drop_vars(["d1", "d2", "d1_se", "d2_se"]) for mu in (0.0, 0.4)}
-    cap = _check(F.fig3b(fields, {}, tmp_path / "fig3b"))
+    cap = _check(FB.fig3b(fields, {}, tmp_path / "fig3b"))
     assert "not drawn, the fields hold no averaged d1, d2" in cap and "μ = 0, μ = 0.4" in cap
 
 
@@ -323,14 +323,14 @@ def windowed():
 
 
 def test_convergence_picks_each_mus_reference_and_deepest_measured_height(windowed):
-    assert F.convergence_ensembles(windowed) == {"H0.037_mu0": "reference, deepest", "H0.037_mu0.4": "reference",
+    assert FB.convergence_ensembles(windowed) == {"H0.037_mu0": "reference, deepest", "H0.037_mu0.4": "reference",
                                                  "H0.05_mu0.4": "deepest"}
 
 
 def test_fig8_draws_every_seed_over_the_sub_windows(tmp_path, monkeypatch, windowed):
     seen = _recording_save(monkeypatch)
-    roles = F.convergence_ensembles(windowed)
-    cap = _check(F.fig8({k: windowed[k] for k in roles}, tmp_path / "fig8", roles=roles))
+    roles = FB.convergence_ensembles(windowed)
+    cap = _check(FB.fig8({k: windowed[k] for k in roles}, tmp_path / "fig8", roles=roles))
     a, b = seen["fig8"]
     for ax, p in ((a, "R_c"), (b, "W")):
         lines = [c.lines[0] for c in ax.containers]
@@ -354,11 +354,11 @@ def test_fig8_draws_every_seed_over_the_sub_windows(tmp_path, monkeypatch, windo
 
 def test_fig8_without_per_window_fits_is_written_empty_and_says_why(tmp_path, windowed):
     old = {"H0.037_mu0.4": make_ensemble(0.4, seeds=(1, 2), fields=False)}
-    cap = _check(F.fig8(old, tmp_path / "fig8"))
+    cap = _check(FB.fig8(old, tmp_path / "fig8"))
     assert "not drawn, no per-window surface fits in the ensemble" in cap and "H0.037_mu0.4" in cap
     assert "mid time" not in cap   # nothing drawn is described
     mixed = dict(old, H0_mu0=windowed["H0.037_mu0"])
-    cap = _check(F.fig8(mixed, tmp_path / "fig8_mixed"))
+    cap = _check(FB.fig8(mixed, tmp_path / "fig8_mixed"))
     assert "H0_mu0 (μ = 0" in cap and "no per-window surface fits in the ensemble (made before" in cap
 
 

@@ -141,12 +141,13 @@ def test_scaling_rows_beta_and_agreement():
     assert [row[1] for row in paper][:2] == ["≈ 0.9 (“90 % agreement”)", "≈ 0.9"]
     assert paper[0][5] == "disagrees"                       # a = 1 is not the paper's 0.9
     agreement = paper[2]
-    assert agreement[2].startswith("100") and "H = 25, 30, 35, 40, 45 mm" in agreement[0] and agreement[5] == "disagrees"
+    assert agreement[2].startswith("100") and "H = 25, 30, 35, 40, 45 mm" in agreement[0]
+    assert agreement[5] == "disagrees"
     assert by                                               # every row has a reading
     steep = make_scaling(0.4, beta=2.4, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3)  # a(0.4) > a(0)
     e0, e4 = make_ensemble(0.0, seeds=(1, 2)), make_ensemble(0.4, seeds=(1, 2))
-    rows = RR.friction_rows({0.0: e0, 0.4: e4}, {0.0: make_scaling(0.0, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3),
-                                                  0.4: steep})
+    flat = make_scaling(0.0, heights=heights, seeds=(1, 2, 3), se_fraction=1e-3)
+    rows = RR.friction_rows({0.0: e0, 0.4: e4}, {0.0: flat, 0.4: steep})
     (row,) = [r for r in rows if r[0].startswith("a(0.4) − a(0)")]
     assert row[5] == "agrees" and row.claim == "inward"
 

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from analysis import figures as F
+from analysis import figure_style as FS, figures as F
 from analysis import paper as P, paper_measures as M, report as R, report_rows as RR
 from analysis import number_format as N, timings as T
 
@@ -22,8 +22,8 @@ VERDICTS = {"agrees", "disagrees", "inconclusive", "not measured"}
 
 @pytest.fixture(autouse=True)
 def low_dpi(monkeypatch):
-    """Same drawing code, fewer pixels: keeps the suite fast."""
-    monkeypatch.setattr(F, "STYLE", dict(F.STYLE, **{"figure.dpi": 40, "savefig.dpi": 40}))
+    """Same drawing code, fewer pixels: keeps the suite fast (every figure reads analysis.figure_style.STYLE)."""
+    monkeypatch.setattr(FS, "STYLE", dict(FS.STYLE, **{"figure.dpi": 40, "savefig.dpi": 40}))
 
 
 @pytest.fixture(scope="module")
@@ -285,7 +285,8 @@ def test_band_shape_and_scaling_verdicts_change(ref_bands, scaling):
     assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "agrees"
     s["agreement_above_bin_se"] = s["agreement_above_bin_se"] * 0 + 0.05
     assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "inconclusive"
-    s["agreement_above_bin"], s["agreement_above_bin_se"] = s["agreement_above_bin"] * 0 + 0.5, s["agreement_above_bin_se"] * 0 + 1e-3
+    s["agreement_above_bin"] = s["agreement_above_bin"] * 0 + 0.5
+    s["agreement_above_bin_se"] = s["agreement_above_bin_se"] * 0 + 1e-3
     assert _claim_verdict(_rows(0.0, scaling=s), "prefactor", 2) == "disagrees"
     s["prefactor"], s["prefactor_se"] = s["prefactor"] * 0 + 0.82, s["prefactor_se"] * 0 + 0.01
     rows = _rows(0.0, scaling=s)

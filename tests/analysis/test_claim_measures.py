@@ -1,7 +1,8 @@
-"""The paper's claims measured per run (analysis.paper_measures), on small synthetic fields with known answers:
-the interior mask and the one band selection, the slopes, contrasts and correlations of the window, the viscosity
-per column, the tilt of the shear planes against the band's R_c(z), the spin against half the vorticity, the stress
-against the strain rate, the band's shift in depth and the surface dip."""
+"""The paper's claims measured per run (analysis.claim_measures) on the selections of analysis.paper_measures, on
+small synthetic fields with known answers: the interior mask and the one band selection, the slopes, contrasts and
+correlations of the window, the viscosity per column, the tilt of the shear planes against the band's R_c(z), the
+spin against half the vorticity, the stress against the strain rate, the band's shift in depth and the surface
+dip."""
 import json
 import math
 
@@ -11,6 +12,7 @@ import xarray as xr
 from scipy.special import erf
 
 from analysis import continuum as law
+from analysis import claim_measures as CM
 from analysis import paper_measures as M
 from analysis.schema import ENSEMBLE_SCALARS
 from analysis.synthetic import make_scene_dict
@@ -91,7 +93,7 @@ def test_band_friction_and_onset_use_the_interior_cells_only():
     ds["tau"] = (("r", "z"), ratio * ds["p"].values)
     bf = M.band_friction(ds)
     assert bf.tau_over_p == pytest.approx(0.3, abs=1e-12) and bf.n_cells == inner.sum()
-    un = M.unmasked_measures(ds)
+    un = CM.unmasked_measures(ds)
     assert un["tau_over_p_unmasked"][0] == pytest.approx(ratio.mean(), rel=1e-12)
     assert un["band_cells_unmasked"][0] == r.size * z.size
     assert M.plateau_onset(ds, n_boot=0).n_cells == inner.sum()
@@ -106,7 +108,7 @@ def test_onset_per_criterion_is_nan_where_no_class_is_on_the_plateau():
     gd = 0.005 * 2.0 ** ((R - R_I) / (R_O - R_I) * 6)     # 0.005 .. 0.32 s-1 across r
     p = 100 + 5000 * (H - Z)
     ds = fields_of({"gamma_dot": gd, "p": p, "tau": 0.3 * np.minimum(1, np.sqrt(gd / 0.04)) * p}, r, z)
-    out = M.onset_measures(M.plateau_onsets(ds))
+    out = CM.onset_measures(CM.plateau_onsets(ds))
     assert set(out) == {"gamma_dot_c_paper_dev10", "gamma_dot_c_paper_dev20", "gamma_dot_c_paper_dev30"}
     g10, g20, g30 = (out[f"gamma_dot_c_paper_dev{k}"][0] for k in (10, 20, 30))
     assert 0.04 > g10 > g20 > g30 > 0.01
@@ -124,7 +126,7 @@ def test_window_slopes_contrasts_and_means_are_the_constructed_ones():
     nu = 0.64 - 2.0 * Z - 0.02 * in_band_r
     C = 6.5 - 20.0 * Z - 0.3 * in_band_r
     ds = fields_of({"gamma_dot": gd, "nu": nu, "C": C, "trF": 1.1 * nu * C, "p": 100 + 5000 * (H - Z)}, r, z)
-    out = M.structure_measures(ds)
+    out = CM.structure_measures(ds)
     win = M.window_mask(ds)
     assert out["nu_dz_slope"][0] == pytest.approx(-2.0, rel=1e-9)
     resid = nu[win] - nu[win].mean() + 2.0 * (Z[win] - Z[win].mean())      # the band offset is the residual
@@ -142,11 +144,11 @@ def test_window_slopes_contrasts_and_means_are_the_constructed_ones():
 
 def test_spearman_and_its_standard_error():
     x = np.arange(20.0)
-    rho, se, n = M.spearman(x, x ** 3)
+    rho, se, n = CM.spearman(x, x ** 3)
     assert rho == pytest.approx(1.0) and se == pytest.approx(0.0) and n == 20
-    rho, se, _ = M.spearman(x, np.where(x % 2, x, -x))
+    rho, se, _ = CM.spearman(x, np.where(x % 2, x, -x))
     assert se == pytest.approx((1 - rho ** 2) * math.sqrt(1.06 / 17))
-    assert math.isnan(M.spearman(x[:3], x[:3])[0]) and math.isnan(M.spearman(x, 0 * x)[0])
+    assert math.isnan(CM.spearman(x[:3], x[:3])[0]) and math.isnan(CM.spearman(x, 0 * x)[0])
 
 
 # ----------------------------------------------------------------------------- viscosity per column
@@ -160,13 +162,13 @@ def test_viscosity_column_slope_recovers_the_slope_within_columns():
     visc = np.exp(60 * (R - 0.07)) * I ** -0.8
     gd = 0.05 + 0 * R
     ds = fields_of({"gamma_dot": gd, "I": I, "tau": visc * gd, "p": 100 + 5000 * (H - Z)}, r, z)
-    m, se, n = M.viscosity_column_slope(ds)
+    m, se, n = CM.viscosity_column_slope(ds)
     columns = int((M.in_band(ds).sum(axis=1) >= 3).sum())
     assert m == pytest.approx(-0.8, abs=1e-9) and se == pytest.approx(0.0, abs=1e-9) and n == columns > 10
     assert abs(M.viscosity_exponent(ds)[0] + 0.8) > 0.3
-    assert M.viscosity_column_measures(ds)["viscosity_columns"] == (float(columns), pytest.approx(math.nan,
+    assert CM.viscosity_column_measures(ds)["viscosity_columns"] == (float(columns), pytest.approx(math.nan,
                                                                                                    nan_ok=True))
-    assert "p^(1/2) I^(-1)" in M.MEASURE_DEFINITIONS["viscosity_identity"]
+    assert "p^(1/2) I^(-1)" in CM.MEASURE_DEFINITIONS["viscosity_identity"]
 
 
 # ----------------------------------------------------------------------------- tilt of the shear planes
@@ -188,12 +190,12 @@ def test_tilt_at_the_centre_agrees_with_the_tilt_of_R_c(slope):
     """R_c(z) = 0.075 m - 0.5 z (inwards with height) and + 0.5 z: tan theta = |dR_c/dz| at r = R_c (theta =
     arccos(d1/gamma_dot) keeps sin theta >= 0), 26.57 degrees, from the fields' theta and from dR_c/dz alike."""
     ds, bands = erf_band_fields(slope)
-    out = M.tilt_measures(ds, bands)
+    out = CM.tilt_measures(ds, bands)
     expected = math.degrees(math.atan(0.5))
     assert out["tilt_from_Rc_deg"][0] == pytest.approx(expected, abs=1e-9)
     assert out["tilt_centre_deg"][0] == pytest.approx(expected, abs=0.4)
     assert abs(out["tilt_centre_minus_Rc_deg"][0]) < 0.4
-    z, centre, from_rc = M.band_centre_tilt(ds, bands)
+    z, centre, from_rc = CM.band_centre_tilt(ds, bands)
     assert z.min() >= 0.005 and z.max() <= H - 0.007 and z.size >= 8   # interior heights only
     assert 0 < out["tilt_band_deg"][0] < 90
 
@@ -201,7 +203,7 @@ def test_tilt_at_the_centre_agrees_with_the_tilt_of_R_c(slope):
 def test_tilt_band_is_the_uniform_angle_of_a_straight_band():
     """With a constant width, d2/d1 = -dR_c/dz in every cell: the band median is atan(0.3)."""
     ds, bands = erf_band_fields(0.3, dWdz=0.0)
-    assert M.tilt_measures(ds, bands)["tilt_band_deg"][0] == pytest.approx(math.degrees(math.atan(0.3)), abs=0.3)
+    assert CM.tilt_measures(ds, bands)["tilt_band_deg"][0] == pytest.approx(math.degrees(math.atan(0.3)), abs=0.3)
 
 
 # ----------------------------------------------------------------------------- spin against half the vorticity
@@ -222,7 +224,7 @@ def test_spin_at_half_the_vorticity_gives_the_simple_shear_angles():
     s_r, s_z = -d2, omega + d1
     ds = fields_of({"omega": omega, "gamma_dot": gd, "d1": d1, "d2": d2, "theta": theta, "spin_r": s_r,
                     "spin_z": s_z}, r, z)
-    out = M.spin_measures(ds)
+    out = CM.spin_measures(ds)
     assert out["spin_gamma_angle_rel_deg"][0] == pytest.approx(90.0, abs=1e-9)
     band = M.in_band(ds)
     analytic = np.degrees(np.arccos(np.abs(omega * d2) / (gd * np.hypot(s_r, s_z))))
@@ -230,15 +232,25 @@ def test_spin_at_half_the_vorticity_gives_the_simple_shear_angles():
     assert 60 < out["spin_gamma_angle_deg"][0] < 89                 # distinct from the relative one
     frictionless = ds.copy()
     frictionless.attrs["scene"] = json.dumps(make_scene_dict(mu=0.0))
-    assert all(math.isnan(v[0]) for v in M.spin_measures(frictionless).values())
-    assert all(math.isnan(v[0]) for v in M.spin_measures(ds.drop_vars(["spin_r", "spin_r_se"])).values())
+    assert all(math.isnan(v[0]) for v in CM.spin_measures(frictionless).values())
+    assert all(math.isnan(v[0]) for v in CM.spin_measures(ds.drop_vars(["spin_r", "spin_r_se"])).values())
 
 
 def test_axis_angle_ignores_the_sign_and_is_nan_for_a_zero_vector():
-    a = M.axis_angle_deg(np.array([1.0, 1.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0, 0.0]),
+    a = CM.axis_angle_deg(np.array([1.0, 1.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0, 0.0]),
                          np.array([-1.0, 1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0, 1.0]))
     np.testing.assert_allclose(a[[0, 1, 3]], [0.0, 45.0, 90.0], atol=1e-12)
     assert math.isnan(a[2])
+
+
+def test_axis_angle_is_that_of_undirected_lines():
+    a = np.radians(20.0)
+    ar, az = math.cos(a), math.sin(a)
+    np.testing.assert_allclose(CM.axis_angle_deg(ar, az, -ar, -az), 0.0, atol=1e-6)   # a normal has no sign
+    np.testing.assert_allclose(CM.axis_angle_deg(ar, az, -az, ar), 90.0)
+    b = np.radians(50.0)
+    np.testing.assert_allclose(CM.axis_angle_deg(ar, az, -math.cos(b), -math.sin(b)), 30.0)
+    assert np.isnan(CM.axis_angle_deg(1.0, 0.0, 0.0, 0.0)) and np.isnan(CM.axis_angle_deg(np.nan, 0.0, 1.0, 0.0))
 
 
 # ----------------------------------------------------------------------------- stress against strain rate
@@ -259,12 +271,12 @@ def test_stress_strain_angle_and_its_correlation_with_the_rate():
     ratio = 0.3 - 0.02 * np.log(p / 200.0) ** 2 + 0.001 * np.log(I / I.min())
     ds = fields_of({"gamma_dot": gd, "d1": d1, "d2": d2, "sigma_rphi": s_r, "sigma_zphi": s_z, "p": p,
                     "tau": ratio * p, "I": I}, r, z)
-    out = M.stress_measures(ds)
+    out = CM.stress_measures(ds)
     band = M.in_band(ds)
     assert out["stress_strain_angle_deg"][0] == pytest.approx(float(np.median(np.degrees(alpha[band]))), abs=1e-9)
     assert out["stress_strain_angle_rate_spearman"][0] == pytest.approx(-1.0)
     peak, variation = out["tau_over_p_peak_p"][0], out["tau_over_p_p_variation"][0]
-    edges = np.geomspace(p[band].min(), p[band].max(), M.TAU_P_BINS + 1)
+    edges = np.geomspace(p[band].min(), p[band].max(), CM.TAU_P_BINS + 1)
     k = int(np.searchsorted(edges, 200.0)) - 1
     assert peak == pytest.approx(math.sqrt(edges[k] * edges[k + 1]), rel=1e-9)
     assert 0.05 < variation < 0.5
@@ -273,10 +285,10 @@ def test_stress_strain_angle_and_its_correlation_with_the_rate():
 def test_peak_over_p_needs_two_bins_with_enough_cells():
     p = np.geomspace(50, 1000, 60)
     ratio = 0.3 - 0.02 * np.log(p / 200.0) ** 2
-    peak, var, n = M.peak_over_p(p, ratio)
+    peak, var, n = CM.peak_over_p(p, ratio)
     assert n == 6 and 140 < peak < 230 and var > 0
-    assert math.isnan(M.peak_over_p(p[:5], ratio[:5])[0])
-    assert math.isnan(M.peak_over_p(np.full(20, 100.0), ratio[:20])[0])
+    assert math.isnan(CM.peak_over_p(p[:5], ratio[:5])[0])
+    assert math.isnan(CM.peak_over_p(np.full(20, 100.0), ratio[:20])[0])
 
 
 # ----------------------------------------------------------------------------- depth: shift and surface dip
@@ -286,14 +298,14 @@ def test_shift_fraction_at_half_height_and_its_error():
     z = np.linspace(0.0, H, 11)
     shift = 0.01
     bands = bands_of(z, R_S - shift * (z / H) ** 2, surface_R_c=R_S - shift, surface_height_median=((), H))
-    frac, se = M.shift_fraction_half_height(bands)
+    frac, se = CM.shift_fraction_half_height(bands)
     assert frac == pytest.approx(0.25, rel=1e-9)
     assert se == pytest.approx(math.sqrt(1e-4 ** 2 + (0.25 * 2e-4) ** 2) / shift, rel=1e-9)
-    assert math.isnan(M.shift_fraction_half_height(bands_of(z, R_S, surface_R_c=R_S + 1e-3,
+    assert math.isnan(CM.shift_fraction_half_height(bands_of(z, R_S, surface_R_c=R_S + 1e-3,
                                                             surface_height_median=((), H)))[0])
     # H/2 outside the usable heights: no extrapolation
     usable = (z > 0.6 * H).astype(np.int8)
-    assert math.isnan(M.shift_fraction_half_height(bands_of(z, R_S - 0.01, usable=usable, surface_R_c=R_S - 0.01,
+    assert math.isnan(CM.shift_fraction_half_height(bands_of(z, R_S - 0.01, usable=usable, surface_R_c=R_S - 0.01,
                                                             surface_height_median=((), H)))[0])
 
 
@@ -305,18 +317,18 @@ def test_surface_dip_is_the_constructed_dip():
     h = H - 1.5e-3 * near
     ds = fields_of({"gamma_dot": 0.01 + 0 * r[:, None] * z[None, :]}, r, z, surface=h)
     bands = bands_of(z, R_c, surface_R_c=R_c, surface_W=W)
-    dip, se = M.surface_dip(ds, bands)
+    dip, se = CM.surface_dip(ds, bands)
     away = ~near & (r >= R_I + 0.01) & (r <= R_O - 0.01)
     assert dip == pytest.approx(-1.5e-3, rel=1e-9)
     assert se == pytest.approx(math.hypot(1e-4 / math.sqrt(near.sum()), 1e-4 / math.sqrt(away.sum())), rel=1e-9)
     unusable = bands.copy()
     unusable["surface_usable"] = unusable["surface_usable"] * 0
-    assert math.isnan(M.surface_dip(ds, unusable)[0])
+    assert math.isnan(CM.surface_dip(ds, unusable)[0])
 
 
 def test_bands_quantities_are_carried_or_nan():
     z = np.linspace(0.002, 0.03, 5)
-    carried = M.carried_from_bands(bands_of(z, 0.075, surface_R_c_drift=((), 3e-4), surface_R_c_drift_se=((), 1e-4),
+    carried = CM.carried_from_bands(bands_of(z, 0.075, surface_R_c_drift=((), 3e-4), surface_R_c_drift_se=((), 1e-4),
                                             stationary=((), np.int8(1))))
     assert carried["surface_R_c_drift"] == (3e-4, 1e-4) and carried["stationary"][0] == 1.0
     assert math.isnan(carried["stationary"][1]) and math.isnan(carried["surface_W_drift"][0])
@@ -336,5 +348,5 @@ NEW_ROWS = ("tau_over_p_unmasked", "band_cells_unmasked", "gamma_dot_c_paper_dev
 
 def test_every_new_quantity_has_a_row_and_a_definition():
     for name in NEW_ROWS:
-        assert name in ENSEMBLE_SCALARS and len(M.MEASURE_DEFINITIONS.get(name, "")) > 20, name
+        assert name in ENSEMBLE_SCALARS and len(CM.MEASURE_DEFINITIONS.get(name, "")) > 20, name
         assert ENSEMBLE_SCALARS[name][0] == "degree" or not name.endswith("_deg"), name
