@@ -110,7 +110,11 @@ TABLE = {
     "A_friction": _SCATTER, "B_friction": _SCATTER, "g2_friction": _SCATTER,
     "nu_friction": _SCATTER, "C_friction": _SCATTER, "trF_friction": _SCATTER,
     "nu_dz": _NOISE, "C_dz": _NOISE, "trF_dz": _NOISE, "nu_band": _NOISE, "C_band": _NOISE, "trF_band": _NOISE,
-    "p_dz": _NOISE, "p_trF": _NOISE, "surface_dip": _NOISE, "stress_angle_rate": _NOISE,
+    "p_dz": _NOISE, "p_trF": _NOISE, "stress_angle_rate": _NOISE,
+    "surface_dip": Cause("definition", False, "the surface height is where ν falls to half its bulk value in each "
+                         "radial column; the band dilates its column and agitates its top layer, which spreads that "
+                         "fall over a thicker layer and can move the half-density point up, while the paper reads "
+                         "the filling height off its snapshots"),
     "shift_deep": Cause("physics", False, "the band's centre line R_c(z) bends inward in the upper half in this "
                         "geometry, or has not reached its steady shape within the window"),
     "tilt_centre": Cause("definition", False, "θ is computed from the smoothed gradient of ω on 2.5 mm cells, the "

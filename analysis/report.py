@@ -30,7 +30,7 @@ from .number_format import fmt_number, fmt_pm
 from .paper import PAPER_MU, PAPER_N_MOBILE
 from .paper_measures import PLATEAU_ONSET_DEFINITION, VISCOSITY_JOINT_DEFINITION, reference_scenes
 from .report_html import markdown_to_html
-from .report_rows import fmt_stat, friction_rows, report_rows, table_lines
+from .report_rows import bare_verdict, fmt_stat, friction_rows, report_rows, table_lines
 from .report_sections import (claim_count_text, convergence_lines, not_tested_lines, particle_number_lines,
                               scaling_height_lines, unsteady_flags)
 from .report_stats import friction_shifts
@@ -138,13 +138,15 @@ def _averaging(ensembles: dict, refs: dict[float, str]) -> str:
 def _verdict_counts(rows) -> str:
     counts: dict[str, int] = {}
     for row in rows:
-        key = row[-1].removesuffix(" †")
+        key = bare_verdict(row[5])
         counts[key] = counts.get(key, 0) + 1
     plural = {"agrees": "agree", "disagrees": "disagree", "inconclusive": "inconclusive",
               "not measured": "not measured"}
-    daggers = sum(row[-1].endswith("†") for row in rows)
+    daggers = sum("†" in row[5] for row in rows)
+    unsteady = sum("‡" in row[5] for row in rows)
     text = ", ".join(f"{counts[k]} {k if counts[k] == 1 else v}" for k, v in plural.items() if counts.get(k))
-    return text + (f"; {daggers} of them marked † (not comparable at this scale)" if daggers else "")
+    return (text + (f"; {daggers} of them marked † (not comparable at this scale)" if daggers else "")
+            + (f"; {unsteady} marked ‡ (built on a run that is not stationary)" if unsteady else ""))
 
 
 def _unresolved_lines(items: list) -> list[str]:

@@ -458,19 +458,17 @@ def claim_verdicts(rows: list[Row]) -> list[tuple[str, str]]:
 
 def table_lines(rows: list[Row]) -> list[str]:
     """``rows`` as a Markdown table under TABLE_HEADER: the paper's sentence beside the first reading of each claim
-    (″ beside the others), bars in the cells escaped."""
+    (″ below it, while the sentence stays the same), bars in the cells escaped."""
     out = ["| " + " | ".join(TABLE_HEADER) + " |", "|" + "---|" * len(TABLE_HEADER)]
     previous = None
     for row in rows:
-        key = getattr(row, "claim", "")
-        claim = CLAIMS.get(key)
-        if key and key == previous:
-            said = "″"
-        elif claim is None:
-            said = ""
+        claim = CLAIMS.get(getattr(row, "claim", ""))
+        said = "" if claim is None else (f"*“{claim.quote}”* ({claim.where})"
+                                         + ("" if claim.counted else " — shown, not counted"))
+        if said and said == previous:
+            said, previous = "″", said          # the same sentence as the row above: a reading of it, or its twin
         else:
-            said = f"*“{claim.quote}”* ({claim.where})" + ("" if claim.counted else " — shown, not counted")
-        previous = key
+            previous = said
         cells = (said,) + tuple(row[:6])
         out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return out
