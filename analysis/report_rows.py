@@ -349,11 +349,12 @@ def _scaling_rows(out: _Rows, scaling: xr.Dataset, paper: dict, unsteady: bool) 
         BETA_EXPERIMENT, n_seeds)
     a, a_se = get("prefactor"), get("prefactor_se")
     share = _largest_share(scaling)
-    add("experiment_prefactor", "prefactor_law", "prefactor a of (R_s−R_c)/R_s = a (H/R_s)^(5/2)",
+    add("experiment_prefactor", "prefactor_law", "prefactor a of (R_s−R_c)/R_s = a (H/R_s)^(5/2), against the "
+        "experimental law",
         "1 (the experimental law)", f"{fmt_number(a)} {ci('prefactor')} ({src})", deviation(a, a_se, 1.0), a, a_se,
         1.0, n_seeds)
     target = paper["prefactor"]
-    add("prefactor", "prefactor", "prefactor a of (R_s−R_c)/R_s = a (H/R_s)^(5/2)",
+    add("prefactor", "prefactor", "prefactor a of (R_s−R_c)/R_s = a (H/R_s)^(5/2), against the paper's reading",
         f"≈ {target:g} (“{target * 100:.0f} % agreement”)", f"{fmt_number(a)} {ci('prefactor')} ({src}){share}",
         deviation(a, a_se, target), a, a_se, target, n_seeds)
     ao, ao_se = get("prefactor_offset_fit"), get("prefactor_offset_fit_se")

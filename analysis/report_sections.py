@@ -135,9 +135,14 @@ def _deepest_lines(ensembles: dict, names: list[str]) -> list[str]:
             why = (f"seed(s) {', '.join(map(str, moving))} still drift over the averaging window: the spread includes "
                    "the transient, and the ensemble's R_c is not yet the steady band's")
         else:
-            biggest = np.nanmax(np.abs(drift)) * 1e3 if np.isfinite(drift).any() else math.nan
-            why = (f"every seed is stationary (largest drift {fmt_number(biggest, 2)} mm against a spread of "
-                   f"{fmt_number(spread, 2)} mm): the seeds' steady bands differ, the spread is between packings")
+            resolution = float(np.nanmedian(drift_se)) * 1e3 if np.isfinite(drift_se).any() else math.nan
+            if np.isfinite(resolution) and resolution < spread / 2:
+                why = (f"every seed is stationary, with drift SEs (median {fmt_number(resolution, 2)} mm) well below "
+                       "the spread: the seeds' steady bands differ, the spread is between packings")
+            else:
+                why = (f"every seed passes the stationarity test, but its drift SE (median {fmt_number(resolution, 2)} "
+                       "mm) is not small against the spread: the test cannot tell a transient of that size from "
+                       "a steady band, and longer runs (or more sub-window snapshots) would")
         out.append(f"Deepest height, μ = {mu:g} ({n}): surface R_c {each}; spread {fmt_number(spread, 2)} mm; {why}.")
     return out + [""] if out else []
 
