@@ -85,12 +85,14 @@ def measure_run(fields, bands, shear=None, *, t_max: float = math.inf, interior_
     for q in ("R_c", "W"):
         out[q] = float(b[f"surface_{q}"].values) if usable else math.nan
         out[q + "_se"] = float(b[f"surface_{q}_se"].values) if usable else math.nan
-    bf = band_friction(f)
+    # the study's band is the whole band above the threshold (interior=False): its models were fitted so, and the
+    # window's 7 mm margins leave no band in the small scenes of its smoke configuration
+    bf = band_friction(f, interior=False)
     out["mu_eff"], out["mu_eff_se"] = bf.mu_eff, bf.mu_eff_se
     ws = paper_window_stats(f)
     out["g2"], out["g2_se"] = ws.g2, ws.g2_se
     p, inertial = cell_values(f, "p"), cell_values(f, "I")
-    band = in_band(f) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
+    band = in_band(f, interior=False) & np.isfinite(p) & (p > 0) & np.isfinite(inertial)
     out["I_band"] = float(np.median(inertial[band])) if band.any() else math.nan
     out["I_band_se"] = math.nan
     se = lambda name: f[name + "_se"].values if name + "_se" in f else None  # noqa: E731

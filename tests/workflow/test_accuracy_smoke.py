@@ -31,6 +31,7 @@ def plan(project, *args):
 def test_smoke_study_and_plan(project, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", os.environ.get("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache")))
     snakemake(project, *ARGS)
+    import analysis.schema  # noqa: F401 - registers the analysis file kinds, the accuracy dataset's among them
     from simcore.ncio import open_checked
 
     with open_checked(project / acc.OUTPUTS["dataset"], "accuracy") as ds:
