@@ -208,7 +208,8 @@ class ViscosityFit:
 
 VISCOSITY_JOINT_DEFINITION = (
     "joint least squares ln(|τ|/γ̇) = c + a ln I + b ln p over the band cells (in_band: γ̇ > 0.02 s-1 × f_o/0.01 "
-    "s-1 in the interior; |τ|, I, p > 0); a is the exponent of I at fixed p, SE from the residual variance (n − 3 dof); the one-variable "
+    "s-1 in the interior; |τ|, I, p > 0); a is the exponent of I at fixed p, SE from the residual variance "
+    "(n − 3 dof); the one-variable "
     "slope against ln I alone (Fig. 6) absorbs b × the regression of ln p on ln I")
 
 
