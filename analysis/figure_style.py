@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.legend_handler import HandlerTuple  # noqa: E402
 
-from .files import open_output  # noqa: E402
+from .files import cell_values, open_output  # noqa: E402
 from .paper import (GAMMA_DOT_BAND, PAPER_MU, PAPER_WALL_GAP, PAPER_WINDOW_DEPTH, PAPER_WINDOW_Z,  # noqa: E402
                     rate_scale)
 
@@ -176,6 +176,20 @@ def _rate_class(gd, thresholds) -> np.ndarray:
     """Index of the highest class threshold <= gamma_dot (-1 below all / NaN)."""
     idx = np.searchsorted(thresholds, np.nan_to_num(gd, nan=-np.inf), side="right") - 1
     return np.where(np.isfinite(gd), idx, -1)
+
+
+def _rate_class_scatter(ax, ds, alpha: float = 1.0):
+    """The strain-rate classes of Fig. 3 drawn on ``ax`` from the fields ``ds`` (symbols by class gamma_dot >= g_i,
+    larger symbols for larger classes): (R, Z, thresholds, whether any cell was drawn), R and Z the (r, z) grid."""
+    th = _rate_thresholds(ds)
+    gd = cell_values(ds, "gamma_dot")
+    R, Z = np.meshgrid(ds["r"].values, ds["z"].values, indexing="ij")
+    cls = _rate_class(gd, th)
+    for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
+        sel = cls == i
+        ax.scatter(R[sel], Z[sel], marker=mk, s=6 + 6 * i, color=RATE_COLORS[i], lw=0, alpha=alpha,
+                   label=f"γ̇ ≥ {t:.3g} s-1")
+    return R, Z, th, bool((cls >= 0).any())
 
 
 def _rate_legend_text(th) -> str:

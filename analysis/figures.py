@@ -43,7 +43,7 @@ from .figure_style import (  # noqa: E402  (the figures' shared style and helper
     PAGE_WIDTH, DISPLACEMENT_CLASSES_MM, DISPLACEMENT_COLORS, RATE_MARKERS, RATE_COLORS,
     BELOW_CLASSES_COLOR, LAW_COLOR, BAND_CELLS_TEXT, subplots, legend_outside, marker_proxy,
     _color, _marker, _by_mu, _scatter_open, _missing_text, _ensemble_note, _empty,
-    _finite, _settle, _rate_thresholds, _rate_class, _rate_legend_text,
+    _finite, _settle, _rate_thresholds, _rate_class, _rate_class_scatter, _rate_legend_text,
 )
 from .figures_band import convergence_ensembles, fig3b, fig8, fig_scaling  # noqa: E402  (Figs. 3b, 7, 8)
 from .products import FIGURE_NAMES  # noqa: E402
@@ -293,16 +293,7 @@ def fig3(fields_by_mu, bands_by_mu, stem) -> list[Path]:
                 continue
             finite = False
             if ds is not None:
-                th = _rate_thresholds(ds)
-                gd = cell_values(ds, "gamma_dot")
-                R, Z = np.meshgrid(ds["r"].values, ds["z"].values, indexing="ij")
-                cls = _rate_class(gd, th)
-                for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
-                    sel = cls == i
-                    if sel.any():
-                        finite = True
-                    ax.scatter(R[sel], Z[sel], marker=mk, s=6 + 6 * i, color=RATE_COLORS[i], lw=0,
-                               label=f"γ̇ ≥ {t:.3g} s-1")
+                R, Z, th, finite = _rate_class_scatter(ax, ds)
                 ax.set_xlim(float(ds.attrs.get("R_i", R.min())), float(ds.attrs.get("R_o", R.max())))
                 notes.append(f"μ = {mu:g}: classes γ̇ ≥ {_rate_legend_text(th)} s-1")
                 if "R_s" in ds.attrs:

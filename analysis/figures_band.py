@@ -25,9 +25,9 @@ from matplotlib.patches import Patch  # noqa: E402
 from . import figure_style as FS  # noqa: E402  (STYLE and _save read at each call)
 from .claim_measures import axis_angle_deg  # noqa: E402
 from .figure_style import (  # noqa: E402  (the figures' shared style and helpers)
-    PAGE_WIDTH, RATE_MARKERS, RATE_COLORS, LAW_COLOR, SHEAR_NORMAL_COLOR, SPIN_COLOR, BAND_CENTRE_COLOR,
+    PAGE_WIDTH, LAW_COLOR, SHEAR_NORMAL_COLOR, SPIN_COLOR, BAND_CENTRE_COLOR,
     FADED_ALPHA, WINDOW_SHADE_COLOR, ROLE_LINESTYLES, BAND_CELLS_TEXT, subplots, legend_outside, marker_proxy,
-    _color, _marker, _by_mu, _missing_text, _ensemble_note, _empty, _settle, _rate_thresholds, _rate_class,
+    _color, _marker, _by_mu, _missing_text, _ensemble_note, _empty, _settle, _rate_class_scatter,
 )
 from .files import cell_values, fill_height_of, mu_of, open_output  # noqa: E402
 from .paper import PAPER_MU, PAPER_R_O, band_threshold  # noqa: E402
@@ -138,14 +138,7 @@ def fig3b(fields_by_mu, bands_by_mu, stem) -> list[Path]:
 
 def _draw_shear_planes(ax, ds, bd, mu) -> str:
     """Fig. 3b's layers on one axes (see fig3b); returns the panel's caption note."""
-    th = _rate_thresholds(ds)
-    gd = cell_values(ds, "gamma_dot")
-    R, Z = np.meshgrid(ds["r"].values, ds["z"].values, indexing="ij")
-    cls = _rate_class(gd, th)
-    for i, (t, mk) in enumerate(zip(th, RATE_MARKERS, strict=True)):
-        sel = cls == i
-        ax.scatter(R[sel], Z[sel], marker=mk, s=6 + 6 * i, color=RATE_COLORS[i], lw=0, alpha=FADED_ALPHA,
-                   label=f"γ̇ ≥ {t:.3g} s-1")
+    R, Z, _, _ = _rate_class_scatter(ax, ds, FADED_ALPHA)
     if "R_s" in ds.attrs:
         ax.axvline(float(ds.attrs["R_s"]), color="0.3", lw=0.8, ls=":", label="slit R_s")
     if bd is not None and "usable" in bd:
