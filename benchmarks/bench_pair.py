@@ -7,7 +7,7 @@ machine's speed hits both alike. Each process reports the median particle-steps 
 ``bench_engine.throughput`` (Simulator.run of ``--steps`` steps, ``--repeats`` times, after a warm-up);
 the figure to quote is the median over rounds of the per-round ratio this/REV, printed with the load
 average. Both trees must have ``benchmarks/bench_engine.py`` with ``throughput(scene, state, threads,
-steps, repeats)`` (true since session 3).
+steps, repeats)`` (every commit since 847ba0f, of 2026-12-13, has it).
 
     .venv/bin/python benchmarks/bench_pair.py bafbd17 --rounds 6
 """

@@ -12,7 +12,7 @@
 #   W <= 0.20 +- 0.16 mm, nu <= 0.002 +- 0.005, C <= 0.26 +- 0.14 (the rate's C bias)
 # Predicted campaign cost (the planner's cost models with every scene's own particle count):
 #   36 scenes, 7 650 CPU s, 71 min wall time on 2 cores.
-# Why R_c = 0.7 mm and not the issue's 1 mm: the friction shift of the surface R_c at H = 30 mm was
+# Why R_c = 0.7 mm and not a looser 1 mm: the friction shift of the surface R_c at H = 30 mm was
 # -1.45 mm in the standard profile; resolving it at 3 SE needs an SE of the difference <= 0.48 mm, i.e.
 # <= 0.34 mm per mu at 30 mm, where the seed scatter is about twice that at the study's 12 mm. The 0.7 mm
 # plan predicts 0.29 mm at 12 mm; the deeper heights (shift about 2-3 mm) carry the significance. The

@@ -34,7 +34,9 @@ wall time on this machine = the seeds' job chains scheduled on
 overhead. ``planned_config`` is the plan as a ready-to-run workflow config (the reference scene with
 the planned knobs, applied by the study's own knob functions, and the grid of its (H, mu) x seeds);
 ``-o planned.yaml`` writes it and the prediction beside it (``planned.prediction.json``), which
-benchmarks/validate_plan.py (analysis.study.validation) compares with a real run.
+benchmarks/validate_plan.py (analysis.study.validation) compares with a real run. Both record the command
+that wrote them (:func:`recorded_command`) with its paths relative to the working directory, so that a
+committed plan holds no absolute path of the computer that wrote it.
 """
 from __future__ import annotations
 
@@ -43,6 +45,7 @@ import dataclasses
 import heapq
 import json
 import math
+import os
 import re
 import sys
 from dataclasses import dataclass
@@ -334,6 +337,25 @@ def prediction_path(config_path: Path) -> Path:
     return config_path.with_name(config_path.stem + ".prediction.json")
 
 
+def relative_path(text: str, cwd: Path) -> str:
+    """``text`` as a recorded path: an absolute path relative to the directory ``cwd`` (one outside it climbs
+    with ``..``), anything else (a relative path, a number, a tolerance) unchanged."""
+    return os.path.relpath(text, cwd) if os.path.isabs(text) else text
+
+
+def recorded_command(argv: list[str], cwd: Path | None = None) -> str:
+    """The planner's command line as a plan records it: ``python -m ringshear_workflow plan`` and ``argv``, each
+    absolute path, given alone or as ``--option=PATH``, relative to the working directory ``cwd`` (default: the
+    current one) by :func:`relative_path`; the other arguments as given."""
+    cwd = Path.cwd() if cwd is None else Path(cwd)
+    words = []
+    for arg in argv:
+        option, eq, value = arg.partition("=")
+        words.append(option + eq + relative_path(value, cwd) if eq and option.startswith("--")
+                     else relative_path(arg, cwd))
+    return " ".join(["python -m ringshear_workflow plan", *words])
+
+
 def _fmt(q: str, value: float, info: dict) -> str:
     return f"{value * 1e3:.3g} mm" if info["units"] == "m" else f"{value:.3g}"
 
@@ -431,15 +453,15 @@ def main(argv: list[str], study: StudyLayout) -> int:
         text += "\n" + campaign_report(study, cost)
     print(text)
     if args.output:
-        header = "# Planned by `python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]) + "`\n# " + \
-                 text.replace("\n", "\n# ") + "\n"
-        prediction = {"command": "python -m ringshear_workflow plan " + " ".join(argv or sys.argv[1:]),
+        command = recorded_command(argv or sys.argv[1:])
+        header = "# Planned by `" + command + "`\n# " + text.replace("\n", "\n# ") + "\n"
+        prediction = {"command": command,
                       "settings": result.settings, "seeds": args.seeds, "margin": args.margin,
                       "tolerances": result.tolerances, "binding": result.binding,
                       "predictions": {q: list(v) for q, v in result.predictions.items()},
                       "predictions_signed": {q: list(v) for q, v in result.signed.items()},
                       "cpu_per_seed_s": result.cpu_per_seed, "wall_s": result.wall,
-                      "models": str(args.models)}
+                      "models": relative_path(str(args.models), Path.cwd())}
         if cost is not None:
             prediction["campaign"] = {"cpu_s": cost.cpu, "wall_s": cost.wall,
                                       "scenes": {k: {"n_mobile": n, "cpu_s": jobs} for k, (n, jobs) in
@@ -455,4 +477,5 @@ def main(argv: list[str], study: StudyLayout) -> int:
 
 
 __all__ = ["CampaignCost", "Plan", "PlanError", "Predictor", "campaign_cost", "candidates", "load_study_config",
-           "main", "make_plan", "parse_duration", "parse_tolerance", "planned_config", "schedule_wall"]
+           "main", "make_plan", "parse_duration", "parse_tolerance", "planned_config", "recorded_command",
+           "relative_path", "schedule_wall"]

@@ -8,7 +8,7 @@ from simcore.energy import ENERGY_SERIES, energy_balance, has_energy_records
 
 
 def test_energy_balance_is_relative_to_the_largest_of_W_D_and_dE():
-    """The issue's paper-size short run: W = 6.6e-6 J, D = 9.6e-5 J, dE = -8.8e-5 J (residual ~1.5 % of D,
+    """A short run at the paper's size: W = 6.6e-6 J, D = 9.6e-5 J, dE = -8.8e-5 J (residual ~1.5 % of D,
     not 0.2 of W)."""
     zero = np.zeros(3)
     ds = {"kinetic_energy": np.array([1.0e-4, 5.0e-5, 2.0e-5]), "potential_energy": zero,

@@ -1,7 +1,9 @@
 """The study's planner (analysis.study.planner) in the workflow's terms (rw.STUDY) on hand-made models with
 known answers."""
 import copy
+import json
 import math
+import os
 
 import pytest
 import yaml
@@ -156,3 +158,34 @@ def test_a_campaign_config_covers_its_grid_and_costs_each_scene_by_its_particles
     assert cost.cpu == pytest.approx(sum(sum(j.values()) for _, j in cost.scenes.values()))
     # 8 chains on 2 cores: at least half the CPU time, at most all of it, plus the fixed overheads
     assert cost.cpu / 2 - 1e-9 <= cost.wall - P.WORKFLOW_OVERHEAD_S - P.CAMPAIGN_TAIL_S <= cost.cpu + 1e-9
+
+
+def test_the_recorded_command_holds_no_absolute_path():
+    argv = ["--tolerance", "R_c=2mm", "-o", "/repo/reports/accuracy/planned/loose.yaml", "--models=/repo/m.json",
+            "--study-config", "/elsewhere/x.yaml", "--fix", "f_o=0.1", "-o", "rel/x.yaml",
+            "--fill-heights", "0.01,0.02"]
+    assert P.recorded_command(argv, cwd="/repo") == (
+        "python -m ringshear_workflow plan --tolerance R_c=2mm -o reports/accuracy/planned/loose.yaml "
+        "--models=m.json --study-config ../elsewhere/x.yaml --fix f_o=0.1 -o rel/x.yaml --fill-heights 0.01,0.02")
+    assert P.relative_path("/repo", "/repo") == "." and P.relative_path("R_c=1mm", "/repo") == "R_c=1mm"
+
+
+def test_a_written_plan_records_its_command_relative_to_the_working_directory(models, tmp_path, monkeypatch):
+    """Given absolute paths (as a shell's $PWD/... gives them), the plan's header, its prediction's command and
+    its models path name them relative to the working directory."""
+    tmp_path = tmp_path.resolve()                    # as the working directory names it
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "models.json").write_text(json.dumps(models))
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "planned" / "loose.yaml"
+    out.parent.mkdir()
+    argv = ["--tolerance", "R_c=2mm", "--tolerance", "mu_eff=15%", "--models", str(tmp_path / "data" / "models.json"),
+            "--study-config", str(ROOT / "config" / "accuracy_smoke.yaml"), "-o", str(out)]
+    assert P.main(argv, acc) == 0
+    prediction = json.loads(P.prediction_path(out).read_text())
+    study_config = os.path.relpath(ROOT / "config" / "accuracy_smoke.yaml", tmp_path)   # climbs with ../
+    expected = ("python -m ringshear_workflow plan --tolerance R_c=2mm --tolerance mu_eff=15% --models "
+                f"data/models.json --study-config {study_config} -o planned/loose.yaml")
+    assert prediction["command"] == expected and prediction["models"] == "data/models.json"
+    assert out.read_text().splitlines()[0] == f"# Planned by `{expected}`"
+    assert str(tmp_path) not in out.read_text() + P.prediction_path(out).read_text()

@@ -7,7 +7,7 @@
 # snakemake-executor-plugin-slurm 2.8.0 runs `scontrol show config` while it is imported (the
 # help text of its status_command setting), which waits 10 s for a controller whenever SLURM's
 # client tools are installed and none answers (any machine where CI's .ci/slurm-up.sh ran).
-# Installed in .venv, that made every local `./run.sh` about 10 s slower (issue 19, item 4).
+# Installed in .venv, that made every local `./run.sh` about 10 s slower.
 CLUSTER_PLUGINS_DIR=.venv/cluster-plugins
 
 # Remove the plugins from .venv's site-packages, where requirements.txt put them before

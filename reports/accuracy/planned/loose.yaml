@@ -1,4 +1,4 @@
-# Planned by `python -m ringshear_workflow plan --tolerance R_c=2mm --tolerance mu_eff=10% -o /work/notes/loose.yaml`
+# Planned by `python -m ringshear_workflow plan --tolerance R_c=2mm --tolerance mu_eff=10% -o reports/accuracy/planned/loose.yaml`
 # cheapest setting meeting all 2 tolerance(s): bin_size = 0.0025, dt_fraction = 10, k_n = 100, f_o = 0.1, t_start = 0.25, wedge_angle_deg = 15, window_snapshots = 20 at 51.1205 s; the closest to its tolerance is mu_eff (score 0.956 of 1, margin 2 se)
 # settings: bin_size = 0.0025, dt_fraction = 10, k_n = 100, f_o = 0.1, t_start = 0.25, wedge_angle_deg = 15, window_snapshots = 20
 #   C: predicted |deviation| <= 0.606 ± 0.239 (signed sum -0.606)

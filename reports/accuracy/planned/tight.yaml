@@ -1,4 +1,4 @@
-# Planned by `python -m ringshear_workflow plan --tolerance R_c=1mm --tolerance mu_eff=5% -o /work/notes/tight.yaml`
+# Planned by `python -m ringshear_workflow plan --tolerance R_c=1mm --tolerance mu_eff=5% -o reports/accuracy/planned/tight.yaml`
 # cheapest setting meeting all 2 tolerance(s): bin_size = 0.0025, dt_fraction = 10, k_n = 100, f_o = 0.05, t_start = 1, wedge_angle_deg = 30, window_snapshots = 20 at 222.183 s; the closest to its tolerance is mu_eff (score 0.96 of 1, margin 2 se)
 # settings: bin_size = 0.0025, dt_fraction = 10, k_n = 100, f_o = 0.05, t_start = 1, wedge_angle_deg = 30, window_snapshots = 20
 #   C: predicted |deviation| <= 0.269 ± 0.152 (signed sum -0.269)
