@@ -1,13 +1,21 @@
 """Reproduction report: the paper's numbers next to the ones ringshear measures, over seed ensembles.
 
 Contract: ``write_report(out_md, ensembles, scaling_by_mu, figure_paths, ...)`` writes the report as
-Markdown and, beside it, the same text as a standalone HTML page (``analysis.report_html``), and returns
-both paths. It lays out a header with the run's configuration, the number of seeds, the (H, μ)
-ensembles, the measured cost and the stages' wall times (``analysis.timings``), the reasons a
-reduced-scale run is not comparable, the definitions, tolerances and verdict rule, the claims more seeds
-would resolve; then one table of claim rows per friction coefficient (``analysis.report_rows``), the
-qualitative friction rows and the friction shift per height (``analysis.report_stats``), the causes of
-every claim not reproduced (``analysis.causes``), and the figures with their captions.
+Markdown and, beside it, the same text as a standalone HTML page (``analysis.report_html``: headings with
+anchors, the figures embedded), and returns both paths. The report opens with what it finds and ends with
+how: after the title, the seeds and a list of contents come
+
+1. the findings: the claims' verdict counts, the verdict of every claim (``verdict_summary_lines``) and the
+   headline figure (``HEADLINE_FIGURE``, when among the figures);
+2. the friction effects: the rows comparing μ = 0.4 with μ = 0 and the friction shift per height
+   (``analysis.report_stats``);
+3. one table of claim rows per friction coefficient (``analysis.report_rows``), the scaling fits per height,
+   the claims more seeds would resolve, the causes of every claim not reproduced (``analysis.causes``), the
+   statements no row tests, the stationarity of every ensemble and the other figures with their captions;
+4. the methods: definitions, the verdict rule and tolerances, why a reduced-scale run is not comparable, the
+   run's configuration, ensembles and particle number, its measured cost and the stages' wall times
+   (``stage_table_lines``: every job counted, as Snakemake counts them).
+
 ``config_summary_from(ds)`` reads the run's configuration summary from a dataset's scene. The numbers
 are the ensembles' (``analysis.ensemble``: each quantity measured per seed, then averaged); each μ's
 reference ensemble is chosen by ``analysis.paper_measures.reference_scenes``. Nothing here reads a
@@ -29,15 +37,21 @@ from .files import fill_height_of, mu_of, open_output, scene_of
 from .number_format import fmt_number, fmt_pm
 from .paper import PAPER_MU, PAPER_N_MOBILE
 from .paper_measures import PLATEAU_ONSET_DEFINITION, VISCOSITY_JOINT_DEFINITION, reference_scenes
-from .report_html import markdown_to_html
+from .report_html import CONTENTS_TITLE, contents_lines, markdown_to_html, read_images, slugify
 from .report_rows import bare_verdict, fmt_stat, friction_rows, report_rows, table_lines
 from .report_sections import (claim_count_text, convergence_lines, not_tested_lines, particle_number_lines,
-                              scaling_height_lines, unsteady_flags)
+                              scaling_height_lines, stage_table_lines, unsteady_flags, verdict_summary_lines)
 from .report_stats import friction_shifts
 from .scaling import (AGREEMENT_ABOVE_BIN_DEFINITION, ERROR_MODEL_DEFINITION, PREFACTOR_DEFINITION,
                       PREFACTOR_OFFSET_DEFINITION)
-from .timings import timing_lines
 from .verdicts import RESOLVE_RULE, SEEDS_ESTIMATE_LIMIT, VERDICT_RULE, reduced_scale_notes, tolerance_notes
+
+#: the figure shown with the findings (the README's too): R_c and W against H with the 5/2 law
+HEADLINE_FIGURE = "fig7_scaling"
+#: headings the report links to or adds around blocks without one (anchors: analysis.report_html.slugify)
+NOT_COMPARABLE_HEADING = "Comparability with the paper"
+SCALING_FITS_HEADING = "The 5/2-law fits per height"
+FRICTION_SHIFT_HEADING = "Friction shift of the band centre"
 
 #: eq. (6) makes the viscosity's exponents readings of |τ|/p: stated beside the rows
 VISCOSITY_IDENTITY = (MEASURE_DEFINITIONS["viscosity_identity"]
@@ -62,7 +76,7 @@ def _shift_lines(ensembles: dict) -> list[str]:
     return out
 
 
-# ----------------------------------------------------------------------------- header
+# ----------------------------------------------------------------------------- configuration
 
 def config_summary_from(ds: xr.Dataset) -> dict:
     """A config summary (geometry, wedge, duration, dt, f_o; N if stored) from a dataset's scene attribute."""
@@ -170,7 +184,8 @@ def _unresolved_lines(items: list) -> list[str]:
 # ----------------------------------------------------------------------------- report
 
 def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, config_summary: dict | None = None,
-                 benchmarks=None, accuracy_models=None, run_record: dict | None = None) -> tuple[Path, Path]:
+                 benchmarks=None, accuracy_models=None, run_record: dict | None = None,
+                 embed_figures: bool = True) -> tuple[Path, Path]:
     """Write the reproduction report ``out_md`` (Markdown) and ``out_md`` with suffix .html.
 
     ``ensembles``: (H, mu) id (``H0.02_mu0.4``) -> ringshear.ensemble (Dataset or path); ``scaling_by_mu``:
@@ -181,7 +196,9 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     ``accuracy_models``: the accuracy study's models.json (path or dict), which ``analysis.causes`` uses to
     measure how much of each unreproduced claim the run's reductions explain (without it, the causes are the
     table's hypotheses); ``run_record``: the measured cost of the whole run (``wall_s``, ``cpu_s``,
-    ``command``, ``load``; e.g. reports/reproduction/data/run.json), shown in the header.
+    ``command``, ``load``; e.g. reports/reproduction/data/run.json), shown with the methods.
+    ``embed_figures``: the HTML page carries its figures (data: URIs) and stands alone as one file; False
+    links them where they lie beside it (a committed report, whose PNGs are committed already).
     Returns (markdown path, html path).
     """
     out_md = Path(out_md)
@@ -195,17 +212,18 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     notes = reduced_scale_notes(c)
 
     models = _load_models(accuracy_models)
-    sections, all_rows, unresolved, findings, claim_sections = [], [], [], [], []
+    mu_sections, all_rows, unresolved, findings, claim_sections, summary = [], [], [], [], [], []
     flags = unsteady_flags(ens, refs, scaling)
     for mu in sorted(set(refs) | set(scaling) | set(PAPER_MU)):
         name = refs.get(mu)
         e, s = (ens.get(name) if name else None), scaling.get(mu)
         lines = [f"## μ = {mu:g}" + (f" (reference ensemble {name})" if name else ""), ""]
         if e is None and s is None:
-            sections += lines + [f"No ringshear output for μ = {mu:g}: nothing to compare.", ""]
+            mu_sections += lines + [f"No ringshear output for μ = {mu:g}: nothing to compare.", ""]
             continue
         rows = report_rows(mu, e, s, c, unresolved, findings, flags.get(mu))
         claim_sections.append(rows)
+        summary.append((f"μ = {mu:g}", rows))
         all_rows += rows
         lines += table_lines(rows) + [""]
         if s is not None and "H" in s.coords:
@@ -214,31 +232,116 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
             if excl:
                 lines += ["Heights excluded from the scaling fits:", ""] + [f"- {x}" for x in excl] + [""]
             lines += [f"Scaling errors: {s.attrs.get('error_source', 'n/a')}; {s.attrs.get('ci_method', '')}.", ""]
-        sections += lines
+        mu_sections += lines
     qual = friction_rows({mu: ens[name] for mu, name in refs.items()}, scaling, unresolved, findings, c,
                          {"reference": any(f["reference"] for f in flags.values()),
                           "scaling": any(f["scaling"] for f in flags.values())})
+    friction = []
     if qual:
         all_rows += qual
         claim_sections.append(qual)
-        sections += ["## Friction: μ = 0.4 against μ = 0", ""] + table_lines(qual) + [""]
-    sections += scaling_height_lines(scaling)
-    sections += convergence_lines(ens, STATIONARITY_DEFINITION)
-    sections += _shift_lines(ens)
+        summary.append(("μ = 0.4 against 0", qual))
+        friction += ["## Friction: μ = 0.4 against μ = 0", ""] + table_lines(qual) + [""]
+    shifts = _shift_lines(ens)
+    if shifts:
+        friction += ([] if friction else [f"## {FRICTION_SHIFT_HEADING}", ""]) + shifts
+    scaling_fits = scaling_height_lines(scaling)
+    if scaling_fits:
+        scaling_fits = [f"## {SCALING_FITS_HEADING}", ""] + scaling_fits
     ref_ds = ens.get(refs.get(0.4) or next(iter(refs.values()), ""))
-    sections += cause_lines(findings, models, _run_settings(ref_ds, models))
+    causes = cause_lines(findings, models, _run_settings(ref_ds, models))
+
+    figs = [Path(p) for p in (figure_paths or [])]
+    headline = next((p for p in figs if p.stem == HEADLINE_FIGURE), None)
+    findings_lines = ["## Findings", ""]
+    if all_rows:
+        findings_lines += [f"**{claim_count_text(claim_sections)}.** Over all rows (a claim has one or more "
+                           f"readings, the first its primary one): {_verdict_counts(all_rows)}. A claim's verdict "
+                           "is its primary reading's, or *depends on the reading* where another reading reaches "
+                           "the opposite verdict.", ""]
+    table = verdict_summary_lines(summary)
+    if table:
+        legend = [text for mark, text in (("†", "† not comparable at this scale"),
+                                          ("‡", "‡ built on a run that is not stationary")) if mark in "".join(table)]
+        findings_lines += ["Verdict of every claim (its readings are in the tables below" +
+                           (f"; marks as its primary reading's: {', '.join(legend)}" if legend else "") + "):", ""]
+        findings_lines += table + [""]
+    if headline is not None:
+        findings_lines += _figure_lines(headline, out_md.parent)
+    if len(findings_lines) == 2:
+        findings_lines += ["No claim was compared: no ringshear output.", ""]
+
+    others = [p for p in figs if p != headline]
+    figure_lines = []
+    if others:
+        figure_lines += ["## Figures", ""]
+        if headline is not None:
+            figure_lines += [f"{headline.stem} is shown with the [findings](#findings) above.", ""]
+        for p in others:
+            figure_lines += _figure_lines(p, out_md.parent)
+
+    results = (findings_lines + friction + mu_sections + scaling_fits + _unresolved_lines(unresolved) + causes
+               + not_tested_lines() + convergence_lines(ens, STATIONARITY_DEFINITION) + figure_lines)
+    methods = _methods_lines(c, notes, ens, refs, run_record, benchmarks)
 
     title = "reduced-scale reproduction" if notes else "reproduction"
     n_text, seeds = _seed_counts(ens) if ens else ("0", [])
-    lines = [f"# ringshear: {title} of Luding, “The effect of friction on wide shear bands”", ""]
+    head = [f"# ringshear: {title} of Luding, “The effect of friction on wide shear bands”", ""]
     if notes:
-        lines += ["**This run is reduced-scale**: every number below is indicative; rows marked † are not "
-                  "comparable with the paper (reasons below).", ""]
-    lines += [f"**Seeds per (H, μ): {n_text}** (packing seeds {', '.join(map(str, seeds)) or 'n/a'}). Every "
-              "number is the mean over the seeds of the value measured in each run; ± is the SE across seeds "
-              "(sd/√n) where n ≥ 2, else the within-run SE, which understates the scatter between seeds.", ""]
+        head += ["**This run is reduced-scale**: every number below is indicative; rows marked † are not "
+                 f"comparable with the paper ([reasons](#{slugify(NOT_COMPARABLE_HEADING)})).", ""]
+    head += [f"**Seeds per (H, μ): {n_text}** (packing seeds {', '.join(map(str, seeds)) or 'n/a'}). Every "
+             "number is the mean over the seeds of the value measured in each run; ± is the SE across seeds "
+             "(sd/√n) where n ≥ 2, else the within-run SE, which understates the scatter between seeds.", ""]
+    body = results + methods
+    contents = contents_lines("\n".join(head + [f"## {CONTENTS_TITLE}", ""] + body))
+    text = "\n".join(head + [f"## {CONTENTS_TITLE}", ""] + contents + [""] + body) + "\n"
+    out_md.parent.mkdir(parents=True, exist_ok=True)
+    out_md.write_text(text)
+    out_html = out_md.with_suffix(".html")
+    out_html.write_text(markdown_to_html(text, images=read_images(text, out_md.parent) if embed_figures else None))
+    return out_md, out_html
+
+
+def _figure_lines(p: Path, base: Path) -> list[str]:
+    """A figure's image (its path relative to the report's folder ``base``) and its caption (the .rst beside it,
+    when there is one)."""
+    lines = [f"![{p.stem}]({_relative(p, base)})", ""]
+    cap = p.with_suffix(".rst")
+    if cap.exists():
+        lines += [cap.read_text().strip().replace("\\|", "|"), ""]  # the .rst escapes bars
+    return lines
+
+
+def _methods_lines(c: dict, notes: list[str], ens: dict, refs: dict[float, str], run_record: dict | None,
+                   benchmarks) -> list[str]:
+    """The report's methods: definitions, the verdict rule and tolerances, why the run is (not) comparable, the
+    run's configuration and ensembles, and its measured cost with the stages' wall times."""
+    lines = ["## Methods", "", "### Definitions", "",
+             "Window of Fig. 2: 0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m times R_o/0.110, and at least 7 mm "
+             "(times R_o/0.110) below the local free surface and 10 mm from the inner cylinder (the paper's "
+             "window ends 7 mm below its surface and 10 mm from its outer wall); "
+             "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)), in the "
+             "cells at least 7 mm below the local free surface, 10 mm from both cylinders and 5 mm above the bottom "
+             "(times R_o/0.110; the window's margins, `analysis.paper_measures.in_band`), the one band selection of "
+             "every band row. "
+             "Within one run, the SE of cell means treats cells as independent.",
+             "", f"Definition of the measured {PLATEAU_ONSET_DEFINITION}.",
+             "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}. {VISCOSITY_IDENTITY}",
+             "", "Scaling: H is the measured fill height (mean over seeds of the median free-surface height).",
+             "", f"Errors of the scaling fits (analysis/scaling.py): {ERROR_MODEL_DEFINITION}.",
+             "", f"Prefactor: {PREFACTOR_DEFINITION}. With a free offset: {PREFACTOR_OFFSET_DEFINITION}.",
+             "", f"The paper's agreement: {AGREEMENT_ABOVE_BIN_DEFINITION}.", "",
+             "### Verdicts and tolerances", "", f"Verdicts ({VERDICT_RULE}); tolerances:", ""]
+    lines += [f"- {t}" for t in tolerance_notes()] + ["", f"### {NOT_COMPARABLE_HEADING}", ""]
+    if notes:
+        lines += ["Why this run is not comparable with the paper in every row (rows marked †):", ""]
+        lines += [f"- {n}" for n in notes] + [""]
+    else:
+        lines += ["The run is at the paper's scale; every row is comparable.", ""]
+    n_text, _ = _seed_counts(ens) if ens else ("0", [])
     geom = ", ".join(fmt_number(c.get("geometry", {}).get(k, math.nan)) for k in ("R_i", "R_s", "R_o"))
-    lines += ["## Run configuration", "", "| setting | this run | paper |", "|---|---|---|",
+    lines += ["### Run configuration", "", "| setting | this run | paper |", "|---|---|---|",
               f"| geometry R_i, R_s, R_o / m | {geom} | 0.0147, 0.085, 0.110 |",
               f"| wedge / ° | {c.get('wedge_angle_deg', 'n/a')} | 90 |",
               f"| N mobile (reference ensembles) | {c.get('N', 'n/a')} | {PAPER_N_MOBILE} |",
@@ -252,56 +355,17 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     if table:
         lines += ["Ensembles:", ""] + table + ["", SETTLED_NOTE, ""]
     lines += particle_number_lines(c, refs, ens)
+    timing = stage_table_lines(benchmarks)
+    if run_record or timing:
+        lines += ["### Cost and stage wall times", ""]
     if run_record:
         lines += [_run_record_line(run_record), ""]
-    timing = timing_lines(benchmarks)
     if timing:
         lines += ["Wall time of every stage, from the Snakemake benchmark files of the jobs that made these results "
                   "(results/benchmarks/<stage>/; a job shorter than Snakemake's sampling interval has no CPU or "
                   "memory record; the report job's own time is not known while it is written):", ""]
         lines += timing + [""]
-    if notes:
-        lines += ["Why this run is not comparable with the paper in every row (rows marked †):", ""]
-        lines += [f"- {n}" for n in notes] + [""]
-    else:
-        lines += ["The run is at the paper's scale; every row is comparable.", ""]
-    lines += ["Window of Fig. 2: 0.03 ≤ r ≤ 0.10 m, 0.005 ≤ z ≤ 0.030 m times R_o/0.110, and at least 7 mm "
-              "(times R_o/0.110) below the local free surface and 10 mm from the inner cylinder (the paper's "
-              "window ends 7 mm below its surface and 10 mm from its outer wall); "
-              "band: γ̇ > 0.02 s-1 times f_o/0.01 s-1 (the paper's γ̇_c; γ̇ is the tensor norm of eq. (3)), in the "
-              "cells at least 7 mm below the local free surface, 10 mm from both cylinders and 5 mm above the bottom "
-              "(times R_o/0.110; the window's margins, `analysis.paper_measures.in_band`), the one band selection of "
-              "every band row. "
-              "Within one run, the SE of cell means treats cells as independent.",
-              "", f"Definition of the measured {PLATEAU_ONSET_DEFINITION}.",
-              "", f"Viscosity exponent: {VISCOSITY_JOINT_DEFINITION}. {VISCOSITY_IDENTITY}",
-              "", "Scaling: H is the measured fill height (mean over seeds of the median free-surface height).",
-              "", f"Errors of the scaling fits (analysis/scaling.py): {ERROR_MODEL_DEFINITION}.",
-              "", f"Prefactor: {PREFACTOR_DEFINITION}. With a free offset: {PREFACTOR_OFFSET_DEFINITION}.",
-              "", f"The paper's agreement: {AGREEMENT_ABOVE_BIN_DEFINITION}.", "",
-              f"Verdicts ({VERDICT_RULE}); tolerances:", ""]
-    lines += [f"- {t}" for t in tolerance_notes()] + [""]
-    if all_rows:
-        lines += [f"**{claim_count_text(claim_sections)}.** Over all rows (a claim has one or more readings, the "
-                  f"first its primary one): {_verdict_counts(all_rows)}. A claim's verdict is its primary "
-                  "reading's, or *depends on the reading* where another reading reaches the opposite verdict.", ""]
-    lines += _unresolved_lines(unresolved)
-    lines += sections
-    lines += not_tested_lines()
-    figs = [Path(p) for p in (figure_paths or [])]
-    if figs:
-        lines += ["## Figures", ""]
-        for p in figs:
-            rel = _relative(p, out_md.parent)
-            lines += [f"![{p.stem}]({rel})", ""]
-            cap = p.with_suffix(".rst")
-            if cap.exists():
-                lines += [cap.read_text().strip().replace("\\|", "|"), ""]  # the .rst escapes bars
-    out_md.parent.mkdir(parents=True, exist_ok=True)
-    out_md.write_text("\n".join(lines) + "\n")
-    out_html = out_md.with_suffix(".html")
-    out_html.write_text(markdown_to_html("\n".join(lines)))
-    return out_md, out_html
+    return lines
 
 
 def _per_degree(c: dict) -> str:

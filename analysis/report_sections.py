@@ -8,7 +8,10 @@ coefficient (``analysis.claims``), the experimental law shown beside them not co
 ``convergence_lines`` gives every (H, μ)'s stationarity over the averaging window (``analysis.convergence``'s
 test, carried per seed by the ensembles) and reads the spread of the deepest heights from it.
 ``particle_number_lines`` compares the particle number per unit wedge angle with the paper's and states what
-the paper's N and H imply. Nothing here reads files.
+the paper's N and H imply. ``verdict_summary_lines`` lists every claim once with its verdict per section (the
+findings' list). ``stage_table_lines`` is the stages' wall-time table (``analysis.timings``) with every job of
+the run counted, as Snakemake counts them: the report job, while it writes the report, and the target rule
+``all`` leave no benchmark file. Nothing here reads files but the benchmark files given.
 """
 from __future__ import annotations
 
@@ -20,9 +23,10 @@ import xarray as xr
 from . import ensemble as E
 from .claims import CLAIMS, DEPENDS, NOT_TESTED
 from .files import fill_height_of, mu_of
-from .number_format import fmt_number, fmt_pm
+from .number_format import fmt_duration, fmt_number, fmt_pm
 from .paper import PAPER_N_MOBILE
-from .report_rows import claim_verdicts, per_seed
+from .report_rows import MARKS, claim_verdicts, per_seed
+from .timings import stage_timings, timing_lines
 
 PAPER_WEDGE_DEG = 90.0
 PAPER_R_I, PAPER_R_O, PAPER_H = 0.0147, 0.110, 0.037
@@ -46,6 +50,33 @@ def claim_count_text(sections: list[list]) -> str:
     parts = [f"{counts[k]} {plural.get(k, k) if counts[k] != 1 else k}" for k in order if counts.get(k)]
     return f"{total} claims (each claim once per μ it is stated for, once for each friction comparison): " + \
         ", ".join(parts)
+
+
+def verdict_summary_lines(sections: list[tuple[str, list]]) -> list[str]:
+    """A table of every counted claim once, in the report's order: its primary reading (the first row of the
+    claim), where the paper states it, and its verdict (``claim_verdicts``, with the primary reading's marks †
+    and ‡) in each of ``sections`` ((column heading, rows), e.g. ('μ = 0', rows)); '–' where a section does
+    not state the claim. Empty without a counted claim."""
+    order: dict[str, str] = {}
+    verdicts: dict[tuple[str, int], str] = {}
+    for col, (_, rows) in enumerate(sections):
+        marks = {}
+        for row in rows:
+            key = getattr(row, "claim", "")
+            if key not in marks:
+                marks[key] = "".join(m for m in MARKS if m in row[5])
+                order.setdefault(key, row[0])
+        for key, verdict in claim_verdicts(rows):
+            verdicts[key, col] = verdict + marks.get(key, "")
+    keys = [k for k in order if k in CLAIMS and CLAIMS[k].counted]
+    if not keys:
+        return []
+    out = ["| claim (its primary reading) | in the paper | " + " | ".join(h for h, _ in sections) + " |",
+           "|---|---|" + "---|" * len(sections)]
+    for key in keys:
+        cells = [order[key], CLAIMS[key].where] + [verdicts.get((key, col), "–") for col in range(len(sections))]
+        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return out
 
 
 def not_tested_lines() -> list[str]:
@@ -186,6 +217,36 @@ def particle_number_lines(config_summary: dict, refs: dict[float, str], ensemble
              "equal N; g2 and C, which depend on the size distribution, carry that difference.", ""])
 
 
+# ----------------------------------------------------------------------------- stage timings
+
+#: the stage of the job that writes the report (its benchmark is written after the report)
+REPORT_STAGE = "report"
+#: Snakemake's target rule: one job of every run's count, which runs no code and writes no benchmark file
+TARGET_RULE = "all"
+
+
+def stage_table_lines(benchmarks) -> list[str]:
+    """``analysis.timings.timing_lines(benchmarks)`` with a row for each job that has no benchmark file: the
+    report job, where no benchmark of stage ``REPORT_STAGE`` is among ``benchmarks`` (the workflow's report is
+    written before its own benchmark), and Snakemake's target rule ``TARGET_RULE``. Its 'all stages' row counts
+    every job, as Snakemake does (``jobs`` of a run record), and sums the recorded wall times. Empty when
+    ``benchmarks`` is."""
+    lines = timing_lines(benchmarks)
+    if not lines:
+        return []
+    timings = stage_timings(benchmarks)
+    extra = []
+    if not any(t.stage == REPORT_STAGE for t in timings):
+        extra.append(f"| {REPORT_STAGE} | 1 (this job: not recorded while it writes the report) | n/a | n/a | n/a "
+                     "| n/a |")
+    extra.append(f"| `{TARGET_RULE}` (Snakemake's target rule) | 1 (runs no code, writes no benchmark file) "
+                 "| | | | |")
+    walls = [t.wall_s for t in timings if np.isfinite(t.wall_s)]
+    n_jobs = sum(t.n_jobs for t in timings) + len(extra)
+    total = f"| all stages | {n_jobs} | {fmt_duration(sum(walls) if walls else math.nan)} | | | |"
+    return [line for line in lines if not line.startswith("| all stages |")] + extra + [total]
+
+
 # ----------------------------------------------------------------------------- scaling per height
 
 def scaling_height_lines(scaling: dict) -> list[str]:
@@ -215,5 +276,6 @@ def scaling_height_lines(scaling: dict) -> list[str]:
     return out + [""]
 
 
-__all__ = ["claim_count_text", "convergence_lines", "not_tested_lines", "particle_number_lines",
-           "scaling_height_lines", "unsteady", "unsteady_flags"]
+__all__ = ["REPORT_STAGE", "TARGET_RULE", "claim_count_text", "convergence_lines", "not_tested_lines",
+           "particle_number_lines", "scaling_height_lines", "stage_table_lines", "unsteady", "unsteady_flags",
+           "verdict_summary_lines"]

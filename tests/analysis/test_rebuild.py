@@ -47,9 +47,10 @@ def test_the_rebuilt_report_is_the_datas(rebuilt):
     H = E.stat(ens, "H_measured")
     assert f"| H0.03_mu0.4 | 0.4 | 0.03 | {fmt_pm(H.mean, H.se, 4)}" in text
     assert "| prepare | 18 |" in text                       # the committed benchmark files: 18 packings
-    # every reading's verdict other than "agrees" (and "not measured") of the tables has its cause
-    cells = [line.rsplit("|", 2)[-2].strip() for line in text.split("## Why the claims")[0].splitlines()
-             if line.startswith("| ")]
+    # every reading's verdict other than "agrees" (and "not measured") of the tables has its cause (the claim
+    # tables: from the first one on, after the findings' list of one verdict per claim)
+    tables = text.split("## Why the claims")[0].split("| the paper says |", 1)[1]
+    cells = [line.rsplit("|", 2)[-2].strip() for line in tables.splitlines() if line.startswith("| ")]
     verdicts = [bare_verdict(c) for c in cells if bare_verdict(c) in ("agrees", "disagrees", "inconclusive")]
     causes = [line for line in text.split("## Why the claims")[1].split("## Figures")[0].splitlines()
               if line.startswith("- μ")]

@@ -1,16 +1,19 @@
 """Report numbers of Luding, 'The effect of friction on wide shear bands', recovered from synthetic outputs."""
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from analysis import claims as CL, report as R, report_rows as RR
-from analysis import number_format as N, paper_measures as M, timings as T, verdicts as V
+from analysis import number_format as N, paper_measures as M, report_sections as RS, timings as T, verdicts as V
 
 from analysis.ensemble import ensemble_dataset
 
 from .figure_data import make_bands, make_ensemble, make_fields, make_scaling
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_band_friction_tau_over_p_0_3_gives_psi_17_46_degrees():
@@ -171,7 +174,8 @@ def test_write_report_markdown_and_html(tmp_path):
         "1:] with friction the shear band is narrower than without.”* (Fig. 3; Fig. 1) | W(0.4) − W(0), surface, " \
         "equal particle number | < 0 |" in text
     assert text.splitlines()[0] == "# ringshear: reproduction of Luding, “The effect of friction on wide shear bands”"
-    g2_row = next(line for line in text.splitlines() if "| g2 = trF/(νC), least squares through 0" in line)
+    g2_row = next(line for line in text.splitlines()          # μ = 0's claim row, not the findings' summary row
+                  if "| g2 = trF/(νC), least squares through 0" in line and "| ≈ 1.1 |" in line)
     assert "| ≈ 1.1 | 1.1 ± " in g2_row and "(n = 2) |" in g2_row and "no SE count" in g2_row
     assert g2_row.endswith("| ± 10 % | agrees |")
     assert re.search(r"\*\*\d+ claims \(each claim once per μ", text)
@@ -317,3 +321,43 @@ def test_seeds_to_resolve_is_capped_and_refuses_the_edge():
     assert seeds_to_resolve(0.0044, 0.11, 3) == SEEDS_ESTIMATE_LIMIT + 1  # thousands: reported as "more than"
     assert seeds_to_resolve(4.4e-16, 0.56, 3) is None  # on the edge to rounding: no estimate
     assert seeds_to_resolve(0.1, 0.05, 1) is None  # one seed has no across-seed scatter
+
+
+def _benchmark(path, wall_s):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+                    f"{wall_s:.2f}\t0:00:10\t100.0\t1\t1\t1\t0\t0\t90\t9.0\n")
+    return path
+
+
+def _total_row(lines):
+    (row,) = [line for line in lines if line.startswith("| all stages |")]
+    return [c.strip() for c in row.split("|")[1:-1]]
+
+
+def test_stage_table_counts_every_job_as_snakemake_does(tmp_path):
+    """Snakemake counts every job of the DAG: those with a benchmark file, the report job (whose benchmark the
+    workflow's report cannot read while it writes it) and the target rule all (no code, no benchmark)."""
+    paths = [_benchmark(tmp_path / stage / f"{stage}{i}.tsv", 10.0)
+             for stage, n in (("prepare", 2), ("shear", 2), ("figures", 1)) for i in range(n)]
+    lines = RS.stage_table_lines(paths)                    # as the workflow's report job sees them
+    assert _total_row(lines)[1:3] == ["7", N.fmt_duration(50.0)]   # 5 recorded + the report job + all
+    assert any(line.startswith("| report | 1 (this job") for line in lines)
+    assert any(line.startswith(f"| `{RS.TARGET_RULE}`") for line in lines)
+    paths.append(_benchmark(tmp_path / "report" / "report.tsv", 5.0))
+    lines = RS.stage_table_lines(paths)                    # as a rebuild sees them: the report job recorded
+    assert _total_row(lines)[1:3] == ["7", N.fmt_duration(55.0)]
+    assert [line for line in lines if line.startswith("| report |")] == [
+        f"| report | 1 | {N.fmt_duration(5.0)} | {N.fmt_duration(5.0)} | 9.0 s | 100 |"]
+    assert RS.stage_table_lines([]) == []
+
+
+@pytest.mark.parametrize("name", sorted(p.parent.parent.name for p in (ROOT / "reports").glob("*/data/run.json")))
+def test_the_committed_reports_stage_table_counts_the_jobs_of_their_run_record(name):
+    import json
+
+    from analysis.rebuild import data_files
+
+    record = json.loads((ROOT / "reports" / name / "data" / "run.json").read_text())
+    benchmarks = data_files(ROOT / "reports" / name)[2]
+    assert _total_row(RS.stage_table_lines(benchmarks))[1] == str(record["jobs"])
