@@ -144,6 +144,23 @@ def run_settings(scene: dict, window: tuple[float, float, int], models: dict, bi
     return {k: v for k, v in out.items() if math.isfinite(v)}
 
 
+def ensemble_run_settings(ds, models: dict | None) -> dict | None:
+    """The study knobs' values (``run_settings``) of the runs of ensemble ``ds`` (a ringshear.ensemble
+    Dataset): its scene, its averaging window and its radial cell size; None without ``ds`` or ``models``."""
+    import numpy as np
+
+    from . import ensemble as E
+    from .files import scene_of
+
+    if ds is None or models is None:
+        return None
+    window = (float(ds.attrs.get("window_start", math.nan)), float(ds.attrs.get("window_end", math.nan)),
+              int(ds.attrs.get("n_snapshots", 0)))
+    fields = E.fields_view(ds)
+    r = fields["r"].values if fields is not None and "r" in fields.coords else np.array([])
+    return run_settings(scene_of(ds), window, models, float(np.median(np.diff(r))) if r.size > 1 else None)
+
+
 def describe_settings(s: dict) -> str:
     parts = []
     if "f_o" in s:
@@ -222,4 +239,5 @@ def cause_lines(findings: list[Finding], models: dict | None, settings: dict | N
     return out + [""]
 
 
-__all__ = ["Cause", "Finding", "STUDY_QUANTITY", "TABLE", "cause_lines", "explain", "run_settings"]
+__all__ = ["Cause", "Finding", "STUDY_QUANTITY", "TABLE", "cause_lines", "ensemble_run_settings", "explain",
+           "run_settings"]

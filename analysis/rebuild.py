@@ -9,6 +9,8 @@ Contract: ``rebuild_report(report_dir)`` reads ``<report_dir>/data/``:
 - ``scaling/mu<mu>.nc``: the scaling fits against the measured H;
 - ``benchmarks/<stage>/<job>.tsv``: the jobs' Snakemake benchmark files (the stages' wall times);
 - optionally ``run.json``: the measured cost of the whole run (wall and CPU time, command, load);
+- optionally ``comparison.json`` ({"campaign": "reproduction"}): the report is then the comparison of that
+  sibling report's campaign with these runs (``analysis.paper_reference.write_comparison``);
 - optionally ``accuracy_models.json`` (else ``reports/accuracy/data/models.json`` beside ``report_dir``'s
   parent, when present): the accuracy study's models, with which the report measures the causes;
 
@@ -28,6 +30,9 @@ from pathlib import Path
 REDRAWN = ("fig2_fabric", "fig3_strain_rate", "fig3b_shear_planes", "fig4_stress", "fig5_stress_ratio",
            "fig6_viscosity", "fig7_scaling", "fig8_convergence")
 SNAPSHOT_FIGURE = "fig1_snapshots"
+#: in data/: {"campaign": "<a sibling report directory>"} makes the report a comparison with that campaign
+#: (analysis.paper_reference)
+COMPARISON_FILE = "comparison.json"
 
 
 def data_files(report_dir: Path) -> tuple[dict, dict, list[Path]]:
@@ -43,21 +48,38 @@ def data_files(report_dir: Path) -> tuple[dict, dict, list[Path]]:
     return ensembles, scaling, sorted((data / "benchmarks").glob("*/*.tsv"))
 
 
-def collect_report_data(workdir, report_dir) -> dict:
+def collect_report_data(workdir, report_dir, only=None, runs: bool = False) -> dict:
     """Copy a finished run's derived files from ``workdir`` (results/ensemble, results/scaling,
     results/benchmarks, and Fig. 1's PNG and caption from reports/figures) into ``report_dir``'s data/ and
-    figures/, the layout ``rebuild_report`` reads; the particle snapshots are not copied. Each file is copied
-    to a temporary name and moved into place. Returns {"ensemble": n, "scaling": n, "benchmarks": n}."""
+    figures/, the layout ``rebuild_report`` reads; the particle snapshots are not copied. ``only``: ensemble
+    ids (``H0.0387_mu0``) to copy, with their scaling groups and the benchmark files of their jobs (default:
+    everything); ``runs``: also each scene's fields.nc and bands.nc, to data/runs/<scene>/. Each file is copied
+    to a temporary name and moved into place. Returns {"ensemble": n, "scaling": n, "benchmarks": n, "runs": n}."""
     workdir, report_dir = Path(workdir), Path(report_dir)
     res = workdir / "results"
-    plan = {"ensemble": sorted((res / "ensemble").glob("*.nc")), "scaling": sorted((res / "scaling").glob("mu*.nc")),
-            "benchmarks": sorted((res / "benchmarks").glob("*/*.tsv"))}
+    # an ensemble's own files (H0.03_mu0) and its scenes' (H0.03_mu0_s1), not another μ's (H0.03_mu0.4)
+    keep = (lambda name: True) if only is None else (
+        lambda name: any(name == e or name.startswith(f"{e}_s") for e in only))
+    groups = None if only is None else {e.split("_mu", 1)[1] for e in only if "_mu" in e}
+    plan = {"ensemble": [p for p in sorted((res / "ensemble").glob("*.nc")) if keep(p.stem)],
+            "scaling": [p for p in sorted((res / "scaling").glob("mu*.nc"))
+                        if groups is None or p.stem.removeprefix("mu") in groups],
+            "benchmarks": [p for p in sorted((res / "benchmarks").glob("*/*.tsv")) if keep(p.stem)
+                           or p.parent.name in ("figures", "report") or p.parent.name == "scaling"
+                           and (groups is None or p.stem.removeprefix("mu") in groups)]}
     if not plan["ensemble"] or not plan["scaling"]:
         raise FileNotFoundError(f"{res}: no ensemble or scaling files; run the profile to its report first")
     for kind, files in plan.items():
         for src in files:
             rel = src.relative_to(res / kind)
             _copy(src, report_dir / "data" / kind / rel)
+    plan["runs"] = []
+    if runs:
+        for scene in sorted(p for p in res.iterdir() if p.is_dir() and keep(p.name)):
+            for kind in ("fields", "bands"):
+                if (scene / f"{kind}.nc").exists():
+                    _copy(scene / f"{kind}.nc", report_dir / "data" / "runs" / scene.name / f"{kind}.nc")
+                    plan["runs"].append(scene / f"{kind}.nc")
     for src in sorted((workdir / "reports" / "figures").glob(f"{SNAPSHOT_FIGURE}.*")):
         if src.suffix in (".png", ".rst"):
             _copy(src, report_dir / "figures" / src.name)
@@ -98,16 +120,23 @@ def rebuild_report(report_dir, accuracy_models=None) -> dict:
                     shutil.move(str(p), figures / p.name)
     pngs = [figures / f"{SNAPSHOT_FIGURE}.png"] if (figures / f"{SNAPSHOT_FIGURE}.png").exists() else []
     pngs += [figures / f"{name}.png" for name in REDRAWN]
+    comparison = report_dir / "data" / COMPARISON_FILE
+    if comparison.exists():          # a paper-reference report: the comparison with its campaign's report
+        from .paper_reference import write_comparison
+
+        campaign = report_dir.parent / json.loads(comparison.read_text())["campaign"]
+        md, html = write_comparison(report_dir, campaign, accuracy_models, pngs, benchmarks, run_record)
+        return {"figures": pngs, "report": md, "html": html}
     summary = config_summary_from(open_output(next(iter(ensembles.values())), "ensemble"))
     tmp_md = report_dir / ".report.rebuild.md"
     md, html = write_report(tmp_md, ensembles, scaling_by_mu={float(k.removeprefix("mu")): v
                                                              for k, v in scaling.items()},
                             figure_paths=pngs, config_summary=summary, benchmarks=benchmarks,
-                            accuracy_models=accuracy_models, run_record=run_record)
+                            accuracy_models=accuracy_models, run_record=run_record, embed_figures=False)
     out_md, out_html = report_dir / "report.md", report_dir / "report.html"
     md.replace(out_md)
     html.replace(out_html)
     return {"figures": pngs, "report": out_md, "html": out_html}
 
 
-__all__ = ["REDRAWN", "SNAPSHOT_FIGURE", "collect_report_data", "data_files", "rebuild_report"]
+__all__ = ["COMPARISON_FILE", "REDRAWN", "SNAPSHOT_FIGURE", "collect_report_data", "data_files", "rebuild_report"]

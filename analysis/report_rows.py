@@ -54,6 +54,14 @@ GAMMA_DOT_C_CRITERIA = {0.1: "gamma_dot_c_paper_dev10", 0.2: "gamma_dot_c_paper_
                         0.3: "gamma_dot_c_paper_dev30"}
 
 
+class Measure(NamedTuple):
+    """What a row's verdict was assessed on (``analysis.verdicts.assess``), kept in its finding's context."""
+    value: float | tuple   # the value, or (low, high) for a range row
+    se: float              # its SE in the units the row's tolerance reads (log units for γ̇_c)
+    paper: object          # the paper's value the tolerance compares with (None for a sign test)
+    n: int                 # seeds
+
+
 class Unresolved(tuple):
     """(mu, quantity, n, seeds that would resolve it or None, SE, distance from the tolerance's edge)."""
 
@@ -115,7 +123,8 @@ class _Rows:
         self.rows.append(Row(quantity, paper_text, value_text, dev_text, tol, ver + marks, claim))
         if self.findings is not None:
             value_1 = value if not isinstance(value, tuple) else math.nan
-            self.findings.append(Finding(self.mu, key, quantity, ver, exc, dict(self.context, value=value_1)))
+            self.findings.append(Finding(self.mu, key, quantity, ver, exc,
+                                         dict(self.context, value=value_1, measure=Measure(value, se, ref, n))))
         if ver == "inconclusive" and self.unresolved is not None:
             self.unresolved.append(Unresolved((self.mu, quantity, n, seeds_to_resolve(exc, se, n) if n >= 2 else None,
                                                se, exc)))
@@ -475,6 +484,6 @@ def table_lines(rows: list[Row]) -> list[str]:
     return out
 
 
-__all__ = ["GAMMA_DOT_C_CRITERIA", "Row", "TABLE_HEADER", "Unresolved", "WITHIN_RUN_NOTE", "bare_verdict",
+__all__ = ["GAMMA_DOT_C_CRITERIA", "Measure", "Row", "TABLE_HEADER", "Unresolved", "WITHIN_RUN_NOTE", "bare_verdict",
            "claim_verdicts", "fmt_stat", "friction_rows", "per_seed", "qualitative_rows", "report_rows", "seed_stat",
            "seeds_note", "table_lines"]

@@ -86,12 +86,17 @@ def main(argv=None) -> int:
     col.add_argument("report_dir", type=Path, help="e.g. reports/reproduction")
     col.add_argument("--from", dest="workdir", type=Path, default=Path("."),
                      help="the run's working directory (with results/ and reports/figures/; default: .)")
+    col.add_argument("--only", nargs="+", metavar="ENSEMBLE",
+                     help="copy only these ensembles (e.g. H0.0387_mu0), their scaling groups and their jobs' "
+                          "benchmark files (default: every file of the run)")
+    col.add_argument("--runs", action="store_true",
+                     help="also copy each scene's fields.nc and bands.nc to data/runs/<scene>/")
     args = parser.parse_args(argv)
     if args.command == "collect-report":
         from analysis.rebuild import collect_report_data
 
         try:
-            counts = collect_report_data(args.workdir, args.report_dir)
+            counts = collect_report_data(args.workdir, args.report_dir, args.only, args.runs)
         except FileNotFoundError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
