@@ -1,9 +1,9 @@
 """End to end: the smoke accuracy study (config/accuracy_smoke.yaml) on a copy of the project, then the planner.
 
-Runs every run of the study (2 seeds per point, the noise floor on 2 more, a 2-rate axis) with the real
-engine and the collecting rule, checks the seed-paired dataset, the models and the reports, and plans
-from the fitted models: a loose tolerance gives a config that validates and names the planned scene,
-an impossible one is refused naming its quantity.
+Runs every run of the study less two of its knobs (STUDY_CONFIG; 2 seeds per point, the noise floor on 2
+more, a 2-rate axis) with the real engine and the collecting rule, checks the seed-paired dataset, the
+models and the reports, and plans from the fitted models: a loose tolerance gives a config that validates
+and names the planned scene, an impossible one is refused naming its quantity.
 """
 import json
 import os
@@ -18,18 +18,29 @@ from conftest import ROOT, SCHEMA, job_counts, snakemake
 from ringshear_workflow import STUDY as acc
 
 pytestmark = pytest.mark.workflow
-ARGS = ("accuracy_cost", "--configfile", "config/accuracy_smoke.yaml", "--replace-workflow-config", "--cores", "2")
+#: the smoke study less its k_n and bin_size points (12 of its 53 jobs): one analysis-only knob (window_snapshots)
+#: and one simulation knob (dt_fraction) keep both paths of the study; the dry-run and rerun tests cover the rest
+STUDY_CONFIG = "config/accuracy_smoke_e2e.yaml"
+ARGS = ("accuracy_cost", "--configfile", STUDY_CONFIG, "--replace-workflow-config", "--cores", "2")
+
+
+def write_study_config(project) -> None:
+    cfg = yaml.safe_load((project / "config" / "accuracy_smoke.yaml").read_text())
+    for knob in ("k_n", "bin_size"):
+        del cfg["accuracy_cost"]["knobs"][knob]
+    (project / STUDY_CONFIG).write_text(yaml.safe_dump(cfg, sort_keys=False))
 
 
 def plan(project, *args):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = f"{project}:{project / 'workflow' / 'lib'}"
     return subprocess.run([sys.executable, "-m", "ringshear_workflow", "plan", "--study-config",
-                           "config/accuracy_smoke.yaml", *args], cwd=project, capture_output=True, text=True, env=env)
+                           STUDY_CONFIG, *args], cwd=project, capture_output=True, text=True, env=env)
 
 
 def test_smoke_study_and_plan(project, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", os.environ.get("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache")))
+    write_study_config(project)
     snakemake(project, *ARGS)
     import analysis.schema  # noqa: F401 - registers the analysis file kinds, the accuracy dataset's among them
     from simcore.ncio import open_checked
