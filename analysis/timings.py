@@ -2,7 +2,7 @@
 
 Contract: ``read_benchmark(path)`` reads one file (None if missing);
 ``stage_timings(paths)`` sums them per stage in DAG order (``STAGE_ORDER``);
-``timing_lines`` lays them out as the report header's table.
+``timing_lines`` lays them out as the table of the report's methods.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 # ringshear default: a reduced-scale reproduction of every figure on a 2-core machine, in minutes.
 # Every key is documented in config/README.md. Write numbers as 1.0e-3, never 1e-3.
-# Re-chosen with the planner of the seed-paired accuracy study (reports/accuracy/, README "Accuracy
-# against cost") for the default's goal, R_c within 2 mm and mu_eff within 10 % at <= 0.1 of the study
+# Re-chosen with the planner of the seed-paired accuracy study (reports/accuracy/,
+# docs/accuracy.md) for the default's goal, R_c within 2 mm and mu_eff within 10 % at <= 0.1 of the study
 # reference's cost, with the material and the window start held:
 #   python -m ringshear_workflow plan --tolerance R_c=2mm --tolerance mu_eff=10% --max-cost-ratio 0.1 \
 #       --fix k_n --fix t_start

@@ -1,6 +1,6 @@
 """A ParaView-style picture of one real ringshear run, rendered headless with VTK.
 
-Makes ``docs/paraview_snapshot.png`` (README, "One scene by hand"):
+Makes ``docs/paraview_snapshot.png`` (docs/engine.md):
 
 1. writes ``SCENE`` (below) to ``WORKDIR/scene.yaml`` and runs it with the
    installed command, ``ringshear run scene.yaml -o run.nc`` (about 2-3 min on

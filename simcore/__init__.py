@@ -4,7 +4,7 @@ Layers, each importing only those above it in this list:
 ``scene`` (validated frozen spec) -> ``geometry`` (wedge periodicity, walls)
 -> ``neighbours`` (cell + Verlet lists) -> ``contact`` (force laws)
 -> ``kernels`` (forces, integration, measurement: one package rewritten per set of effects)
--> ``step`` (the simulator that specialises and drives them) -> ``prepare`` / ``shear``
+-> ``simulator`` (specialises and drives them) -> ``prepare`` / ``shear``
 (Python drivers: I/O, checkpoints, progress) with ``ncio`` (NetCDF schema).
 """
 __version__ = "0.1.0"

@@ -1,6 +1,6 @@
 # snakemake --workflow-profile profiles/slurm [--configfile config/paper.yaml --replace-workflow-config]
 # Every prepare/shear/fields job is one SLURM job (snakemake-executor-plugin-slurm, pinned in
-# requirements.txt); bands, scaling, figures and report run on the submitting node
+# requirements-cluster.txt); bands, ensemble, scaling, figures and report run on the submitting node
 # (workflow/rules/local.smk). See docs/cluster.md.
 executor: slurm
 jobs: 100                 # jobs queued or running at once

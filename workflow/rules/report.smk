@@ -50,7 +50,7 @@ rule report:
         # content hash reruns the report when the study is refitted
         accuracy_models=rw.STUDY.OUTPUTS["models"] if (ROOT / rw.STUDY.OUTPUTS["models"]).exists() else "",
         accuracy_models_hash=rw.source_hash(ROOT, rw.STUDY.OUTPUTS["models"], patterns=("*.json",)),
-        # the stage wall times of the report's header, read by path and not declared as input: a benchmark
+        # the stage wall times of the report's methods, read by path and not declared as input: a benchmark
         # file is a product of its job, so as an input a missing one (results made by --touch, copied without
         # results/benchmarks/, or older than the benchmark: directives) would rerun that job and everything
         # after it. Nothing is lost: a job that rewrites its benchmark rewrites its outputs too, and those
