@@ -15,7 +15,7 @@ import yaml
 from analysis.study.apply import APPLY, finish
 from ringshear_workflow import STUDY as acc
 import ringshear_workflow as rw
-from conftest import ROOT, SCHEMA, job_counts, load_yaml, snakemake
+from conftest import ROOT, SCHEMA, copy_project, job_counts, load_yaml, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -238,8 +238,10 @@ def test_dry_run_combinations(project):
     assert dry(project) == {"prepare": 8, "shear": 14, "fields": 20, "bands": 20, "accuracy_cost": 1}
 
 
-@pytest.fixture
-def finished(project):
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """The smoke study "finished" once for the module: each test below only writes its config and dry-runs."""
+    project = copy_project(tmp_path_factory.mktemp("finished") / "ringshear")
     write_config(project, SMOKE)
     cfg = validated(copy.deepcopy(SMOKE))
     files = list(acc.OUTPUTS.values())
