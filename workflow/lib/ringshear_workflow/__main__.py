@@ -4,7 +4,9 @@ workflow's terms: study_runs.STUDY);
 ``python -m ringshear_workflow rebuild-report reports/reproduction``: a committed report's figures 2-7 and
 report from its committed data/ (analysis.rebuild), without rerunning a simulation;
 ``python -m ringshear_workflow collect-report reports/reproduction --from DIR``: copy a finished run's derived
-files (ensembles, scaling, benchmark files, Fig. 1) into that data/.
+files (ensembles, scaling, benchmark files, Fig. 1) into that data/;
+``python -m ringshear_workflow predict-cost config/paper_reference.yaml``: a few seconds' probe of the step on
+this machine and each scene's calibrated settling and shearing wall time (analysis.study.probe).
 
 Each file is validated alone (not merged over config/config.yaml, as
 ``snakemake --configfile`` would), so a missing ``grid`` is reported. Exit
@@ -65,6 +67,31 @@ def rebuild(report_dir: Path, accuracy_models: Path | None) -> int:
     return 0
 
 
+def predict_cost(path: Path, only: list[str] | None) -> int:
+    """Print the probe's rates and each scene's calibrated settling and shearing wall time (exit 0; 2 on a bad
+    config or an unknown scene)."""
+    from analysis.study.probe import probe_lines, probe_rates
+
+    from .grid import scene_names
+    from .scenes import full_scene
+
+    good, message = check_file(path)
+    if not good:
+        print(message, file=sys.stderr)
+        return 2
+    cfg = validate_config(yaml.safe_load(path.read_text()))
+    names = scene_names(cfg)
+    unknown = sorted(set(only or []) - set(names))
+    if unknown:
+        print(f"error: --scenes {' '.join(unknown)}: not in {path}; allowed: {', '.join(names)}", file=sys.stderr)
+        return 2
+    threads = int(cfg["threads"]["simulation"])
+    scenes = {n: full_scene(cfg, n) for n in (only or names)}
+    rates = probe_rates(threads=sorted({1, threads}))
+    print("\n".join(probe_lines(rates, scenes, threads)))
+    return 0
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["plan"]:
@@ -91,7 +118,13 @@ def main(argv=None) -> int:
                           "benchmark files (default: every file of the run)")
     col.add_argument("--runs", action="store_true",
                      help="also copy each scene's fields.nc and bands.nc to data/runs/<scene>/")
+    pc = sub.add_parser("predict-cost", help="probe the step on this machine and predict each scene's settling "
+                        "and shearing wall time (analysis.study.probe)")
+    pc.add_argument("config", type=Path, help="a workflow config, e.g. config/paper_reference.yaml")
+    pc.add_argument("--scenes", nargs="+", metavar="SCENE", help="only these scenes (default: every scene)")
     args = parser.parse_args(argv)
+    if args.command == "predict-cost":
+        return predict_cost(args.config, args.scenes)
     if args.command == "collect-report":
         from analysis.rebuild import collect_report_data
 
