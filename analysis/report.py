@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 from . import ensemble as E
-from .causes import cause_lines, run_settings
+from .causes import cause_lines, ensemble_run_settings
 from .claim_measures import MEASURE_DEFINITIONS
 from .convergence import STATIONARITY_DEFINITION
 from .files import fill_height_of, mu_of, open_output, scene_of
@@ -249,7 +249,7 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     if scaling_fits:
         scaling_fits = [f"## {SCALING_FITS_HEADING}", ""] + scaling_fits
     ref_ds = ens.get(refs.get(0.4) or next(iter(refs.values()), ""))
-    causes = cause_lines(findings, models, _run_settings(ref_ds, models))
+    causes = cause_lines(findings, models, ensemble_run_settings(ref_ds, models))
 
     figs = [Path(p) for p in (figure_paths or [])]
     headline = next((p for p in figs if p.stem == HEADLINE_FIGURE), None)
@@ -379,17 +379,6 @@ def _load_models(models) -> dict | None:
     import json
 
     return json.loads(Path(models).read_text())
-
-
-def _run_settings(ds: xr.Dataset | None, models: dict | None) -> dict | None:
-    """The accuracy study's knob values of the run of reference ensemble ``ds`` (analysis.causes.run_settings)."""
-    if ds is None or models is None:
-        return None
-    window = (float(ds.attrs.get("window_start", math.nan)), float(ds.attrs.get("window_end", math.nan)),
-              int(ds.attrs.get("n_snapshots", 0)))
-    fields = E.fields_view(ds)
-    r = fields["r"].values if "r" in fields.coords else np.array([])
-    return run_settings(scene_of(ds), window, models, float(np.median(np.diff(r))) if r.size > 1 else None)
 
 
 def _run_record_line(rec: dict) -> str:

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import os
 import re
-import subprocess
 from pathlib import Path
 from urllib.parse import unquote
 
-import pytest
+from tests.test_project_text import project_files
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -83,16 +82,6 @@ def broken_links(page: str, markdown: str, known: set[str]) -> list[str]:
     return out
 
 
-def project_files() -> set[str]:
-    """The repository's files as git lists them (tracked, and untracked but not ignored) that exist."""
-    try:
-        listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                                capture_output=True, check=True).stdout.decode().split("\0")
-    except (OSError, subprocess.CalledProcessError) as exc:
-        pytest.skip(f"not a git checkout, or no git: {exc}")
-    return {p for p in listed if p and (ROOT / p).is_file() and not (ROOT / p).is_symlink()}
-
-
 def pages(files: set[str]) -> list[str]:
     """The documentation pages among ``files``: README.md, docs/*.md, and every README.md of a folder."""
     return sorted(f for f in files if f == "README.md" or re.fullmatch(r"docs/[^/]+\.md", f)
@@ -142,7 +131,7 @@ def test_broken_links_names_the_page_line_and_target():
 
 
 def test_every_relative_link_of_the_documentation_resolves():
-    files = project_files()
+    files = set(project_files())
     docs = pages(files)
     assert "README.md" in docs
     known = known_paths(files)
