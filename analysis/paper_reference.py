@@ -34,9 +34,9 @@ from .report_rows import Measure, bare_verdict, friction_rows, report_rows
 from .verdicts import assess
 
 ONE_SEED_ERROR = ("the paper-scale run has one seed: its error is max(its within-run SE, the campaign's seed sd × "
-                  "sqrt(N_campaign / N_paper-scale)); the scatter between seeds of a mean over N particles falls as "
-                  "1/sqrt(N), as the accuracy study's noise model over the wedge (15° and 30°) measured for the "
-                  "interior means")
+                  "sqrt(N_campaign / N_paper-scale)), assuming that the scatter between seeds of a mean over N "
+                  "particles falls as 1/sqrt(N), as the accuracy study's noise model does (a one-parameter fit of "
+                  "that form through its 15° and 30° wedges: the exponent is assumed there, not measured)")
 CORRECTION_RULE = ("corrected = campaign − Σ over the study's knobs of [b(the campaign's value) − b(the paper-scale "
                    "run's value)], b the accuracy study's bias model of the row's statistic (measured at H = 12 mm, "
                    "μ = 0.4, on interior means); a value beyond the range the study measured is held at its end "
@@ -50,6 +50,14 @@ SCALING_KEYS = frozenset({"beta_free", "prefactor_law", "prefactor", "prefactor_
                           "inward_prefactor"})
 #: rows shown in %
 PERCENT_KEYS = frozenset({"agreement", "agreement_height"})
+#: rows whose statistic the accuracy study's models measure: the band's mean stress ratio (μ_eff) and the band's
+#: centre (R_c, through the prefactor); not the ν and C ranges, whose ends widen with each cell's noise
+#: rather than move with the interior mean the models measure, nor the friction differences (both runs share
+#: the reductions)
+CORRECTED_KEYS = frozenset({"mu_eff", "tau_over_p", "tau_over_p_high_rate", "prefactor", "prefactor_law",
+                            "prefactor_height"})
+#: rows whose verdict is the row's own rule, not one assessment of its value (γ̇_c: every criterion and seed)
+OWN_RULE_KEYS = frozenset({"gamma_dot_c", "inward_prefactor"})
 #: rows whose statistic moves against R_c: a = (R_s − R_c)/(R_s x^(5/2)) falls as R_c grows
 AGAINST_R_C = frozenset({"prefactor", "prefactor_law", "prefactor_height"})
 HEADER = ("the paper says", "μ", "reading", "paper", "campaign (± SE, n)", "campaign corrected (± SE)",
@@ -114,6 +122,8 @@ def height_entries(mu: float, scaling, H_nominal: float) -> list[Entry]:
         return []
     i = int(np.argmin(np.abs(scaling["H_nominal"].values - H_nominal)))
     shift, law, se = (float(scaling[k].values[i]) for k in ("shift", "shift_law", "shift_se"))
+    across = "errors_across_seeds" in scaling and bool(int(scaling["errors_across_seeds"].values[i]))
+    n = int(scaling["n_seeds"].values[i]) if across and "n_seeds" in scaling else 1
     a, a_se = shift / law, se / law
     paper = PAPER.get(float(mu), PAPER[0.4 if mu > 0.2 else 0.0])
     H_mm = float(scaling["H"].values[i]) * 1e3
@@ -125,7 +135,7 @@ def height_entries(mu: float, scaling, H_nominal: float) -> list[Entry]:
              f"{paper['agreement'] * 100:.0f} %", 1.0 - abs(a - 1.0), paper["agreement"])):
         verdict = assess(tol_key, value, a_se, target)[1]
         text = fmt_pm(value * 100, a_se * 100) + " %" if tol_key == "agreement" else fmt_pm(value, a_se)
-        out.append(Entry("prefactor", key, quantity, paper_text, text, Measure(value, a_se, target, 1), verdict))
+        out.append(Entry("prefactor", key, quantity, paper_text, text, Measure(value, a_se, target, n), verdict))
     return out
 
 
@@ -137,11 +147,13 @@ def run_entries(runs: Runs) -> dict[tuple, Entry]:
         ens, scl, findings = runs.ensembles[runs.refs[mu]], runs.scaling.get(mu), []
         rows = report_rows(mu, ens, scl, runs.config, None, findings)
         for e in _entries(rows, findings) + height_entries(mu, scl, float(ens.attrs.get("fill_height", math.nan))):
+            assert (mu, e.key) not in out, f"two rows of key {e.key!r} for μ = {mu:g}: the join needs one"
             out[(mu, e.key)] = e
     findings = []
     rows = friction_rows({mu: runs.ensembles[n] for mu, n in runs.refs.items()}, runs.scaling, None, findings,
                          runs.config)
     for e in _entries(rows, findings):
+        assert ("0.4 − 0", e.key) not in out, f"two friction rows of key {e.key!r}: the join needs one"
         out[("0.4 − 0", e.key)] = e
     return out
 
@@ -170,22 +182,22 @@ def held_settings(settings: dict, ranges: dict) -> tuple[dict, list[str]]:
 
 def correction(models: dict | None, key: str, context: dict, campaign: dict | None, reference: dict | None):
     """(shift to subtract from the campaign's value, its SE, knobs held) by CORRECTION_RULE, in the row's units;
-    None where no model measures the row's statistic or a run's settings are missing."""
-    from .study.predict import knob_biases
+    None where no model measures the row's statistic (CORRECTED_KEYS) or a run's settings are missing. Each
+    knob's term is the difference of one fitted model at two values, its SE by the delta method on that
+    difference (a knob at the same value on both sides adds nothing)."""
+    from .study.predict import knob_bias_differences
 
-    mapped = STUDY_QUANTITY.get("prefactor" if key == "prefactor_height" else key)
-    if mapped is None or models is None or not campaign or not reference or key in ("narrower", "inward"):
+    if key not in CORRECTED_KEYS or models is None or not campaign or not reference:
         return None
-    q, factor_of = mapped
+    q, factor_of = STUDY_QUANTITY["prefactor" if key == "prefactor_height" else key]
     factor = factor_of(context) * (-1.0 if key in AGAINST_R_C else 1.0)
     held_ref, held = held_settings(reference, measured_ranges(models))
     held_cam, held_c = held_settings(campaign, measured_ranges(models))
-    b_c, b_p = knob_biases(models, held_cam).get(q, {}), knob_biases(models, held_ref).get(q, {})
-    knobs = sorted(set(b_c) & set(b_p))
-    if not knobs or not math.isfinite(factor):
+    terms = knob_bias_differences(models, held_cam, held_ref).get(q, {})
+    if not terms or not math.isfinite(factor):
         return None
-    shift = sum(b_c[k][0] - b_p[k][0] for k in knobs)
-    se = math.sqrt(sum(b_c[k][1] ** 2 + b_p[k][1] ** 2 for k in knobs))
+    shift = sum(d for d, _ in terms.values())
+    se = math.sqrt(sum(e * e for _, e in terms.values()))
     return factor * shift, abs(factor) * se, held + [f"campaign's {h}" for h in held_c]
 
 
@@ -211,8 +223,8 @@ def difference_sigma(key: str, corrected, se_c: float, reference, err: float) ->
         if (c <= 0).any() or (r <= 0).any():
             return math.nan
         c, r = np.log(c), np.log(r)
-    sig = math.hypot(se_c if np.isfinite(se_c) else 0.0, err if np.isfinite(err) else 0.0)
-    if sig <= 0:
+    sig = math.hypot(se_c, err)
+    if not np.isfinite(sig) or sig <= 0:          # an unknown error on either side: no significance
         return math.nan
     z = (r - c) / sig
     return float(z[np.argmax(np.abs(z))])
@@ -268,7 +280,8 @@ def comparison_rows(campaign: Runs, reference: Runs, models: dict | None = None)
             continue
         err = one_seed_error(c.measure if c else None, r.measure, _n_mobile(campaign, mu), _n_mobile(reference, mu))
         tol_key = {"prefactor_height": "prefactor", "agreement_height": "agreement"}.get(key, key)
-        verdict = assess(tol_key, r.measure.value, err, r.measure.paper)[1]
+        verdict = (f"{r.verdict} (the row's rule, within-run SE)" if key in OWN_RULE_KEYS
+                   else assess(tol_key, r.measure.value, err, r.measure.paper)[1])
         ref_text = (_fmt(key, r.measure.value, err) if np.isfinite(_ends(r.measure.value)).all()
                     else "not measured: one height" if key in SCALING_KEYS else "not measured")
         out.append(Comparison(first.claim, mu, first.quantity, first.paper, c.text if c else "not in the campaign",
@@ -356,13 +369,13 @@ def write_comparison(report_dir, campaign_dir, models=None, figure_paths=(), ben
     rows = comparison_rows(campaign, reference, models)
     ran = ", ".join(f"μ = {mu:g} ({name})" for mu, name in reference.refs.items())
     lines = ["# ringshear: the reduced chain against a run at the paper's scale", "",
-             "The campaign of the reproduction report runs at a reduced scale (a 30° wedge, R_i = 16 mm, f_o = "
-             "0.05 s-1, 4 s). The paper-scale runs here use the paper's quarter ring, rate and duration, one seed "
-             f"each. Scenes run: {ran or 'none'}. Every claim row of the reproduction report "
+             "The campaign of the reproduction report runs at a reduced scale; the paper-scale runs here use the "
+             "paper's quarter ring, rate and duration, one seed each (both runs' settings below). "
+             f"Scenes run: {ran or 'none'}. Every claim row of the reproduction report "
              f"([{campaign_dir.name}](../{campaign_dir.name}/report.md)) is set beside the paper-scale run's.", "",
              "## Runs", ""]
     lines += settings_lines(campaign, reference, models) + [""]
-    lines += [f"**Errors.** The campaign: its across-seed SE (n = 3), as in the reproduction report. The "
+    lines += [f"**Errors.** The campaign: its error as the reproduction report gives it (the across-seed SE). The "
               f"paper-scale run: {ONE_SEED_ERROR}. The difference column is (paper-scale − corrected campaign) "
               "over the two errors in quadrature.", "",
               f"**Correction.** {CORRECTION_RULE}. Models: the accuracy study's (reports/accuracy/data/models.json)."

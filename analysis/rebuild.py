@@ -67,6 +67,10 @@ def collect_report_data(workdir, report_dir, only=None, runs: bool = False) -> d
             "benchmarks": [p for p in sorted((res / "benchmarks").glob("*/*.tsv")) if keep(p.stem)
                            or p.parent.name in ("figures", "report") or p.parent.name == "scaling"
                            and (groups is None or p.stem.removeprefix("mu") in groups)]}
+    missing = sorted(set(only or []) - {p.stem for p in plan["ensemble"]})
+    if missing:
+        have = ", ".join(sorted(p.stem for p in (res / "ensemble").glob("*.nc"))) or "none"
+        raise FileNotFoundError(f"--only {' '.join(missing)}: no such ensemble in {res / 'ensemble'}; allowed: {have}")
     if not plan["ensemble"] or not plan["scaling"]:
         raise FileNotFoundError(f"{res}: no ensemble or scaling files; run the profile to its report first")
     for kind, files in plan.items():
@@ -124,7 +128,11 @@ def rebuild_report(report_dir, accuracy_models=None) -> dict:
     if comparison.exists():          # a paper-reference report: the comparison with its campaign's report
         from .paper_reference import write_comparison
 
-        campaign = report_dir.parent / json.loads(comparison.read_text())["campaign"]
+        name = json.loads(comparison.read_text()).get("campaign")
+        campaign = report_dir.parent / str(name)
+        if not name or not (campaign / "data").is_dir():
+            raise ValueError(f"{comparison}: campaign = {name!r}; allowed: the name of a sibling report directory "
+                             f"with a data/ folder, e.g. \"reproduction\"")
         md, html = write_comparison(report_dir, campaign, accuracy_models, pngs, benchmarks, run_record)
         return {"figures": pngs, "report": md, "html": html}
     summary = config_summary_from(open_output(next(iter(ensembles.values())), "ensemble"))

@@ -144,6 +144,15 @@ class ErrorModel:
             out = np.where(x == self.x_ref, 0.0, out)
         return float(out) if np.ndim(out) == 0 else out
 
+    def predict_difference_se(self, x1, x2) -> float:
+        """The SE of predict(x1) − predict(x2): both share the fitted parameters, so the delta method is applied
+        to the difference (0 where x1 == x2)."""
+        g = self._gradient(np.asarray(float(x1))) - self._gradient(np.asarray(float(x2)))
+        cov = np.asarray(self.covariance, float).reshape(g.shape[0], g.shape[0])
+        with np.errstate(invalid="ignore"):
+            var = float(np.einsum("i,ij,j->", g.ravel(), cov, g.ravel()))
+        return 0.0 if float(x1) == float(x2) else math.sqrt(max(var, 0.0))
+
     def predict_bias(self, x):
         """The signed deviation from the reference at x; TypeError for a noise model."""
         if self.is_noise:

@@ -53,6 +53,25 @@ def knob_biases(models: dict, settings: dict) -> dict[str, dict[str, tuple[float
     return out
 
 
+def knob_bias_differences(models: dict, a: dict, b: dict) -> dict[str, dict[str, tuple[float, float]]]:
+    """quantity -> knob -> (b(a's value) − b(b's value), its SE) for every knob both settings give a value of,
+    the SE of the difference by the delta method on the one fitted model (knobs at equal values: (0, 0))."""
+    from .models import ErrorModel
+
+    out: dict[str, dict] = {}
+    for knob, per_q in models["bias"].items():
+        key = RATE_SETTING if knob == RATE_KNOB else knob
+        if key not in a or key not in b:
+            continue
+        xa, xb = knob_x(models, knob, float(a[key])), knob_x(models, knob, float(b[key]))
+        for q, m in per_q.items():
+            model = ErrorModel.from_dict(m)
+            d = float(model.predict(xa)) - float(model.predict(xb)) if xa != xb else 0.0
+            se = model.predict_difference_se(xa, xb)
+            out.setdefault(q, {})[knob] = (d, se if math.isfinite(se) else 0.0)
+    return out
+
+
 def bias_bound(models: dict, settings: dict) -> dict[str, Bias]:
     """quantity -> Bias (the module docstring's sum) of ``settings``."""
     out = {}
@@ -62,4 +81,4 @@ def bias_bound(models: dict, settings: dict) -> dict[str, Bias]:
     return out
 
 
-__all__ = ["Bias", "RATE_KNOB", "RATE_SETTING", "bias_bound", "knob_biases", "knob_x"]
+__all__ = ["Bias", "RATE_KNOB", "RATE_SETTING", "bias_bound", "knob_bias_differences", "knob_biases", "knob_x"]

@@ -8,12 +8,14 @@ compiled in) and μ = 0 (the frictionless kernel), with each thread count of ``t
 engine's kernels compiled (from numba's cache: about 2 s per kernel set; cold, about a minute).
 
 The step's cost per particle-step stays within ±7 % of its median from 5 400 to 32 300 particles (bench_engine.py
---sizes, docs/performance.md), and 1.5–1.7× it at 64 700 on one of the two machines measured: a scene of up to
-about 45 000 particles is predicted from the probe's rate to about ±10 % (PROBE_SIZE_ERROR), the host's load
-during the run aside. ``scene_wall(scene, rates)`` is the calibrated prediction of one scene: its settling and
-shearing steps at the probe's rate for its friction and thread count. ``probe_lines`` prints both. The committed
-cost model (analysis.study.fit) is μ-blind and was measured on one machine at one thread; the probe replaces its
-throughput for the host at hand and keeps its per-snapshot cost.
+--sizes, docs/performance.md); at 64 700 it was 1.5–1.7× the median on one of the two machines measured and
+within ±4 % on the other, and nothing was measured in between. A scene of tens of thousands of particles is
+therefore predicted from the probe's rate within −10 % / +50 % of its time (PROBE_SIZE_ERROR), the host's
+load during the run aside. ``scene_wall(scene, rates, threads)`` is the calibrated prediction of one scene: its
+settling and shearing steps at the probe's rate for its friction and thread count (the snapshots' and the job's
+fixed costs, minutes at most, are left out). ``probe_lines`` prints both. The committed cost model
+(analysis.study.fit) is μ-blind and was measured on one machine at one thread; the probe measures the host at
+hand, both kernels and the thread count the config asks for.
 """
 from __future__ import annotations
 
@@ -25,22 +27,25 @@ from pathlib import Path
 PROBE_SCENE = {"name": "probe_wedge15", "filling": {"n_mobile": 5000, "seed": 3},
                "geometry": {"R_i": 0.0314, "wedge_angle_deg": 15.0},
                "preparation": {"max_time": 1.5, "skin": 0.35}}
-PROBE_CACHE = Path("results") / "probe" / "packing_probe_wedge15.nc"
+PROBE_CACHE = Path("results") / "probe"
 PROBE_STEPS, PROBE_REPEATS = 300, 3
-#: relative error of a scene's rate predicted from the probe's (the cost per particle-step against N, above)
-PROBE_SIZE_ERROR = 0.10
+#: relative error (low, high) of a scene's time predicted from the probe's rate (the cost per particle-step
+#: against N, above)
+PROBE_SIZE_ERROR = (-0.10, 0.50)
 
 
 def probe_packing(cache: Path = PROBE_CACHE, log=print) -> Path:
-    """The probe packing's file, prepared into ``cache`` when it is not there yet (written whole or not at all)."""
+    """The probe packing's file in folder ``cache``, named by the probe scene's hash (a changed scene or default
+    material gets a packing of its own), prepared when it is not there yet (written whole or not at all)."""
     from simcore.prepare import prepare_packing
     from simcore.scene import load_scene
 
-    cache = Path(cache)
+    scene = load_scene(PROBE_SCENE)
+    cache = Path(cache) / f"packing_{scene.name}_{scene.hash[:16]}.nc"
     if not cache.exists():
         cache.parent.mkdir(parents=True, exist_ok=True)
         log(f"probe: preparing its packing once on this machine ({cache}, about a minute)")
-        prepare_packing(load_scene(PROBE_SCENE), cache, log=lambda m: None)
+        prepare_packing(scene, cache, log=lambda m: None)
     return cache
 
 
@@ -92,22 +97,19 @@ def scene_wall(scene, rates: dict, threads: int = 1) -> dict[str, float]:
     return {"settle": settle / rate, "shear": shear / rate, "rate": rate, "error": PROBE_SIZE_ERROR}
 
 
-def probe_lines(rates: dict, scenes: dict, threads: int = 1, model_rate: float | None = None) -> list[str]:
-    """The probe's rates and, per scene (name -> Scene, run on ``threads``), the calibrated prediction, with the
-    uncalibrated cost model's single-thread rate beside it when ``model_rate`` is given."""
+def probe_lines(rates: dict, scenes: dict, threads: int = 1) -> list[str]:
+    """The probe's rates and, per scene (name -> Scene, run on ``threads``), the calibrated prediction."""
     import os
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = ["probe of the step on this machine (load average {:.2f}): ".format(load) + ", ".join(
         f"{'μ = 0.4' if f else 'μ = 0'}, {t} thread{'s' if t > 1 else ''}: {r:.3g} particle-steps/s"
         for (f, t), r in sorted(rates.items(), key=lambda kv: (not kv[0][0], kv[0][1])))]
-    if model_rate:
-        lines.append(f"the committed cost model's throughput: {model_rate:.3g} particle-steps/s (μ-blind, one "
-                     "thread, measured on another machine)")
     for name, scene in scenes.items():
         w = scene_wall(scene, rates, threads)
+        lo, hi = w["error"]
         lines.append(f"  {name}: settling ≤ {w['settle'] / 60:.0f} min, shearing {w['shear'] / 60:.0f} min "
-                     f"(± {w['error'] * 100:.0f} %) at {w['rate']:.3g} particle-steps/s")
+                     f"({lo * 100:+.0f} % / {hi * 100:+.0f} %) at {w['rate']:.3g} particle-steps/s")
     return lines
 
 

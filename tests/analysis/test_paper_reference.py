@@ -38,13 +38,16 @@ def test_values_beyond_the_studys_range_are_held_at_its_end_and_named():
 
 
 def test_the_correction_is_the_difference_of_the_two_runs_predicted_biases():
-    # the same settings on both sides: nothing to correct
+    # the same settings on both sides: nothing to correct, and no error added
     shift, se, held = PR.correction(MODELS, "mu_eff", {}, CAMPAIGN, CAMPAIGN)
-    assert shift == pytest.approx(0.0, abs=1e-15) and se > 0 and held == []
-    # only the rate differs: the shift is the rate model's bias at the campaign's f_o (0 at the paper's 0.01)
-    shift, _, _ = PR.correction(MODELS, "mu_eff", {}, CAMPAIGN, dict(CAMPAIGN, f_o=0.01))
-    assert shift == pytest.approx(knob_biases(MODELS, {"f_o": 0.05})["mu_eff"]["rate"][0])
-    assert shift != 0.0
+    assert shift == 0.0 and se == 0.0 and held == []
+    # only the rate differs: the shift is the rate model's bias at the campaign's f_o (0 at the paper's 0.01),
+    # its SE that model's prediction SE there (the model's gradient vanishes at its reference)
+    shift, se, _ = PR.correction(MODELS, "mu_eff", {}, CAMPAIGN, dict(CAMPAIGN, f_o=0.01))
+    b, b_se = knob_biases(MODELS, {"f_o": 0.05})["mu_eff"]["rate"]
+    assert shift == pytest.approx(b) and se == pytest.approx(b_se) and shift != 0.0
+    # the ranges' ends widen with each cell's noise: the interior mean's bias does not correct them
+    assert PR.correction(MODELS, "nu", {}, CAMPAIGN, PAPER_SCALE) is None
     # the prefactor falls as R_c grows: its shift is minus R_c's over R_s (H/R_s)^(5/2)
     ctx = {"R_s": 0.085, "H": 0.036}
     r_c, _, _ = PR.correction(MODELS, "R_c", ctx, CAMPAIGN, dict(CAMPAIGN, f_o=0.01)) or (None, None, None)
@@ -60,10 +63,29 @@ def test_the_correction_is_the_difference_of_the_two_runs_predicted_biases():
 def test_difference_in_combined_errors_for_values_ranges_and_log_rows():
     assert PR.difference_sigma("mu_eff", 0.30, 0.03, 0.34, 0.04) == pytest.approx(0.04 / 0.05)
     # a range: the end that differs most, with its sign
-    assert PR.difference_sigma("nu_range", (0.60, 0.66), 0.01, (0.58, 0.665), 0.0) == pytest.approx(-2.0)
+    assert PR.difference_sigma("nu", (0.60, 0.66), 0.01, (0.58, 0.665), 0.0) == pytest.approx(-2.0)
+    # an unknown error on either side: no significance, rather than the other side's alone
+    assert math.isnan(PR.difference_sigma("mu_eff", 0.30, math.nan, 0.34, 0.04))
     # relative SEs: compared in logarithms
     assert PR.difference_sigma("gamma_dot_c", 0.01, 0.1, 0.02, 0.0) == pytest.approx(math.log(2) / 0.1)
     assert math.isnan(PR.difference_sigma("mu_eff", math.nan, 0.1, 0.3, 0.1))
+
+
+def test_the_reference_heights_prefactor_and_agreement_term_with_the_seeds_behind_their_error():
+    import xarray as xr
+
+    H = [0.02, 0.0387]
+    scaling = xr.Dataset({"shift": ("H", [0.05, 0.18]), "shift_law": ("H", [0.03, 0.2]),
+                          "shift_se": ("H", [0.002, 0.01]), "n_seeds": ("H", [3, 3]),
+                          "errors_across_seeds": ("H", [1, 1]), "H_nominal": ("H", H)}, coords={"H": H})
+    a, agreement = PR.height_entries(0.0, scaling, 0.0387)
+    assert a.key == "prefactor_height" and a.measure.value == pytest.approx(0.9)
+    assert a.measure.se == pytest.approx(0.05)
+    assert a.measure.n == 3 and a.measure.paper == 0.8
+    assert agreement.measure.value == pytest.approx(0.9) and agreement.measure.paper == 0.8
+    assert a.verdict == "inconclusive"                  # 0.9 ± 0.05 against 0.8 ± 0.05: within 2 SE of the edge
+    one = scaling.assign(errors_across_seeds=("H", [0, 0]))
+    assert PR.height_entries(0.0, one, 0.0387)[0].measure.n == 1
 
 
 @pytest.fixture(scope="module")
@@ -116,6 +138,9 @@ def test_collect_only_copies_the_named_ensembles_their_groups_jobs_and_run_files
     assert files == ["benchmarks/scaling/mu0.tsv", "benchmarks/shear/H0.03_mu0_s1.tsv", "ensemble/H0.03_mu0.nc",
                      "runs/H0.03_mu0_s1/bands.nc", "runs/H0.03_mu0_s1/fields.nc", "scaling/mu0.nc"]
     assert counts == {"ensemble": 1, "scaling": 1, "benchmarks": 2, "runs": 2}
+    with pytest.raises(FileNotFoundError, match="H9_mu0.*allowed: H0.012_mu0"):
+        collect_report_data(tmp_path / "work", tmp_path / "other", only=["H9_mu0"])
+    assert not (tmp_path / "other").exists()
 
 
 def test_a_report_with_a_campaign_is_rebuilt_as_the_comparison(tmp_path, monkeypatch):
@@ -128,7 +153,12 @@ def test_a_report_with_a_campaign_is_rebuilt_as_the_comparison(tmp_path, monkeyp
             (tmp_path / name / "data" / rel).parent.mkdir(parents=True, exist_ok=True)
             (tmp_path / name / "data" / rel).write_bytes((ROOT / "reports" / "default" / "data" / rel).read_bytes())
     (tmp_path / "paper-reference" / "data" / COMPARISON_FILE).write_text(json.dumps({"campaign": "reproduction"}))
-    done = rebuild_report(tmp_path / "paper-reference", ROOT / "reports" / "accuracy" / "data" / "models.json")
+    models = ROOT / "reports" / "accuracy" / "data" / "models.json"
+    (tmp_path / "paper-reference" / "data" / COMPARISON_FILE).write_text(json.dumps({"campaign": "nowhere"}))
+    with pytest.raises(ValueError, match="campaign = 'nowhere'"):
+        rebuild_report(tmp_path / "paper-reference", models)
+    (tmp_path / "paper-reference" / "data" / COMPARISON_FILE).write_text(json.dumps({"campaign": "reproduction"}))
+    done = rebuild_report(tmp_path / "paper-reference", models)
     text = done["report"].read_text()
     assert text.startswith("# ringshear: the reduced chain against a run at the paper's scale")
     assert "[reproduction](../reproduction/report.md)" in text and "| 0.4 − 0 |" not in text
