@@ -65,8 +65,8 @@ def collect_report_data(workdir, report_dir, only=None, runs: bool = False) -> d
             "scaling": [p for p in sorted((res / "scaling").glob("mu*.nc"))
                         if groups is None or p.stem.removeprefix("mu") in groups],
             "benchmarks": [p for p in sorted((res / "benchmarks").glob("*/*.tsv")) if keep(p.stem)
-                           or p.parent.name in ("figures", "report") or p.parent.name == "scaling"
-                           and (groups is None or p.stem.removeprefix("mu") in groups)]}
+                           or only is None                # every job's, figures and report included
+                           or p.parent.name == "scaling" and p.stem.removeprefix("mu") in groups]}
     missing = sorted(set(only or []) - {p.stem for p in plan["ensemble"]})
     if missing:
         have = ", ".join(sorted(p.stem for p in (res / "ensemble").glob("*.nc"))) or "none"

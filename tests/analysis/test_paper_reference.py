@@ -119,10 +119,12 @@ def test_the_comparison_report_is_written_whole_with_a_row_per_claim_row(default
 
 
 def _fake_run(work: Path) -> None:
-    """A finished run's working directory with two heights, their scaling groups, jobs and per-scene files."""
+    """A finished run's working directory with two heights, their scaling groups, jobs (the figures and report of
+    another run of the same directory among them) and per-scene files."""
     for rel in ("ensemble/H0.03_mu0.nc", "ensemble/H0.012_mu0.nc", "ensemble/H0.03_mu0.4.nc", "scaling/mu0.nc",
                 "scaling/mu0.4.nc", "benchmarks/shear/H0.03_mu0_s1.tsv", "benchmarks/shear/H0.012_mu0_s1.tsv",
-                "benchmarks/scaling/mu0.tsv", "benchmarks/scaling/mu0.4.tsv", "H0.03_mu0_s1/fields.nc",
+                "benchmarks/scaling/mu0.tsv", "benchmarks/scaling/mu0.4.tsv", "benchmarks/figures/figures.tsv",
+                "benchmarks/report/report.tsv", "H0.03_mu0_s1/fields.nc",
                 "H0.03_mu0_s1/bands.nc", "H0.03_mu0_s1/shear.nc", "H0.012_mu0_s1/fields.nc"):
         (work / "results" / rel).parent.mkdir(parents=True, exist_ok=True)
         (work / "results" / rel).write_bytes(rel.encode())
