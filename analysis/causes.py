@@ -17,6 +17,15 @@ tolerance. Reductions that can carry the value across the edge (|bias| + 2 SE >=
 (measured); otherwise the table's cause of that row is given, marked a hypothesis unless it is a
 definition that the report itself measures (the viscosity exponent at fixed p). The study was measured
 at H = 12 mm and μ = 0.4: every line says so.
+
+Where ``models["rate_scenes"]`` holds the rate measured on a row's own statistic (its key, or ROW_STATISTIC's)
+at the row's μ (analysis.study.scene_rate_bias: linear in H between measured heights, held beyond them), the
+rate's term is that measurement at the row's nominal fill height and the run's f_o against the scene's slowest
+rate, and the other knobs' terms are the study's models (settings without f_o, measured at H = 12 mm,
+μ = 0.4), so nothing is counted twice. The rate alone carrying the value across the edge is *measured* at
+any μ (where H lies within the measured heights); a cause that needs the other knobs too is measured at
+μ = 0.4 only, as before. Every line names where each term was measured. Without ``rate_scenes`` (or without
+an entry for the row) the causes are the study's models' alone, as above.
 """
 from __future__ import annotations
 
@@ -55,6 +64,14 @@ STUDY_QUANTITY = {
     "narrower": ("W", lambda c: math.sqrt(2.0)),   # a difference of two runs: twice the variance
     "inward": ("R_c", lambda c: math.sqrt(2.0)),
 }
+
+#: rows whose statistic in models["rate_scenes"] is not the row's own key: the prefactor rows read the surface
+#: band centre, a = (R_s − R_c)/R_s / (H/R_s)^(5/2) falling as R_c grows (STUDY_QUANTITY["prefactor"]'s factor)
+ROW_STATISTIC = {"prefactor": "surface_R_c", "prefactor_law": "surface_R_c", "prefactor_height": "surface_R_c"}
+#: how the accuracy study measures each of its quantities (analysis.study.measure), said beside its models
+STUDY_MEASURED = {"mu_eff": "the unmasked band", "nu": "interior means", "C": "interior means",
+                  "R_c": "the surface erf fit", "W": "the surface erf fit"}
+_STATISTIC_TEXT = {"surface_R_c": "the surface band centre R_c", "surface_W": "the surface band width W"}
 
 #: the cause of a row that the run's measured reductions do not explain (or that the study cannot measure)
 _SCATTER = Cause("physics", False, "the effect is smaller than the scatter between seeds at this scale")
@@ -177,6 +194,11 @@ def describe_settings(s: dict) -> str:
 #: the scene of the accuracy study (config/accuracy.yaml): its models are measured there only
 STUDY_SCENE = "H = 12 mm, μ = 0.4"
 STUDY_MU = 0.4
+#: the causes' intro where the rate was measured at the rows' own scenes (models["rate_scenes"])
+RATE_SCENES_NOTE = (" Where the accuracy study measured the rate on a row's own statistic at the row's own H and μ "
+                    "(its rate scenes, seed-paired), the rate's term is that measurement, named in the line with "
+                    "where it was measured; the other reductions' terms are the study's models, measured at "
+                    f"{STUDY_SCENE}.")
 UNRESOLVED = Cause("unresolved", True, "the value lies within 2 SE of its tolerance's edge: neither reproduced nor "
                    "refuted at this number of seeds (the seeds that would resolve it are listed above)")
 
@@ -186,12 +208,17 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     unresolved (its SE, not a cause, keeps it from a verdict); a disagreeing one gets the reductions'
     measured bias when the study measures its quantity, and the table's cause when they do not explain it.
     The study's models are measured at STUDY_SCENE: applied to another μ, an explanation by them is a
-    hypothesis, not a measurement."""
+    hypothesis, not a measurement. Where ``models["rate_scenes"]`` measured the rate on the row's statistic at
+    its μ (and ``f.context["fill_height"]`` and ``settings["f_o"]`` are given), the rate's term is that
+    measurement and the other knobs' are the study's models (the module docstring)."""
     from .study import bias_bound
 
     table = TABLE.get(f.key, Cause("physics", False, "not known"))
     if f.verdict == "inconclusive":
         table = UNRESOLVED
+    rate = _row_rate(f, models, settings)
+    if rate is not None:
+        return _explain_with_rate(f, table, rate, models, settings)
     mapped = STUDY_QUANTITY.get(f.key)
     if mapped is None or models is None or not settings:
         return table, ""
@@ -217,8 +244,122 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     return table, line + ": the measured reductions do not explain it"
 
 
-def cause_lines(findings: list[Finding], models: dict | None, settings: dict | None) -> list[str]:
-    """The report's section of causes, one line per finding that was measured and does not agree."""
+class _RowRate(NamedTuple):
+    """The rate measured at a finding's own scene (scene_rate_bias), in the row's units."""
+    bias: object          # analysis.study.SceneBias of the statistic
+    statistic: str        # the rate_scenes statistic read (the row's key, or ROW_STATISTIC's)
+    factor: float         # from the statistic's units to the row's (1 for the row's own statistic)
+    log: bool             # the statistic is in ln (its bias a relative one)
+    n: int | None         # the fewest seed pairs of an end used
+    f_o: float            # the run's rate, s-1
+    f_o_ref: tuple        # the entries' slowest rates, s-1
+
+
+def _row_rate(f: Finding, models: dict | None, settings: dict | None) -> _RowRate | None:
+    """The rate measured on the finding's statistic at its nominal fill height (context ``fill_height``, m) and
+    μ, at settings' f_o against each entry's slowest rate; None without rate_scenes, an entry, f_o or the fill
+    height, or where an end or its SE is not finite."""
+    from .study import scene_rate_bias
+
+    if models is None or not settings or "rate_scenes" not in models or "f_o" not in settings:
+        return None
+    H = f.context.get("fill_height")
+    if H is None or not math.isfinite(float(H)):
+        return None
+    statistic = ROW_STATISTIC.get(f.key, f.key)
+    friction = isinstance(f.mu, str)
+    b = scene_rate_bias(models, statistic, float(H), None if friction else f.mu, float(settings["f_o"]),
+                        friction=friction)
+    if b is None or not all(math.isfinite(v) for v in b.value + b.se):
+        return None
+    if statistic == f.key:
+        factor = 1.0
+    else:   # the prefactor rows: a falls as R_c grows
+        factor = -STUDY_QUANTITY["prefactor" if f.key == "prefactor_height" else f.key][1](f.context)
+    if not math.isfinite(factor):
+        return None
+    scenes = models["rate_scenes"]["scenes"]
+    stats = [scenes[name]["statistics"][statistic] for name in b.entries]
+    ns = [int(e["n"]) for st in stats for e in st["ends"] if e.get("n") is not None]
+    refs = tuple(sorted({min(float(r) for r in scenes[name]["f_o"]) for name in b.entries}))
+    return _RowRate(b, statistic, factor, any(bool(st.get("log")) for st in stats), min(ns) if ns else None,
+                    float(settings["f_o"]), refs)
+
+
+def _rate_where(f: Finding, r: _RowRate) -> str:
+    """'H = 38 mm, μ = 0' (or 'H = 12 and 38 mm, μ = 0.4, linear in H to 25 mm'), with the holds named."""
+    mu = f"μ = {f.mu:g}" if isinstance(f.mu, float) else f"μ = {f.mu}"
+    hs = r.bias.heights
+    where = (f"H = {hs[0] * 1e3:.3g} mm, {mu}" if len(hs) == 1 else
+             f"H = {hs[0] * 1e3:.3g} and {hs[1] * 1e3:.3g} mm, {mu}, linear in H to "
+             f"{float(f.context['fill_height']) * 1e3:.3g} mm")
+    return where + (f"; {r.bias.held}" if r.bias.held else "")
+
+
+def _explain_with_rate(f: Finding, table: Cause, r: _RowRate, models: dict, settings: dict) -> tuple[Cause, str]:
+    """explain() where the rate was measured at the finding's own scene (the module docstring)."""
+    from .study import bias_bound
+    from .study.predict import RATE_SETTING
+
+    b = r.bias
+    i = max(range(len(b.value)), key=lambda k: abs(b.value[k]))
+    rate_b, rate_se = abs(r.factor * b.value[i]), abs(r.factor) * b.se[i]
+    own = r.statistic == f.key
+    stat_text = "this row's statistic" if own else _STATISTIC_TEXT.get(r.statistic, r.statistic)
+    where = _rate_where(f, r)
+    H = float(f.context["fill_height"])
+    at_height = b.heights[0] - 1e-9 <= H <= b.heights[-1] + 1e-9
+
+    def moved(k):
+        text = fmt_pm_each(r.factor * b.value[k], abs(r.factor) * b.se[k], 2)
+        return text + ("" if own else f" ({stat_text} by {fmt_pm_each(b.value[k], b.se[k], 2)})")
+
+    it = "its logarithm" if r.log else "it"
+    ends = (f"{it} by {moved(0)}" if len(b.value) == 1 else
+            f"the low end by {moved(0)} and the high end by {moved(1)}" + (" in ln" if r.log else ""))
+    refs = "/".join(f"{x:g}" for x in r.f_o_ref)
+    pairs = "" if r.n is None else f", {r.n} seed pairs"
+    line = f"the rate (f_o = {r.f_o:g} against {refs} s-1{pairs}; measured on {stat_text} at {where}) moves {ends}"
+
+    others = None
+    mapped = STUDY_QUANTITY.get(f.key)
+    rest = {k: v for k, v in settings.items() if k != RATE_SETTING}
+    if mapped is not None and models.get("bias") and rest:
+        q, factor_of = mapped
+        ob, of = bias_bound(models, rest).get(q), factor_of(f.context)
+        if ob is not None and ob.terms and math.isfinite(of) and math.isfinite(ob.se):
+            others = (ob, abs(of) * ob.bound, abs(of) * ob.se)
+            line += (f"; the other reductions ({describe_settings(rest)}; the accuracy study's models at "
+                     f"{STUDY_SCENE}, {STUDY_MEASURED.get(q, q)}) predict |bias| ≤ "
+                     f"{fmt_pm_each(others[1], others[2], 2)}")
+    line += f", against {fmt_number(abs(f.excess), 2)} beyond the tolerance"
+    if f.verdict == "inconclusive":
+        return table, line
+    exc = f.excess
+    if math.isfinite(exc) and rate_b + 2.0 * rate_se >= abs(exc):
+        text = f"the rate carries it across the edge (measured on {stat_text} at {where})"
+        if not at_height:
+            text += f" if its effect there holds at H = {H * 1e3:.3g} mm"
+        return Cause("reduction", at_height, text), line
+    together = others is not None and rate_b + others[1] + 2.0 * math.hypot(rate_se, others[2]) >= abs(exc)
+    if math.isfinite(exc) and together:
+        ob = others[0]
+        knobs = ["rate"] + [k for k, (v, _) in sorted(ob.terms.items(), key=lambda kv: -abs(kv[1][0]))
+                            if abs(v) >= 0.1 * ob.bound and abs(v) > 0]
+        same_scene = isinstance(f.mu, float) and f.mu == STUDY_MU
+        cond = "" if same_scene else f" if their effect at {STUDY_SCENE} holds here"
+        text = (f"the rate and the other reductions can carry it across the edge ({', '.join(knobs)}; the rate "
+                f"measured on {stat_text} at {where}){cond}")
+        return Cause("reduction", same_scene and at_height, text), line
+    return table, (line + ": the measured reductions do not explain it (the rate measured on "
+                   f"{stat_text} at {'its own H and μ' if at_height else where})")
+
+
+def cause_lines(findings: list[Finding], models: dict | None, settings: dict | None,
+                settings_by_mu: dict | None = None) -> list[str]:
+    """The report's section of causes, one line per finding that was measured and does not agree.
+    ``settings``: the run's study settings (``run_settings``); ``settings_by_mu``: those of each μ's reference
+    ensemble (μ -> settings), used for the findings of that μ (the others: ``settings``)."""
     todo = [f for f in findings if f.verdict not in ("agrees", "not measured")]
     if not todo:
         return []
@@ -229,9 +370,11 @@ def cause_lines(findings: list[Finding], models: dict | None, settings: dict | N
            "it, else a *hypothesis*. An inconclusive one is **unresolved**: its across-seed SE, not a cause, "
            "keeps it from a verdict; the reductions' measured bias is given beside it."
            + ("" if models is not None else " (No accuracy-study models were given: every cause is from the "
-                                             "table of analysis/causes.py.)"), ""]
+                                             "table of analysis/causes.py.)")
+           + (RATE_SCENES_NOTE if models is not None and "rate_scenes" in models else ""), ""]
     for f in todo:
-        cause, line = explain(f, models, settings)
+        own = settings_by_mu.get(f.mu) if settings_by_mu else None
+        cause, line = explain(f, models, own if own else settings)
         mu = f"μ = {f.mu:g}" if isinstance(f.mu, float) else f"μ = {f.mu}"
         status = "" if cause is UNRESOLVED else (", measured" if cause.measured else ", hypothesis")
         out.append(f"- {mu}, {f.quantity} ({f.verdict}): **{cause.kind}**{status}: {cause.text}"
@@ -239,5 +382,5 @@ def cause_lines(findings: list[Finding], models: dict | None, settings: dict | N
     return out + [""]
 
 
-__all__ = ["Cause", "Finding", "STUDY_QUANTITY", "TABLE", "cause_lines", "ensemble_run_settings", "explain",
-           "run_settings"]
+__all__ = ["Cause", "Finding", "RATE_SCENES_NOTE", "ROW_STATISTIC", "STUDY_MEASURED", "STUDY_QUANTITY", "TABLE",
+           "cause_lines", "ensemble_run_settings", "explain", "run_settings"]

@@ -25,7 +25,8 @@ without rotation) gives NaN there.
 ``fields_view`` / ``bands_view`` turn an ensemble back into a fields-like and
 a bands-like dataset (means, with the across-seed SE as ``_se``, the
 within-run one where n = 1), so that the per-run measures and figures apply to
-the averaged fields. ``stat(ens, q)`` is the value a verdict uses.
+the averaged fields. ``stat(ens, q)`` is the value a verdict uses. ``seed_subset(ens, seeds)`` is the
+ensemble of some of its seeds, every statistic recomputed from their per-seed values (no fields).
 
 n = 1 works: the across-seed SE is NaN, the attribute ``single_seed`` is 1
 and ``stat`` falls back on the within-run SE, saying so. A seed given no
@@ -118,6 +119,14 @@ def stat(ens: xr.Dataset, name: str) -> Stat:
     n = int(ens[f"{name}_n"])
     across = bool(n >= 2 and np.isfinite(get("se")))
     return Stat(get("mean"), get("se") if across else get("run_se"), n, get("sd"), get("run_se"), across)
+
+
+def se_note(n_seeds: int) -> str:
+    """The ensemble's ``se_note`` attribute for ``n_seeds`` seeds: what its SEs are."""
+    if n_seeds == 1:
+        return ("one seed: the across-seed SEs are NaN; verdicts use the within-run SE, which understates the "
+                "scatter between seeds")
+    return "across-seed SE = sd/sqrt(n) over the seeds"
 
 
 # ----------------------------------------------------------------------------- per seed
@@ -268,9 +277,7 @@ def ensemble_dataset(bands, fields) -> xr.Dataset:
                      n_seeds=len(seeds), single_seed=int(len(seeds) == 1),
                      scenes=json.dumps([str(b.attrs.get("scene_hash", "")) for b in bands]),
                      ensemble_definition=ENSEMBLE_DEFINITION,
-                     se_note=("one seed: the across-seed SEs are NaN; verdicts use the within-run SE, which "
-                              "understates the scatter between seeds") if len(seeds) == 1 else
-                     "across-seed SE = sd/sqrt(n) over the seeds")
+                     se_note=se_note(len(seeds)))
     if "scene" in first.attrs:
         out.attrs["scene"] = first.attrs["scene"]
     return out
@@ -286,6 +293,57 @@ def compute_ensemble(bands_paths, fields_paths, out_path, *, config_hash: str = 
     inputs = bands_paths + [p for p in fields_paths if p is not None]
     return write_dataset_atomic(out, out_path, provenance_attrs("ensemble", scene_json, inputs=inputs,
                                                                 config_hash=config_hash))
+
+
+def seed_subset(ens: xr.Dataset, seeds) -> xr.Dataset:
+    """The ensemble of only ``seeds`` (values of the ``seed`` coordinate, i.e. packing seeds, in the order given),
+    as ``ensemble_dataset`` would have made it from those seeds' runs alone.
+
+    Every ``<q>_per_seed`` and ``<q>_per_seed_se`` (and the other per-seed records) is selected on ``seed``, and
+    ``<q>_mean``, ``_sd``, ``_se``, ``_n`` and ``_run_se`` are recomputed from them with ``seed_statistics``: the
+    (seed, z) profiles valid where ``usable_z_per_seed`` is, as there. ``n_seeds``, ``gamma_dot_c_bound_any`` and
+    the attributes ``seeds``, ``n_seeds``, ``single_seed``, ``scenes`` and ``se_note`` follow the subset; the other
+    attributes are kept (Omega_o, R_o and fill_height fix the rows' rate- and size-scaled thresholds). The
+    cell-by-cell fields ``field_*`` are dropped: they cannot be recomputed without the runs. Raises ValueError for
+    no seed, a repeated seed or a seed the ensemble does not hold."""
+    have = [int(s) for s in ens["seed"].values]
+    chosen = [int(s) for s in seeds]
+    unknown = [s for s in chosen if s not in have]
+    if not chosen or unknown or len(set(chosen)) != len(chosen):
+        why = f"unknown seeds {unknown}" if unknown else "none or repeated"
+        raise ValueError(f"seed_subset: seeds = {chosen}: {why}; allowed: distinct seeds of the ensemble, {have}")
+    out = ens.drop_vars([v for v in ens.data_vars if str(v).startswith("field_")])
+    used = {d for name, v in out.variables.items() if name not in out.coords for d in v.dims}
+    out = out.drop_vars([c for c in out.coords if c != "seed" and c not in used])
+    out = out.sel(seed=chosen).load()
+    var = out.variables                      # plain Variables: reading them builds no DataArray
+    usable_z = var["usable_z_per_seed"].values.astype(bool) if "usable_z_per_seed" in var else None
+    new: dict = {}                           # assigned at once: one merge, not one per variable
+
+    def replace(name, data):
+        new[name] = xr.Variable(var[name].dims, np.asarray(data).astype(var[name].dtype), var[name].attrs)
+
+    for key in list(out.data_vars):
+        name = str(key)[:-len("_per_seed")] if str(key).endswith("_per_seed") else None
+        if name is None or f"{name}_mean" not in var:
+            continue
+        run_se = var[f"{name}_per_seed_se"].values if f"{name}_per_seed_se" in var else None
+        valid = usable_z if (var[key].dims == ("seed", "z") and usable_z is not None) else None
+        st = seed_statistics(var[key].values, run_se, valid)
+        for stat_name in ("mean", "sd", "se", "n", "run_se"):
+            if f"{name}_{stat_name}" in var:
+                replace(f"{name}_{stat_name}", st[stat_name])
+    if "gamma_dot_c_bound_any" in var and "gamma_dot_c_bound_per_seed" in var:
+        replace("gamma_dot_c_bound_any", np.nansum(var["gamma_dot_c_bound_per_seed"].values) > 0)
+    if "n_seeds" in var:
+        replace("n_seeds", len(chosen))
+    out = out.assign(new)
+    scenes = json.loads(ens.attrs["scenes"]) if "scenes" in ens.attrs else None
+    out.attrs.update(seeds=json.dumps(chosen), n_seeds=len(chosen), single_seed=int(len(chosen) == 1),
+                     se_note=se_note(len(chosen)))
+    if scenes is not None and len(scenes) == len(have):
+        out.attrs["scenes"] = json.dumps([scenes[have.index(s)] for s in chosen])
+    return out
 
 
 # ----------------------------------------------------------------------------- views

@@ -40,7 +40,10 @@ ONE_SEED_ERROR = ("the paper-scale run has one seed: its error is max(its within
 CORRECTION_RULE = ("corrected = campaign − Σ over the study's knobs of [b(the campaign's value) − b(the paper-scale "
                    "run's value)], b the accuracy study's bias model of the row's statistic (measured at H = 12 mm, "
                    "μ = 0.4, on interior means); a value beyond the range the study measured is held at its end "
-                   "(named in the row); only rows whose statistic a model measures are corrected")
+                   "(named in the row); only rows whose statistic a model measures are corrected. Where the study "
+                   "measured the rate on the row's own statistic at the campaign's own scene (its rate scenes: the "
+                   "campaign's H and μ, seed-paired), the rate's term is that measurement, per end of a range and in "
+                   "ln for γ̇_c, and the other knobs' terms are the models above without the rate")
 #: rows whose SE is relative (log units): they are compared in logarithms
 LOG_KEYS = frozenset({"gamma_dot_c", "tau_peak_p"})
 #: rows whose Measure is in m but whose table shows mm
@@ -180,25 +183,67 @@ def held_settings(settings: dict, ranges: dict) -> tuple[dict, list[str]]:
     return out, held
 
 
-def correction(models: dict | None, key: str, context: dict, campaign: dict | None, reference: dict | None):
-    """(shift to subtract from the campaign's value, its SE, knobs held) by CORRECTION_RULE, in the row's units;
-    None where no model measures the row's statistic (CORRECTED_KEYS) or a run's settings are missing. Each
-    knob's term is the difference of one fitted model at two values, its SE by the delta method on that
-    difference (a knob at the same value on both sides adds nothing)."""
-    from .study.predict import knob_bias_differences
+def _scene_rate_term(models: dict, key: str, context: dict, campaign: dict, reference: dict, mu):
+    """(shift per end, its SE, hold texts) of the rate measured on the row's own statistic at the campaign's scene
+    (``context["fill_height"]``, m; ``mu``, or the friction rows' "0.4 − 0"): b(campaign's f_o) − b(paper-scale
+    run's f_o) in the row's units (ln for LOG_KEYS); None where no rate scene measures it."""
+    from .causes import ROW_STATISTIC
+    from .study import scene_rate_bias
 
-    if key not in CORRECTED_KEYS or models is None or not campaign or not reference:
+    H = context.get("fill_height", math.nan)
+    if "rate_scenes" not in models or "f_o" not in campaign or "f_o" not in reference or not math.isfinite(H):
         return None
-    q, factor_of = STUDY_QUANTITY["prefactor" if key == "prefactor_height" else key]
-    factor = factor_of(context) * (-1.0 if key in AGAINST_R_C else 1.0)
-    held_ref, held = held_settings(reference, measured_ranges(models))
-    held_cam, held_c = held_settings(campaign, measured_ranges(models))
-    terms = knob_bias_differences(models, held_cam, held_ref).get(q, {})
-    if not terms or not math.isfinite(factor):
+    statistic = ROW_STATISTIC.get(key, key)
+    friction = isinstance(mu, str)
+    b = scene_rate_bias(models, statistic, H, None if friction else mu, campaign["f_o"], reference["f_o"],
+                        friction=friction)
+    if b is None or not np.isfinite(b.value + b.se).all():
         return None
-    shift = sum(d for d, _ in terms.values())
-    se = math.sqrt(sum(e * e for _, e in terms.values()))
-    return factor * shift, abs(factor) * se, held + [f"campaign's {h}" for h in held_c]
+    factor = 1.0
+    if statistic != key:     # the prefactor rows read the band centre: a falls as R_c grows
+        factor = -STUDY_QUANTITY["prefactor"][1](context)
+        if not math.isfinite(factor):
+            return None
+    held = [f"the rate measured at {b.held}"] if b.held else []
+    return tuple(factor * v for v in b.value), abs(factor) * max(b.se), held
+
+
+def correction(models: dict | None, key: str, context: dict, campaign: dict | None, reference: dict | None,
+               mu=None):
+    """(shift to subtract from the campaign's value: a float, or one per end of a range; its SE; knobs held) by
+    CORRECTION_RULE, in the row's units (ln for LOG_KEYS); None where no model measures the row's statistic or a
+    run's settings are missing. The study's models (CORRECTED_KEYS): each knob's term is the difference of one
+    fitted model at two values, its SE by the delta method on that difference (a knob at the same value on both
+    sides adds nothing). The rate measured at the campaign's own scene (``models["rate_scenes"]``, at
+    ``context["fill_height"]`` and ``mu``) replaces the study's rate model where it measures the row."""
+    from .study.predict import RATE_SETTING, knob_bias_differences
+
+    if models is None or not campaign or not reference:
+        return None
+    rate = _scene_rate_term(models, key, context, campaign, reference, mu)
+    study = None
+    if key in CORRECTED_KEYS:
+        q, factor_of = STUDY_QUANTITY["prefactor" if key == "prefactor_height" else key]
+        factor = factor_of(context) * (-1.0 if key in AGAINST_R_C else 1.0)
+        if rate is not None:      # the rate is measured at the scene: the study's models for the other knobs only
+            campaign = {k: v for k, v in campaign.items() if k != RATE_SETTING}
+            reference = {k: v for k, v in reference.items() if k != RATE_SETTING}
+        held_ref, held = held_settings(reference, measured_ranges(models))
+        held_cam, held_c = held_settings(campaign, measured_ranges(models))
+        terms = knob_bias_differences(models, held_cam, held_ref).get(q, {})
+        if terms and math.isfinite(factor):
+            study = (factor * sum(d for d, _ in terms.values()),
+                     abs(factor) * math.sqrt(sum(e * e for _, e in terms.values())),
+                     held + [f"campaign's {h}" for h in held_c])
+    if rate is None and study is None:
+        return None
+    if rate is None:
+        return study
+    shift, se, held = rate
+    if study is not None:
+        shift = tuple(v + study[0] for v in shift)
+        se, held = math.hypot(se, study[1]), held + study[2]
+    return (shift[0] if len(shift) == 1 else shift), se, held
 
 
 def one_seed_error(campaign: Measure, reference: Measure, n_campaign: float, n_reference: float) -> float:
@@ -240,8 +285,11 @@ def _fmt(key: str, value, se: float) -> str:
     return fmt_pm(float(ends[0]), se * scale) + unit
 
 
-def _shifted(value, shift: float):
-    return tuple(v - shift for v in value) if isinstance(value, tuple) else value - shift
+def _shifted(key: str, value, shift):
+    """The campaign's value less the correction's shift (a float, or one per end), in ln for LOG_KEYS."""
+    ends, shifts = _ends(value), np.broadcast_to(_ends(shift), _ends(value).shape)
+    out = ends * np.exp(-shifts) if key in LOG_KEYS else ends - shifts
+    return tuple(float(v) for v in out) if isinstance(value, tuple) else float(out[0])
 
 
 def _n_mobile(runs: Runs, mu) -> float:
@@ -264,10 +312,13 @@ def comparison_rows(campaign: Runs, reference: Runs, models: dict | None = None)
                    if mu in reference.refs else math.nan,
                    "H": E.stat(campaign.ensembles[campaign.refs[mu]], "H_measured").mean
                    if mu in campaign.refs else math.nan}
-        corr = correction(models, key, context, settings["campaign"].get(mu), settings["reference"].get(mu))
+        side = 0.4 if isinstance(mu, str) else mu        # the friction rows: the frictional runs' settings
+        context["fill_height"] = (float(campaign.ensembles[campaign.refs[side]].attrs.get("fill_height", math.nan))
+                                  if side in campaign.refs else math.nan)
+        corr = correction(models, key, context, settings["campaign"].get(side), settings["reference"].get(side), mu)
         if c is not None and corr is not None and np.isfinite(_ends(c.measure.value)).all():
             shift, se_shift, held = corr
-            value_c = _shifted(c.measure.value, shift)
+            value_c = _shifted(key, c.measure.value, shift)
             se_c = math.hypot(c.measure.se, se_shift)
             corrected = _fmt(key, value_c, se_c) + (f" (held: {', '.join(held)})" if held else "")
         elif c is not None:

@@ -249,7 +249,10 @@ def write_report(out_md, ensembles: dict, scaling_by_mu: dict, figure_paths, con
     if scaling_fits:
         scaling_fits = [f"## {SCALING_FITS_HEADING}", ""] + scaling_fits
     ref_ds = ens.get(refs.get(0.4) or next(iter(refs.values()), ""))
-    causes = cause_lines(findings, models, ensemble_run_settings(ref_ds, models))
+    # with the rate measured at the rows' own scenes, each μ's findings get its own reference ensemble's settings
+    by_mu = ({mu: ensemble_run_settings(ens[name], models) for mu, name in refs.items()}
+             if models is not None and "rate_scenes" in models else None)
+    causes = cause_lines(findings, models, ensemble_run_settings(ref_ds, models), by_mu)
 
     figs = [Path(p) for p in (figure_paths or [])]
     headline = next((p for p in figs if p.stem == HEADLINE_FIGURE), None)

@@ -13,7 +13,9 @@ Scaling rows use the scaling fits' errors (``analysis.scaling``). The paper's va
 the tolerances and verdicts from ``analysis.verdicts``. A trailing † marks a row that the run's reduced scale makes
 not comparable, ‡ a row built on runs whose surface band was not stationary over the averaging window.
 Inconclusive rows are collected as ``Unresolved`` for the list of claims more seeds would resolve, every row as an
-``analysis.causes.Finding`` for the report's causes. Nothing here writes the report.
+``analysis.causes.Finding`` for the report's causes (its context holds the ``Measure``, the radius R_s, the measured
+H and the nominal ``fill_height``, m). ``row_measures(mu, ens)`` and ``friction_row_measures(e0, e4)`` give
+{row key: Measure} alone. Nothing here writes the report.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ import xarray as xr
 from . import ensemble as E
 from .causes import Finding
 from .claims import CLAIMS, claim_verdict
+from .files import fill_height_of
 from .number_format import fmt_number, fmt_pm
 from .paper import (BETA_EXPERIMENT, GAMMA_DOT_BAND, PAPER, STRESS_STRAIN_ANGLE_DEG, TAU_OVER_P_PEAK_P,
                     band_threshold, fig2_threshold, paper_scale, rate_scale)
@@ -154,7 +157,8 @@ def report_rows(mu: float, ens: xr.Dataset | None, scaling: xr.Dataset | None,
     kinds = reduction_kinds(config_summary)
     flags = dict(unsteady or {})
     context = {"R_s": float(ens.attrs.get("R_s", math.nan)) if ens is not None else math.nan,
-               "H": E.stat(ens, "H_measured").mean if ens is not None else math.nan}
+               "H": E.stat(ens, "H_measured").mean if ens is not None else math.nan,
+               "fill_height": fill_height_of(ens) if ens is not None else math.nan}
     out = _Rows(float(mu), kinds, unresolved, findings, context)
     if ens is not None:
         _field_rows(out, mu, ens, paper, bool(flags.get("reference")))
@@ -410,7 +414,7 @@ def friction_rows(refs: dict[float, xr.Dataset], scalings: dict | None = None, u
         return []
     flags = dict(unsteady or {})
     out = _Rows("0.4 − 0", reduction_kinds(config_summary), unresolved, findings,
-                {"R_s": float(e4.attrs.get("R_s", math.nan))})
+                {"R_s": float(e4.attrs.get("R_s", math.nan)), "fill_height": fill_height_of(e4)})
     add = lambda *a, **k: out.add(*a, unsteady=bool(flags.get("reference")), **k)  # noqa: E731
 
     def diff(name, unit="", scale=1.0, negate=False):
@@ -456,6 +460,34 @@ def friction_rows(refs: dict[float, xr.Dataset], scalings: dict | None = None, u
 qualitative_rows = friction_rows   # the name the friction rows had
 
 
+# ----------------------------------------------------------------------------- what the verdicts read
+
+def _measures(findings: list) -> dict[str, Measure]:
+    out: dict[str, Measure] = {}
+    for f in findings:
+        if f.key in out:
+            raise ValueError(f"row key {f.key!r} appears twice; each row's key must be its own")
+        out[f.key] = f.context["measure"]
+    return out
+
+
+def row_measures(mu: float, ens: xr.Dataset) -> dict[str, Measure]:
+    """{row key: Measure} of every row of ``report_rows(mu, ens, None)``: what each verdict is assessed on
+    (the value, or (low, high) for a range; γ̇_c the geometric mean over seeds at criterion 0.2). The scaling rows
+    are absent: they need several heights."""
+    findings: list = []
+    report_rows(mu, ens, None, findings=findings)
+    return _measures(findings)
+
+
+def friction_row_measures(e0: xr.Dataset, e4: xr.Dataset) -> dict[str, Measure]:
+    """{row key: Measure} of every row of ``friction_rows({0: e0, 0.4: e4}, None)`` (each a difference μ = 0.4
+    minus μ = 0 of the two ensembles' means, or its reverse); the scalings' row (inward_prefactor) is absent."""
+    findings: list = []
+    friction_rows({0.0: e0, 0.4: e4}, None, findings=findings)
+    return _measures(findings)
+
+
 # ----------------------------------------------------------------------------- claims and tables
 
 def claim_verdicts(rows: list[Row]) -> list[tuple[str, str]]:
@@ -485,5 +517,5 @@ def table_lines(rows: list[Row]) -> list[str]:
 
 
 __all__ = ["GAMMA_DOT_C_CRITERIA", "Measure", "Row", "TABLE_HEADER", "Unresolved", "WITHIN_RUN_NOTE", "bare_verdict",
-           "claim_verdicts", "fmt_stat", "friction_rows", "per_seed", "qualitative_rows", "report_rows", "seed_stat",
-           "seeds_note", "table_lines"]
+           "claim_verdicts", "fmt_stat", "friction_row_measures", "friction_rows", "per_seed", "qualitative_rows",
+           "report_rows", "row_measures", "seed_stat", "seeds_note", "table_lines"]

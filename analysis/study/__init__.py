@@ -22,11 +22,14 @@ the fitted models. One concept per module, importing downward only (nothing here
 * :mod:`~analysis.study.validation` a planned config run for real against its prediction
   (benchmarks/validate_plan.py)
 
-Outside the study, the report (analysis.causes) reads its predictions through ONE function:
+Outside the study, the report (analysis.causes) reads its predictions through two functions:
 :func:`bias_bound` ``(models, settings)``: per quantity, the bias (bound, signed sum, SE, per-knob terms)
-that the fitted models of ``models.json`` predict for a run's reductions (predict.bias_bound).
+that the fitted models of ``models.json`` predict for a run's reductions (predict.bias_bound), and, where
+``models.json`` holds the rate measured at a row's own scene (its ``rate_scenes``), :func:`scene_rate_bias`
+``(models, statistic, fill_height, mu, f_o)``: the rate's bias of that statistic at (H, μ), a
+:class:`SceneBias` (predict.scene_rate_bias).
 
 xarray, scipy and matplotlib are imported where used, so the workflow can read the layout at parse time
 cheaply.
 """
-from .predict import bias_bound  # noqa: F401  (the report's one entry: analysis.causes)
+from .predict import SceneBias, bias_bound, scene_rate_bias  # noqa: F401  (the report's entries: analysis.causes)

@@ -1,10 +1,13 @@
 """The causes of unreproduced claims: measured from the accuracy study's models, or the table's hypothesis."""
+import json
 import math
+from pathlib import Path
 
 import pytest
 
+from analysis.study.models import fit_model
 from analysis.study.predict import bias_bound, knob_x
-from analysis.causes import TABLE, Finding, cause_lines, explain, run_settings
+from analysis.causes import RATE_SCENES_NOTE, STUDY_QUANTITY, TABLE, Finding, cause_lines, explain, run_settings
 
 #: a rate model of C, linear in the band's inertial number: C falls by 10 per unit of I, I = 1e-3 (f_o/0.01)
 MODELS = {
@@ -61,3 +64,134 @@ def test_an_inconclusive_claim_is_unresolved_and_another_mus_explanation_a_hypot
     assert cause.kind == "unresolved" and "0.09" in line
     cause, _ = explain(Finding(0.0, "C", "C range", "disagrees", 0.05, {}), MODELS, {"f_o": 0.1})
     assert cause.kind == "reduction" and not cause.measured and "μ = 0.4" in cause.text
+
+
+# ----------------------------------------------------------------------------- the rate measured at the row's scene
+
+def _linear(knob, q, b, se, x_ref):
+    """A study model dict: dev = b (x - x_ref), with b's SE ``se``."""
+    return {"knob": knob, "quantity": q, "form": "linear", "x_ref": x_ref, "params": {"b": b},
+            "params_se": {"b": se}, "n_points": 4, "chi2": 1.0, "chi2_per_dof": 0.5, "note": "",
+            "covariance": [[se * se]]}
+
+
+#: MODELS with more quantities and a second knob: at f_o = 0.05 (I = 5e-3) the rate moves C by -0.04 ± 0.004,
+#: R_c by 2e-4 ± 2e-5 m and W by 4e-5 ± 4e-6 m; a 30° wedge (x_ref 15°) moves C by -0.015 ± 0.0015 and R_c by
+#: 1.5e-4 ± 1.5e-5 m
+STUDY = dict(MODELS, bias={
+    "rate": {"C": MODELS["bias"]["rate"]["C"], "R_c": _linear("rate", "R_c", 0.05, 0.005, 1e-3),
+             "W": _linear("rate", "W", 0.01, 0.001, 1e-3)},
+    "wedge_angle_deg": {"C": _linear("wedge_angle_deg", "C", -1e-3, 1e-4, 15.0),
+                        "R_c": _linear("wedge_angle_deg", "R_c", 1e-5, 1e-6, 15.0)}})
+SETTINGS = {"f_o": 0.05, "wedge_angle_deg": 30.0}
+#: a = (R_s − R_c)/R_s / (H/R_s)^(5/2) at R_s = 0.085 m, H = 0.039 m: dR_c moves a by −dR_c × 82.5 m-1
+PREFACTOR_CONTEXT = {"R_s": 0.085, "H": 0.039, "fill_height": 0.038}
+FINDINGS = [
+    Finding(0.4, "C", "C range", "disagrees", 0.05, {"fill_height": 0.038}),
+    Finding(0.0, "C", "C range", "disagrees", 0.05, {"fill_height": 0.038}),
+    Finding(0.4, "C", "C range", "disagrees", 1.5, {"fill_height": 0.038}),
+    Finding(0.4, "C", "C range", "inconclusive", 0.05, {"fill_height": 0.038}),
+    Finding(0.0, "g2", "g2", "disagrees", 0.1, {"fill_height": 0.038}),
+    Finding(0.4, "prefactor", "prefactor a", "disagrees", 0.02, PREFACTOR_CONTEXT),
+    Finding(0.0, "prefactor", "prefactor a", "disagrees", 0.02, PREFACTOR_CONTEXT),
+    Finding("0.4 − 0", "narrower", "narrower", "disagrees", 2e-5, {"fill_height": 0.038}),
+    Finding(0.4, "tau_I_vs_p", "|τ|/p against I at fixed p", "disagrees", 0.1, {"fill_height": 0.038}),
+    Finding(0.0, "H", "H", "agrees", -0.1, {"fill_height": 0.038}),
+]
+
+#: cause_lines(FINDINGS, …) as the code wrote it before models.json had rate_scenes (made once by running
+#: cause_lines on these fixtures: "study" with STUDY and SETTINGS, "rate_only" with MODELS and SETTINGS, "none"
+#: without models)
+BEFORE_RATE_SCENES = json.loads((Path(__file__).parent / "causes_without_rate_scenes.json").read_text())
+
+
+def test_without_rate_scenes_every_line_is_unchanged():
+    assert cause_lines(FINDINGS, STUDY, SETTINGS) == BEFORE_RATE_SCENES["study"]
+    assert cause_lines(FINDINGS, MODELS, SETTINGS) == BEFORE_RATE_SCENES["rate_only"]
+    assert cause_lines(FINDINGS, None, None) == BEFORE_RATE_SCENES["none"]
+    # settings per μ change nothing where a finding's μ has none; rate_scenes without the rows' statistics
+    # change only the intro
+    assert cause_lines(FINDINGS, STUDY, SETTINGS, {0.7: {"f_o": 0.01}}) == BEFORE_RATE_SCENES["study"]
+    empty = dict(STUDY, rate_scenes={"definition": "", "scenes": {}})
+    lines = cause_lines(FINDINGS, empty, SETTINGS)
+    assert lines[2] == BEFORE_RATE_SCENES["study"][2] + RATE_SCENES_NOTE
+    assert lines[:2] + lines[3:] == BEFORE_RATE_SCENES["study"][:2] + BEFORE_RATE_SCENES["study"][3:]
+
+
+def _scene_stat(key, ends, rates=(0.01, 0.05)):
+    """A rate_scenes statistic: per end (dev, dev_se), its model fitted by the study's fit through the pair."""
+    return {"log": False, "ends": [
+        {"dev": d, "dev_se": e, "n": 3, "per_seed": [d] * 3,
+         "model": fit_model("linear", [rates[1]], [d], [e], x_ref=rates[0], knob="rate", quantity=key).to_dict()}
+        for d, e in ends]}
+
+
+def _scene(H, mu, stats, friction=False):
+    return {"fill_height": H, "mu": mu, "friction": friction, "variable": "f_o", "rate_inertial": None,
+            "f_o": [0.01, 0.05], "seeds": [1, 2, 3], "wedge_angle_deg": 30.0, "R_i": 0.016,
+            "statistics": {k: _scene_stat(k, ends) for k, ends in stats.items()}}
+
+
+#: the rate measured at the campaign's H = 38 mm (f_o = 0.05 against 0.01 s-1): the C range's ends move by
+#: −0.41 ± 0.05 and −0.22 ± 0.06 at μ = 0 and by −0.01 ± 0.005 (both) at μ = 0.4; the surface R_c by
+#: 3e-4 ± 2e-5 m at μ = 0; the friction rows' narrower by 5e-5 ± 1e-5 m; |τ|/p against I by 1e-3 ± 2e-3
+SCENES = dict(STUDY, rate_scenes={"definition": "synthetic", "scenes": {
+    "H0.038_mu0": _scene(0.038, 0.0, {"C": [(-0.41, 0.05), (-0.22, 0.06)], "surface_R_c": [(3e-4, 2e-5)]}),
+    "H0.038_mu0.4": _scene(0.038, 0.4, {"C": [(-0.01, 0.005), (-0.01, 0.005)],
+                                        "tau_I_vs_p": [(1e-3, 2e-3)]}),
+    "H0.038_friction": _scene(0.038, None, {"narrower": [(5e-5, 1e-5)]}, friction=True)}})
+AT38 = {"fill_height": 0.038}
+
+
+def test_a_rate_measured_at_the_rows_own_scene_explains_it_for_mu_0_too():
+    cause, line = explain(Finding(0.0, "C", "C range", "disagrees", 0.30, AT38), SCENES, SETTINGS)
+    assert cause == ("reduction", True, "the rate carries it across the edge (measured on this row's statistic at "
+                                        "H = 38 mm, μ = 0)")
+    assert line == ("the rate (f_o = 0.05 against 0.01 s-1, 3 seed pairs; measured on this row's statistic at "
+                    "H = 38 mm, μ = 0) moves the low end by -0.41 ± 0.05 and the high end by -0.22 ± 0.06; the other "
+                    "reductions (30° wedge; the accuracy study's models at H = 12 mm, μ = 0.4, interior means) "
+                    "predict |bias| ≤ 0.015 ± 0.0015, against 0.3 beyond the tolerance")
+    # the edge: |b| + 2 SE = 0.41 + 0.10 = 0.51 of the larger end, alone
+    assert explain(Finding(0.0, "C", "C range", "disagrees", 0.51, AT38), SCENES, SETTINGS)[0].measured
+    # beyond the rate alone, within the rate and the wedge (0.425 + 2 × 0.050 = 0.525): the wedge's model is
+    # the study's, at μ = 0.4 only: a hypothesis at μ = 0
+    cause, _ = explain(Finding(0.0, "C", "C range", "disagrees", 0.52, AT38), SCENES, SETTINGS)
+    assert cause.kind == "reduction" and not cause.measured
+    assert "(rate, wedge_angle_deg;" in cause.text and cause.text.endswith("if their effect at H = 12 mm, μ = 0.4 "
+                                                                           "holds here")
+    # the prefactor reads the surface R_c: a moves by −82.5 m-1 × 3e-4 m = −0.0248 ± 0.0017 at μ = 0
+    k = 1.0 / (0.085 * (0.039 / 0.085) ** 2.5)
+    assert STUDY_QUANTITY["prefactor"][1](PREFACTOR_CONTEXT) == pytest.approx(k)
+    cause, line = explain(Finding(0.0, "prefactor", "a", "disagrees", 0.02, PREFACTOR_CONTEXT), SCENES, SETTINGS)
+    assert cause.measured and "the surface band centre R_c at H = 38 mm, μ = 0" in cause.text
+    assert f"moves it by {-3e-4 * k:.2g} ± {2e-5 * k:.2g} (the surface band centre R_c by 0.0003 ± 2e-05)" in line
+    assert f"|bias| ≤ {1.5e-4 * k:.2g} ± {1.5e-5 * k:.2g}" in line and "surface erf fit" in line
+    assert not explain(Finding(0.0, "prefactor", "a", "disagrees", 0.03, PREFACTOR_CONTEXT), SCENES,
+                       SETTINGS)[0].measured                      # 0.0248 + 2 × 0.0017 < 0.03 < with the wedge
+    # the friction rows' difference is measured itself: no √2 of a single run's bias
+    cause, line = explain(Finding("0.4 − 0", "narrower", "narrower", "disagrees", 6e-5, AT38), SCENES, SETTINGS)
+    assert cause.measured and "μ = 0.4 − 0" in cause.text and "it by 5e-05 ± 1e-05" in line
+    # a height the scene did not measure: held, named, and no longer a measurement there
+    cause, line = explain(Finding(0.0, "C", "C range", "disagrees", 0.30, {"fill_height": 0.02}), SCENES, SETTINGS)
+    assert not cause.measured and "H = 20 mm held at 38 mm" in line and "holds at H = 20 mm" in cause.text
+
+
+def test_a_small_measured_rate_keeps_the_tables_cause():
+    cause, line = explain(Finding(0.4, "C", "C range", "disagrees", 1.5, AT38), SCENES, SETTINGS)
+    assert cause == TABLE["C"]
+    assert "moves the low end by -0.01 ± 0.005" in line and "0.055" not in line     # the rate is not counted twice
+    assert line.endswith(": the measured reductions do not explain it (the rate measured on this row's statistic "
+                         "at its own H and μ)")
+    # a row the study's models do not measure gets the rate's term alone
+    cause, line = explain(Finding(0.4, "tau_I_vs_p", "|τ|/p against I", "disagrees", 0.1, AT38), SCENES, SETTINGS)
+    assert cause == TABLE["tau_I_vs_p"] and "other reductions" not in line and "it by 0.001 ± 0.002" in line
+    # an inconclusive row stays unresolved, with the measured terms beside it
+    cause, line = explain(Finding(0.0, "C", "C range", "inconclusive", 0.30, AT38), SCENES, SETTINGS)
+    assert cause.kind == "unresolved" and "-0.41 ± 0.05" in line
+    # a row without a scene entry (g2) or a finding without its fill height keeps today's path
+    assert explain(Finding(0.4, "C", "C range", "disagrees", 0.05, {}), SCENES, SETTINGS) == \
+        explain(Finding(0.4, "C", "C range", "disagrees", 0.05, {}), STUDY, SETTINGS)
+    # each μ's own settings: at μ = 0's f_o = 0.01 the rate adds nothing
+    text = "\n".join(cause_lines([Finding(0.0, "C", "C range", "disagrees", 0.30, AT38)], SCENES, SETTINGS,
+                                  {0.0: {"f_o": 0.01, "wedge_angle_deg": 30.0}}))
+    assert RATE_SCENES_NOTE in text and "f_o = 0.01 against 0.01 s-1" in text and "do not explain it" in text

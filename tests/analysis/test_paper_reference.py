@@ -164,3 +164,42 @@ def test_a_report_with_a_campaign_is_rebuilt_as_the_comparison(tmp_path, monkeyp
     text = done["report"].read_text()
     assert text.startswith("# ringshear: the reduced chain against a run at the paper's scale")
     assert "[reproduction](../reproduction/report.md)" in text and "| 0.4 − 0 |" not in text
+
+
+def _rate_scene(mu, stats):
+    """A rate_scenes entry at H = 0.038 m measured at f_o = 0.01 and 0.05 s-1: {key: [(dev, dev_se), ...]}."""
+    from analysis.study.rate_scenes import two_rate_model
+
+    return {"fill_height": 0.038, "mu": mu, "friction": mu is None, "variable": "f_o", "rate_inertial": None,
+            "f_o": [0.01, 0.05], "seeds": [1, 2, 3], "wedge_angle_deg": 30.0, "R_i": 0.016,
+            "statistics": {k: {"log": k in PR.LOG_KEYS, "ends": [
+                {"dev": d, "dev_se": e, "n": 3, "per_seed": [], "model": two_rate_model(k, d, e, 0.01, 0.05).to_dict()}
+                for d, e in ends]} for k, ends in stats.items()}}
+
+
+def test_the_rate_measured_at_the_campaigns_scene_corrects_its_rows_per_end_and_replaces_the_study_rate():
+    scenes = {"H0.038_mu0": _rate_scene(0.0, {"nu": [(-0.004, 0.001), (0.002, 0.001)], "mu_eff": [(0.01, 0.002)],
+                                              "gamma_dot_c": [(math.log(2.0), 0.1)],
+                                              "surface_R_c": [(0.001, 0.0002)]}),
+              "H0.038_friction": _rate_scene(None, {"g2_friction": [(0.03, 0.01)]})}
+    models = dict(MODELS, rate_scenes={"definition": "test", "scenes": scenes})
+    ctx = {"R_s": 0.085, "H": 0.036, "fill_height": 0.038}
+    paper = dict(CAMPAIGN, f_o=0.01)
+    # a range row no study model measures: corrected per end by the rate measured on its own ends
+    shift, se, held = PR.correction(models, "nu", ctx, CAMPAIGN, paper, 0.0)
+    assert shift == pytest.approx((-0.004, 0.002)) and se == pytest.approx(0.001) and held == []
+    assert PR._shifted("nu", (0.64, 0.70), shift) == pytest.approx((0.644, 0.698))
+    # γ̇_c in ln: a rate that doubles it is corrected by halving
+    shift, _, _ = PR.correction(models, "gamma_dot_c", ctx, CAMPAIGN, paper, 0.0)
+    assert PR._shifted("gamma_dot_c", 0.04, shift) == pytest.approx(0.02)
+    # a row the study's models measure: the rate is the scene's, the other knobs the study's (no f_o twice)
+    shift, se, _ = PR.correction(models, "mu_eff", ctx, CAMPAIGN, dict(paper, wedge_angle_deg=15.0), 0.0)
+    others, others_se, _ = PR.correction(MODELS, "mu_eff", ctx, CAMPAIGN, dict(CAMPAIGN, wedge_angle_deg=15.0))
+    assert shift == pytest.approx(0.01 + others) and se == pytest.approx(math.hypot(0.002, others_se))
+    # the prefactor reads the band centre: minus R_c's shift over R_s (H/R_s)^(5/2)
+    a, _, _ = PR.correction(models, "prefactor_height", ctx, CAMPAIGN, paper, 0.0)
+    assert a == pytest.approx(-0.001 / (0.085 * (0.036 / 0.085) ** 2.5))
+    # the friction rows read the friction entry; another μ, or the same rate on both sides, has no rate term
+    assert PR.correction(models, "g2_friction", ctx, CAMPAIGN, paper, "0.4 − 0")[0] == pytest.approx(0.03)
+    assert PR.correction(models, "nu", ctx, CAMPAIGN, paper, 0.4) is None
+    assert PR.correction(models, "nu", ctx, CAMPAIGN, CAMPAIGN, 0.0)[0] == pytest.approx((0.0, 0.0))

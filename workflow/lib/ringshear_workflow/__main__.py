@@ -5,6 +5,9 @@ workflow's terms: study_runs.STUDY);
 report from its committed data/ (analysis.rebuild), without rerunning a simulation;
 ``python -m ringshear_workflow collect-report reports/reproduction --from DIR``: copy a finished run's derived
 files (ensembles, scaling, benchmark files, Fig. 1) into that data/;
+``python -m ringshear_workflow rate-scenes --slow DIR --fast DIR --models PATH``: the rate knob measured seed-paired
+on every claim row's statistic at the scenes both folders of ensembles hold, written as the ``rate_scenes`` key of
+the accuracy study's models.json (analysis.study.rate_scenes);
 ``python -m ringshear_workflow predict-cost config/paper_reference.yaml``: a few seconds' probe of the step on
 this machine and each scene's calibrated settling and shearing wall time (analysis.study.probe).
 
@@ -92,6 +95,47 @@ def predict_cost(path: Path, only: list[str] | None) -> int:
     return 0
 
 
+def rate_scenes(slow: Path, fast: Path, models_path: Path, copy_to: Path | None) -> int:
+    """Rewrite the ``rate_scenes`` key of ``models_path`` from the ensembles of ``slow`` and ``fast`` (the study's
+    ``accuracy.nc`` beside it, where present, gives the study's own measured pair), and copy the slow ensembles
+    into ``copy_to`` as ``<ensemble>_fo<f_o>.nc`` (exit 0; 2 on a missing file or a pair that is not one scene
+    at two rates, with the file and the reason)."""
+    import json
+    import os
+    import shutil
+
+    from analysis.files import open_output
+    from analysis.study.rate_scenes import common_ensembles, rate_scenes_from_dirs, write_models_section
+    from simcore.ncio import NetCDFSchemaError
+
+    from .names import format_number
+
+    if not models_path.is_file():
+        print(f"error: --models {models_path}: not found; allowed: the accuracy study's models.json",
+              file=sys.stderr)
+        return 2
+    try:
+        models = json.loads(models_path.read_text())
+        study_path = models_path.parent / "accuracy.nc"
+        study = open_output(study_path, "accuracy").load() if study_path.is_file() else None
+        section = rate_scenes_from_dirs(slow, fast, models, study)
+        pairs = common_ensembles(slow, fast)
+    except (FileNotFoundError, ValueError, NetCDFSchemaError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    write_models_section(models_path, "rate_scenes", section)
+    print(f"wrote rate_scenes ({', '.join(section['scenes'])}) into {models_path}")
+    if copy_to is not None:
+        copy_to.mkdir(parents=True, exist_ok=True)
+        for name, (path, _) in pairs.items():
+            dest = copy_to / f"{name}_fo{format_number(section['scenes'][name]['f_o'][0])}.nc"
+            part = dest.with_name(dest.name + ".part")
+            shutil.copy2(path, part)
+            os.replace(part, dest)
+            print(f"copied {path} to {dest}")
+    return 0
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["plan"]:
@@ -118,11 +162,25 @@ def main(argv=None) -> int:
                           "benchmark files (default: every file of the run)")
     col.add_argument("--runs", action="store_true",
                      help="also copy each scene's fields.nc and bands.nc to data/runs/<scene>/")
+    rs = sub.add_parser("rate-scenes", help="the rate knob's seed-paired bias on every claim row at the scenes of "
+                        "two folders of ensembles, into models.json's rate_scenes (analysis.study.rate_scenes)")
+    rs.add_argument("--slow", type=Path, required=True,
+                    help="the slower rate's ensemble files, e.g. results/rate_reference/results/ensemble")
+    rs.add_argument("--fast", type=Path, required=True,
+                    help="the faster rate's ensemble files, e.g. reports/reproduction/data/ensemble")
+    rs.add_argument("--models", type=Path, required=True,
+                    help="the accuracy study's models.json, e.g. reports/accuracy/data/models.json; only its key "
+                         "rate_scenes is rewritten")
+    rs.add_argument("--copy-to", type=Path,
+                    help="copy the slow ensembles here as <ensemble>_fo<f_o>.nc, e.g. "
+                         "reports/accuracy/data/rate_scenes")
     pc = sub.add_parser("predict-cost", help="probe the step on this machine and predict each scene's settling "
                         "and shearing wall time (analysis.study.probe)")
     pc.add_argument("config", type=Path, help="a workflow config, e.g. config/paper_reference.yaml")
     pc.add_argument("--scenes", nargs="+", metavar="SCENE", help="only these scenes (default: every scene)")
     args = parser.parse_args(argv)
+    if args.command == "rate-scenes":
+        return rate_scenes(args.slow, args.fast, args.models, args.copy_to)
     if args.command == "predict-cost":
         return predict_cost(args.config, args.scenes)
     if args.command == "collect-report":
