@@ -9,7 +9,7 @@ complete. Every ``checkpoint_interval`` of simulated time the full simulator
 state goes to ``checkpoint_dir/checkpoint.npz`` (atomically, after the
 snapshot file is synced). A run started again with a checkpoint and the
 partial file present resumes from the checkpoint and gives the same file as
-an uninterrupted run (bitwise with one thread). A log line every
+an uninterrupted run (bitwise, on any number of threads). A log line every
 ``progress_seconds`` of wall time reports simulated time, ETA, kinetic
 energy, largest overlap, contacts and particle-steps per second.
 """

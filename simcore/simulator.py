@@ -219,7 +219,9 @@ class Simulator:
         self.spec = spec or KernelSpec.for_scene(scene)
         self.kernels = make_kernels(self.spec)
         self.threads = threads or scene.numerics.threads
-        numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
+        # the threads that take the kernels' blocks (numba's own count is set to it here)
+        self.n_threads = min(self.threads, numba.config.NUMBA_NUM_THREADS)
+        numba.set_num_threads(self.n_threads)
         self.P = param_vector(scene, damp_scale, dt, skin)
         if omega is not None:
             self.P[layout.OMEGA] = omega
@@ -242,12 +244,15 @@ class Simulator:
         self.wraps = np.concatenate([np.ones(state.n_mobile, bool), self.glued_rot])
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n if eff.rotation else 0, 3))
-        # per-thread force and torque buffers interleaved, one 64-byte row per particle: a contact's
-        # updates of its partner's force and torque touch one cache line, not two
-        rows = aligned_zeros((self.threads, n, 8 if eff.rotation else 4))
+        # per-block force and torque buffers interleaved, one 64-byte row per particle: a contact's
+        # updates of its partner's force and torque touch one cache line, not two (layout.N_BLOCKS: the
+        # blocks, not the threads, own the buffers, so the numbers do not depend on the thread count)
+        rows = aligned_zeros((layout.N_BLOCKS, n, 8 if eff.rotation else 4))
         self.fbuf = rows[:, :, 0:3]
-        self.tbuf = rows[:, :, 3:6] if eff.rotation else np.zeros((self.threads, 0, 3))
-        self.acc = np.zeros((self.threads, layout.N_ACC))
+        self.tbuf = rows[:, :, 3:6] if eff.rotation else np.zeros((layout.N_BLOCKS, 0, 3))
+        self.acc = np.zeros((layout.N_BLOCKS, layout.N_ACC))
+        self.counter = np.zeros(layout.N_COUNTER, np.int64)
+        self.part = np.zeros((layout.N_BLOCKS, layout.N_PART))
         self.energy = np.zeros(2)  # dissipated, wall work (J) since the start of this simulator
         self.start = np.zeros(n + 1, np.int64)
         self.nbr = np.zeros(0, np.int64)
@@ -361,16 +366,24 @@ class Simulator:
         self.rebuilds += 1
 
     def _blocks(self) -> np.ndarray:
-        """Thread blocks of particles with equal work (list entries + wall checks)."""
-        if self.threads == 1:
-            return np.array([0, self.state.n], np.int64)
+        """The N_BLOCKS work blocks of particles, of equal work (list entries + wall checks); sets the range of
+        particles each block's buffer reaches (``block_lo``, ``block_hi``: its owners and their partners)."""
+        n = self.state.n
         work = np.diff(self.start) + 2
         work[self.state.n_mobile:] = 0
         cum = np.concatenate(([0], np.cumsum(work)))
-        targets = np.linspace(0, cum[-1], self.threads + 1)
+        targets = np.linspace(0, cum[-1], layout.N_BLOCKS + 1)
         blocks = np.searchsorted(cum, targets).astype(np.int64)
-        blocks[0], blocks[-1] = 0, self.state.n
-        return np.maximum.accumulate(blocks)
+        blocks[0], blocks[-1] = 0, n
+        blocks = np.maximum.accumulate(blocks)
+        self.block_lo = blocks[:-1].copy()
+        self.block_hi = blocks[1:] - 1
+        for b in range(layout.N_BLOCKS):
+            partners = self.nbr[self.start[blocks[b]]:self.start[blocks[b + 1]]]
+            if partners.size:
+                self.block_lo[b] = min(self.block_lo[b], int(partners.min()))
+                self.block_hi[b] = max(self.block_hi[b], int(partners.max()))
+        return blocks
 
     # --- stepping -------------------------------------------------------------------
     # the kernels' records (simcore.kernels.layout), made afresh per call: rebuilds, wrapping and restores
@@ -387,7 +400,8 @@ class Simulator:
         return Contacts(self.start, self.nbr, self.shift, self.spring, self.wall_spring, self.pos_built, self.blocks)
 
     def buffers(self) -> Buffers:
-        return Buffers(self.fbuf, self.tbuf, self.acc)
+        return Buffers(self.fbuf, self.tbuf, self.block_lo, self.block_hi, self.acc, self.counter, self.part,
+                       self.n_threads)
 
     def compute_forces(self, P: np.ndarray) -> None:
         """The forces at the current positions into the thread buffers (see simcore.kernels.forces)."""

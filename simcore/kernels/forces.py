@@ -1,13 +1,15 @@
 """Forces: the contact of two bodies, the pair batches, the walls, and ``compute_forces`` that applies them.
 
 Contract: ``compute_forces(pos, vel, spin, radius, n_mobile, contacts, buffers, P)`` adds the force and
-torque on every particle at the current positions into the per-thread buffers (``buffers.fbuf``,
+torque on every particle at the current positions into the per-block buffers (``buffers.fbuf``,
 ``buffers.tbuf``, zero on entry) and the energy dissipated in the step into ``buffers.acc``; it
 updates the tangential springs in ``contacts``. Forces are accumulated without races: the half
-neighbour list is split into one block per thread (``contacts.blocks``), each thread adds into its
-own buffer, and the buffers are summed in a fixed order by the kick passes (bitwise reproducible for
-a given thread count). Contacts are found and computed in batches (see BATCH). The laws themselves
-are in :mod:`simcore.contact`; this module applies them to pairs, seam images and walls.
+neighbour list is split into N_BLOCKS blocks of particles (``contacts.blocks``), each block adds into
+its own buffer, and the kick passes sum the buffers in block order, so the numbers are bitwise the same
+for any thread count. The threads take the blocks one at a time from a shared counter, so a thread
+that shares its core with another process does less of the pass instead of holding the others up.
+Contacts are found and computed in batches (see BATCH). The laws themselves are in
+:mod:`simcore.contact`; this module applies them to pairs, seam images and walls.
 """
 import math
 
@@ -17,8 +19,9 @@ from numba import njit, prange
 from simcore.contact import FASTMATH, normal_force, project_spring, tangential_force
 from simcore.geometry import rotate_z
 
+from .atomics import fetch_add
 from .effects import ENERGY, FRICTION, NORMAL_DAMPING, PERIODIC, ROTATING_WALLS, ROTATION, TANGENTIAL_DAMPING
-from .layout import A_DISSIPATION, A_WALL_POWER, N_ACC, cell_of, contact_law
+from .layout import A_DISSIPATION, A_WALL_POWER, C_FORCES, N_ACC, N_BLOCKS, cell_of, contact_law
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
@@ -211,7 +214,7 @@ def _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, t
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def compute_forces(pos, vel, spin, radius, n_mobile, contacts, buffers, P):
-    """Forces and torques on every particle added into the thread buffers; the energy dissipated into acc.
+    """Forces and torques on every particle added into the block buffers; the energy dissipated into acc.
 
     fbuf and tbuf must be zero on entry: the passes that read them (reduce_and_kick,
     reduce_kick_drift) zero them as they go, which saves a pass over the buffers per step.
@@ -221,8 +224,7 @@ def compute_forces(pos, vel, spin, radius, n_mobile, contacts, buffers, P):
     start, nbr, shift, spring, wall_spring = contacts.start, contacts.nbr, contacts.shift, contacts.spring, \
         contacts.wall_spring
     blocks = contacts.blocks
-    fbuf, tbuf, acc = buffers.fbuf, buffers.tbuf, buffers.acc
-    n_threads = blocks.shape[0] - 1
+    fbuf, tbuf, acc, counter = buffers.fbuf, buffers.tbuf, buffers.acc, buffers.counter
     law = contact_law(P)
     cell = cell_of(P)
     cos_t, sin_t = cell.cos_theta, cell.sin_theta
@@ -231,72 +233,80 @@ def compute_forces(pos, vel, spin, radius, n_mobile, contacts, buffers, P):
     # a particle farther than this from every wall has no wall contact (see _walls)
     margin = cell.rebuild_disp
     r_in, r_out = cell.R_i + margin, cell.R_o - margin
-    for t in prange(n_threads):
-        fb = fbuf[t]
-        tb = tbuf[t]
+    counter[C_FORCES] = 0
+    for _ in prange(buffers.threads):
         b = np.empty(N_BATCH_ROWS * BATCH)
         b_entry = np.empty(BATCH, np.int64)
         b_owner = np.empty(BATCH, np.int64)
-        for q in range(N_ACC):
-            acc[t, q] = 0.0
-        e_dis = 0.0
-        m = 0
-        for i_ in range(blocks[t], blocks[t + 1]):
-            i = np.uint64(i_)
-            ai = radius[i]
-            xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-            for e_ in range(start[i_], start[i_ + 1]):
-                e = np.uint64(e_)
-                j = np.uint64(nbr[e])
-                aj = radius[j]
-                xj, yj = pos[j, 0], pos[j, 1]
-                if PERIODIC:
-                    sh = shift[e]
-                    if sh != 0:
-                        xj, yj = rotate_z(xj, yj, cos_t, sin_t * sh)
-                dx, dy, dz = xi - xj, yi - yj, zi - pos[j, 2]
-                rc = ai + aj
-                touching = dx * dx + dy * dy + dz * dz < rc * rc
-                # written for every entry, kept (m advanced) only when touching: no branch
-                b[B_DX * BATCH + m] = dx
-                b[B_DY * BATCH + m] = dy
-                b[B_DZ * BATCH + m] = dz
-                b[B_AI * BATCH + m] = ai
-                b[B_AJ * BATCH + m] = aj
-                b_entry[m] = e_
-                b_owner[m] = i_
-                m += np.int64(touching)
-                if m == BATCH:  # full (rows may be longer than a batch)
-                    e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, cos_t,
-                                             sin_t, law)
-                    m = 0
-                if FRICTION:
-                    # an opened contact loses its spring (and the energy in it), also without a branch
-                    keep = np.float64(touching)
-                    s0, s1, s2 = spring[e, 0], spring[e, 1], spring[e, 2]
-                    if ENERGY:
-                        e_dis += (1.0 - keep) * 0.5 * k_t * (s0 * s0 + s1 * s1 + s2 * s2)
-                    spring[e, 0] = s0 * keep
-                    spring[e, 1] = s1 * keep
-                    spring[e, 2] = s2 * keep
-            if i < n_mobile:
-                lo, hi = r_in + ai, r_out - ai
-                r2i = xi * xi + yi * yi
-                if zi <= ai + margin or r2i <= lo * lo or r2i >= hi * hi:
-                    _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, law, cell, omega)
-        e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, cos_t, sin_t, law)
-        if ENERGY:
-            acc[t, A_DISSIPATION] += e_dis
+        while True:
+            k = fetch_add(counter, C_FORCES, 1)     # the next block no thread has taken
+            if k >= N_BLOCKS:
+                break
+            fb = fbuf[k]
+            tb = tbuf[k]
+            for q in range(N_ACC):
+                acc[k, q] = 0.0
+            e_dis = 0.0
+            m = 0
+            for i_ in range(blocks[k], blocks[k + 1]):
+                i = np.uint64(i_)
+                ai = radius[i]
+                xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+                for e_ in range(start[i_], start[i_ + 1]):
+                    e = np.uint64(e_)
+                    j = np.uint64(nbr[e])
+                    aj = radius[j]
+                    xj, yj = pos[j, 0], pos[j, 1]
+                    if PERIODIC:
+                        sh = shift[e]
+                        if sh != 0:
+                            xj, yj = rotate_z(xj, yj, cos_t, sin_t * sh)
+                    dx, dy, dz = xi - xj, yi - yj, zi - pos[j, 2]
+                    rc = ai + aj
+                    touching = dx * dx + dy * dy + dz * dz < rc * rc
+                    # written for every entry, kept (m advanced) only when touching: no branch
+                    b[B_DX * BATCH + m] = dx
+                    b[B_DY * BATCH + m] = dy
+                    b[B_DZ * BATCH + m] = dz
+                    b[B_AI * BATCH + m] = ai
+                    b[B_AJ * BATCH + m] = aj
+                    b_entry[m] = e_
+                    b_owner[m] = i_
+                    m += np.int64(touching)
+                    if m == BATCH:  # full (rows may be longer than a batch)
+                        e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb,
+                                                 cos_t, sin_t, law)
+                        m = 0
+                    if FRICTION:
+                        # an opened contact loses its spring (and the energy in it), also without a branch
+                        keep = np.float64(touching)
+                        s0, s1, s2 = spring[e, 0], spring[e, 1], spring[e, 2]
+                        if ENERGY:
+                            e_dis += (1.0 - keep) * 0.5 * k_t * (s0 * s0 + s1 * s1 + s2 * s2)
+                        spring[e, 0] = s0 * keep
+                        spring[e, 1] = s1 * keep
+                        spring[e, 2] = s2 * keep
+                if i < n_mobile:
+                    lo, hi = r_in + ai, r_out - ai
+                    r2i = xi * xi + yi * yi
+                    if zi <= ai + margin or r2i <= lo * lo or r2i >= hi * hi:
+                        _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, k, law, cell, omega)
+            # the block's last batch: the next block adds into another buffer
+            e_dis += _batch_contacts(b, b_entry, b_owner, m, vel, spin, nbr, shift, spring, fb, tb, cos_t, sin_t,
+                                     law)
+            if ENERGY:
+                acc[k, A_DISSIPATION] += e_dis
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, law, cell, omega):
+def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, k, law, cell, omega):
     """Contacts of mobile particle i with the inner and outer cylinders and the split bottom.
 
     Called only for particles within the rebuild distance of a wall (the caller tests that): a
     particle farther away has nothing to do, not even a spring reset, because a particle moves far
     less than that per step, so it left any wall contact (and had its spring reset here) while it was
-    still within that distance of the wall. omega: the rotating parts' angular velocity (0 when off).
+    still within that distance of the wall. fb, tb, acc[k]: the block's buffers and accumulators. omega:
+    the rotating parts' angular velocity (0 when off).
     """
     ai = radius[i]
     x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
@@ -307,7 +317,7 @@ def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, law, cell, om
             if FRICTION:
                 if wall_spring[i, w, 0] != 0.0 or wall_spring[i, w, 1] != 0.0 or wall_spring[i, w, 2] != 0.0:
                     if ENERGY:  # the energy left in the spring of an opening contact is lost
-                        acc[t, A_DISSIPATION] += 0.5 * law.k_t * (wall_spring[i, w, 0] ** 2
+                        acc[k, A_DISSIPATION] += 0.5 * law.k_t * (wall_spring[i, w, 0] ** 2
                                                                   + wall_spring[i, w, 1] ** 2
                                                                   + wall_spring[i, w, 2] ** 2)
                     wall_spring[i, w, 0] = 0.0
@@ -341,5 +351,5 @@ def _walls(i, pos, vel, spin, radius, wall_spring, fb, tb, acc, t, law, cell, om
             tb[i, 1] += -ai * (nz * fx - nx * fz)
             tb[i, 2] += -ai * (nx * fy - ny * fx)
         if ENERGY:
-            acc[t, A_DISSIPATION] += dis
-            acc[t, A_WALL_POWER] += fx * wvx + fy * wvy
+            acc[k, A_DISSIPATION] += dis
+            acc[k, A_WALL_POWER] += fx * wvx + fy * wvy

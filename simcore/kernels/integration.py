@@ -8,7 +8,10 @@ runs up to n_steps such steps and stops early when the neighbour list must be re
 became unphysical; it returns a status code of :mod:`.layout` that the driver turns into an error.
 Inside ``advance`` the last kick of a step and the first kick and drift of the next are one pass
 (``reduce_kick_drift``), with the same numbers as two: the kicks are plain IEEE arithmetic
-(ORDERED_FASTMATH), so a run does not depend on where it was split into calls.
+(ORDERED_FASTMATH), so a run does not depend on where it was split into calls. The passes that sum the
+force buffers take their particles in N_BLOCKS fixed chunks, handed out to the threads one at a time by a
+shared counter, each chunk's partial sums kept apart and added in chunk order: the numbers do not depend
+on the thread count, and a thread on a shared core does fewer chunks.
 """
 import math
 
@@ -17,10 +20,11 @@ from numba import njit, prange
 from simcore.contact import FASTMATH
 from simcore.geometry import rotate_z
 
+from .atomics import fetch_add
 from .effects import ENERGY, GRAVITY, ROTATING_WALLS, ROTATION, ROUGH_WALLS
 from .forces import compute_forces
-from .layout import A_DISSIPATION, A_WALL_POWER, DT, ESCAPED, NEED_REBUILD, NONFINITE, OK, ORDERED_FASTMATH, \
-    cell_of
+from .layout import A_DISSIPATION, A_WALL_POWER, C_KICKS, DT, ESCAPED, N_BLOCKS, NEED_REBUILD, NONFINITE, OK, \
+    ORDERED_FASTMATH, P_BAD, P_FAR, P_POWER, cell_of
 
 
 @njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy", inline="always")
@@ -35,21 +39,24 @@ def _moved_far(pos, pos_built, i, lim2):
 
 
 @njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy", inline="always")
-def _take_sums(fbuf, tbuf, i):
-    """Force and torque on particle i summed over the thread buffers (in thread order), the buffers' rows
-    zeroed for the next compute_forces."""
+def _take_sums(fbuf, tbuf, lo, hi, i):
+    """Force and torque on particle i summed over the block buffers that reach it (lo[b] <= i <= hi[b]), in
+    block order, their rows zeroed for the next compute_forces (a buffer that does not reach i holds zero
+    there)."""
     fx = fy = fz = 0.0
     tx = ty = tz = 0.0
-    for t in range(fbuf.shape[0]):
-        fx += fbuf[t, i, 0]
-        fy += fbuf[t, i, 1]
-        fz += fbuf[t, i, 2]
-        fbuf[t, i, 0] = fbuf[t, i, 1] = fbuf[t, i, 2] = 0.0
+    for b in range(fbuf.shape[0]):
+        if i < lo[b] or i > hi[b]:
+            continue
+        fx += fbuf[b, i, 0]
+        fy += fbuf[b, i, 1]
+        fz += fbuf[b, i, 2]
+        fbuf[b, i, 0] = fbuf[b, i, 1] = fbuf[b, i, 2] = 0.0
         if ROTATION:
-            tx += tbuf[t, i, 0]
-            ty += tbuf[t, i, 1]
-            tz += tbuf[t, i, 2]
-            tbuf[t, i, 0] = tbuf[t, i, 1] = tbuf[t, i, 2] = 0.0
+            tx += tbuf[b, i, 0]
+            ty += tbuf[b, i, 1]
+            tz += tbuf[b, i, 2]
+            tbuf[b, i, 0] = tbuf[b, i, 1] = tbuf[b, i, 2] = 0.0
     return fx, fy, fz, tx, ty, tz
 
 
@@ -76,9 +83,28 @@ def _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz):
     return p_g
 
 
+@njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy", inline="always")
+def _chunk(c, n):
+    """The particles of kick chunk c of N_BLOCKS over n particles: c n / N_BLOCKS to (c + 1) n / N_BLOCKS - 1."""
+    return c * n // N_BLOCKS, (c + 1) * n // N_BLOCKS
+
+
+@njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy")
+def _sum_parts(part):
+    """The kick chunks' partial sums in chunk order: (glued power W, particles moved far, non-finite)."""
+    power = 0.0
+    n_far = 0
+    n_bad = 0
+    for c in range(N_BLOCKS):
+        power += part[c, P_POWER]
+        n_far += int(part[c, P_FAR])
+        n_bad += int(part[c, P_BAD])
+    return power, n_far, n_bad
+
+
 @njit(cache=True, parallel=True, fastmath=ORDERED_FASTMATH, error_model="numpy")
 def reduce_and_kick(particles, buffers, P, half_dt):
-    """force = sum of thread buffers (+ gravity), the buffers zeroed; v += F/m dt/2 and w += T/I dt/2 for
+    """force = sum of the block buffers (+ gravity), the buffers zeroed; v += F/m dt/2 and w += T/I dt/2 for
     mobile particles.
 
     Returns the power the glued particles put into the mobile ones, W: -sum_g (F_g . v_g + T_g . w_g)
@@ -89,22 +115,33 @@ def reduce_and_kick(particles, buffers, P, half_dt):
     """
     vel, spin, force, torque = particles.vel, particles.spin, particles.force, particles.torque
     inv_mass, inv_inertia, n_mobile = particles.inv_mass, particles.inv_inertia, particles.n_mobile
-    fbuf, tbuf = buffers.fbuf, buffers.tbuf
+    fbuf, tbuf, lo, hi = buffers.fbuf, buffers.tbuf, buffers.lo, buffers.hi
+    counter, part = buffers.counter, buffers.part
     n = force.shape[0]
     g = cell_of(P).g if GRAVITY else 0.0
-    power = 0.0
-    for i in prange(n):
-        fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, i)
-        if i < n_mobile and GRAVITY:
-            fz -= g / inv_mass[i]
-        force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
-        if ROTATION:
-            torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz
-        if i < n_mobile:
-            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half_dt)
-        elif ENERGY and ROTATING_WALLS:
-            power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
-    return power
+    counter[C_KICKS] = 0
+    for _ in prange(buffers.threads):
+        while True:
+            c = fetch_add(counter, C_KICKS, 1)
+            if c >= N_BLOCKS:
+                break
+            i0, i1 = _chunk(c, n)
+            power = 0.0
+            for i in range(i0, i1):
+                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, lo, hi, i)
+                if i < n_mobile and GRAVITY:
+                    fz -= g / inv_mass[i]
+                force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
+                if ROTATION:
+                    torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz
+                if i < n_mobile:
+                    _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half_dt)
+                elif ENERGY and ROTATING_WALLS:
+                    power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
+            part[c, P_POWER] = power
+            part[c, P_FAR] = 0.0
+            part[c, P_BAD] = 0.0
+    return _sum_parts(part)[0]
 
 
 @njit(cache=True, parallel=True, fastmath=ORDERED_FASTMATH, error_model="numpy")
@@ -118,31 +155,42 @@ def reduce_kick_drift(particles, buffers, pos_built, P, dt):
     """
     pos, vel, spin = particles.pos, particles.vel, particles.spin
     inv_mass, inv_inertia, n_mobile = particles.inv_mass, particles.inv_inertia, particles.n_mobile
-    fbuf, tbuf = buffers.fbuf, buffers.tbuf
+    fbuf, tbuf, lo, hi = buffers.fbuf, buffers.tbuf, buffers.lo, buffers.hi
+    counter, part = buffers.counter, buffers.part
     n = pos.shape[0]
     cell = cell_of(P)
     g = cell.g if GRAVITY else 0.0
     half = 0.5 * dt
     lim2 = cell.rebuild_disp ** 2
-    power = 0.0
-    n_far = 0
-    n_bad = 0
-    for i in prange(n):
-        fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, i)
-        if i < n_mobile:
-            if GRAVITY:
-                fz -= g / inv_mass[i]
-            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # end of this step
-            _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # start of the next
-            pos[i, 0] += vel[i, 0] * dt
-            pos[i, 1] += vel[i, 1] * dt
-            pos[i, 2] += vel[i, 2] * dt
-            far, bad = _moved_far(pos, pos_built, i, lim2)
-            n_far += far
-            n_bad += bad
-        elif ENERGY and ROTATING_WALLS:
-            power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
-    return power, n_far, n_bad
+    counter[C_KICKS] = 0
+    for _ in prange(buffers.threads):
+        while True:
+            c = fetch_add(counter, C_KICKS, 1)
+            if c >= N_BLOCKS:
+                break
+            i0, i1 = _chunk(c, n)
+            power = 0.0
+            n_far = 0
+            n_bad = 0
+            for i in range(i0, i1):
+                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, lo, hi, i)
+                if i < n_mobile:
+                    if GRAVITY:
+                        fz -= g / inv_mass[i]
+                    _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # this step's end
+                    _half_kick(vel, spin, i, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, half)  # the next's start
+                    pos[i, 0] += vel[i, 0] * dt
+                    pos[i, 1] += vel[i, 1] * dt
+                    pos[i, 2] += vel[i, 2] * dt
+                    far, bad = _moved_far(pos, pos_built, i, lim2)
+                    n_far += far
+                    n_bad += bad
+                elif ENERGY and ROTATING_WALLS:
+                    power -= _glued_power(vel, spin, i, fx, fy, fz, tx, ty, tz)
+            part[c, P_POWER] = power
+            part[c, P_FAR] = n_far
+            part[c, P_BAD] = n_bad
+    return _sum_parts(part)
 
 
 @njit(cache=True, parallel=True, fastmath=ORDERED_FASTMATH, error_model="numpy")
@@ -244,11 +292,11 @@ def advance(particles, glued, contacts, buffers, energy, P, t_origin, step0, n_s
         else:  # the second half kick of this step and the first half kick and drift of the next, fused
             glued_power, n_far, n_bad = reduce_kick_drift(particles, buffers, pos_built, P, dt)
         if ENERGY:
-            # in a fixed order: the glued particles' power, then the thread accumulators in thread order
+            # in a fixed order: the glued particles' power, then the block accumulators in block order
             energy[1] += glued_power * dt
-            for t in range(acc.shape[0]):
-                energy[0] += acc[t, A_DISSIPATION]
-                energy[1] += acc[t, A_WALL_POWER] * dt
+            for b in range(acc.shape[0]):
+                energy[0] += acc[b, A_DISSIPATION]
+                energy[1] += acc[b, A_WALL_POWER] * dt
         if status != OK:
             return status, s + 1, k
     return OK, n_steps, -1

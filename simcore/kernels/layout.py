@@ -19,11 +19,23 @@ from simcore.contact import FASTMATH
 # theta rad, dt s, rebuild distance m, damping scale 1
 K_N, GAMMA_N, K_T, GAMMA_T, MU, G, R_I, R_S, R_O, OMEGA, THETA, DT, REBUILD_DISP, DAMP_SCALE = range(14)
 N_PARAMS = 14
-# per-thread accumulators of one step (acc[t, :]): energy dissipated in the step (J) and the power of
+# per-block accumulators of one step (acc[b, :]): energy dissipated in the step (J) and the power of
 # the moving walls (W). State functions (elastic energy, overlaps, contact count) are not summed per
 # step: contact_state() computes them when they are asked for.
 A_DISSIPATION, A_WALL_POWER = range(2)
 N_ACC = 2
+#: the force pass is split into N_BLOCKS blocks of particles of equal list work, and the kick passes into
+#: N_BLOCKS equal ranges of particles, whatever the thread count: each block adds into its own force buffer
+#: and accumulators, which are summed in block order, so the numbers do not depend on how many threads ran
+#: or on which thread took which block. The threads take the blocks one at a time from a shared counter
+#: (simcore.kernels.atomics.fetch_add): a thread whose core another process shares takes fewer of them.
+N_BLOCKS = 16
+#: slots of Buffers.counter, one cache line (8 int64) apart: the force pass's and the kick pass's counters
+C_FORCES, C_KICKS = 0, 8
+N_COUNTER = 16
+#: slots of Buffers.part[c, :], each kick chunk's partial sums: glued power (W), particles moved far, non-finite
+P_POWER, P_FAR, P_BAD = range(3)
+N_PART = 3
 # status codes returned by advance (mirrored by simcore.simulator.Status)
 OK, NEED_REBUILD, NONFINITE, ESCAPED = 0, 1, 2, 3
 #: the kicks, drifts and energy sums are plain IEEE arithmetic (no reassociation, FMA contraction or
@@ -94,7 +106,8 @@ class Glued(NamedTuple):
 
 class Contacts(NamedTuple):
     """The half neighbour list (CSR rows start/nbr, seam shifts), the tangential springs per list entry
-    and per wall contact, the positions at the list's build, and the thread blocks of particles."""
+    and per wall contact, the positions at the list's build, and the N_BLOCKS work blocks of particles
+    (block b owns particles blocks[b] to blocks[b + 1] - 1)."""
     start: np.ndarray
     nbr: np.ndarray
     shift: np.ndarray
@@ -105,7 +118,15 @@ class Contacts(NamedTuple):
 
 
 class Buffers(NamedTuple):
-    """Per-thread force and torque buffers and energy accumulators (see compute_forces)."""
+    """Per-block force and torque buffers (N_BLOCKS, n, 3), the range of particles each block's buffer
+    reaches (lo[b] to hi[b], its owners and their partners; empty where hi < lo), per-block energy
+    accumulators, the threads' block counters (N_COUNTER int64) and the kick chunks' partial sums (see
+    compute_forces and the kick passes)."""
     fbuf: np.ndarray
     tbuf: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
     acc: np.ndarray
+    counter: np.ndarray
+    part: np.ndarray
+    threads: int        # the threads that take the blocks (numba's thread count for the step)

@@ -72,3 +72,21 @@ def test_energy_records_do_not_depend_on_alignment_or_thread_count():
                 assert sim.kinetic_potential() + sim.contact_state() == reference, (n_threads, offset)
     finally:
         numba.set_num_threads(threads)
+
+
+def test_a_run_is_bitwise_the_same_on_one_thread_and_on_several():
+    """The force pass's blocks own the buffers, not the threads, and the kick passes sum their chunks in chunk
+    order: positions, velocities, spins, springs and the energy record of a frictional run with walls do not
+    depend on how many threads ran it (nor on which thread took which block)."""
+    rng = np.random.default_rng(7)
+    pos, radius = _pile(tiny(), rng)
+    vel = rng.normal(0, 0.02, pos.shape) + [0.0, 0.0, -0.1]
+    runs = []
+    for threads in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+        sim = make_sim(tiny(), pos.copy(), radius.copy(), vel=vel.copy(), threads=threads)
+        sim.run(1500)
+        runs.append((sim.state.pos.copy(), sim.state.vel.copy(), sim.state.spin.copy(), sim.spring.copy(),
+                     sim.energy.copy(), sim.rebuilds))
+    assert runs[0][5] > 1 and np.abs(runs[0][3]).max() > 0     # rebuilds happened and springs were loaded
+    for a, b in zip(runs[0], runs[-1], strict=True):
+        np.testing.assert_array_equal(a, b)
