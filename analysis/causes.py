@@ -21,11 +21,20 @@ at H = 12 mm and μ = 0.4: every line says so.
 Where ``models["rate_scenes"]`` holds the rate measured on a row's own statistic (its key, or ROW_STATISTIC's)
 at the row's μ (analysis.study.scene_rate_bias: linear in H between measured heights, held beyond them), the
 rate's term is that measurement at the row's nominal fill height and the run's f_o against the scene's slowest
-rate, and the other knobs' terms are the study's models (settings without f_o, measured at H = 12 mm,
-μ = 0.4), so nothing is counted twice. The rate alone carrying the value across the edge is *measured* at
-any μ (where H lies within the measured heights); a cause that needs the other knobs too is measured at
-μ = 0.4 only, as before. Every line names where each term was measured. Without ``rate_scenes`` (or without
-an entry for the row) the causes are the study's models' alone, as above.
+rate (``row_rate_term``: per end, signed as measured, in the row's units), and the other knobs' terms are the
+study's models (settings without f_o, measured at H = 12 mm, μ = 0.4), so nothing is counted twice. The rate is
+applied with its sign, per end: the row's value less the shift (× exp(−shift) for a statistic in ln), its SE
+the row's and the rate's in quadrature, re-assessed against the row's tolerance (analysis.verdicts.assess). The
+rate carries the value across the edge where the corrected value lies within 2 SE of the tolerance or inside it
+(excess − 2 SE <= 0); with the other knobs, where their |bias| bound closes what is left. A rate that moves the
+value away from the paper, or moves only an end that was inside the tolerance, explains nothing. The rate alone
+carrying it is *measured* at any μ (where H lies within the measured heights); a cause that needs the other
+knobs too is measured at μ = 0.4 only, as before. The friction rows ("0.4 − 0") are a difference of two runs
+that share every other reduction: their bias is taken to cancel, and only the rate's measured term is counted.
+Every line names where each term was measured. A rate term that cannot be used (an end or its SE not finite,
+or an SE of 0 for a nonzero shift: every seed moved alike, its precision unknown) is named in the line, and the
+causes fall back to the study's models. Without ``rate_scenes`` (or without an entry for the row) the causes are
+the study's models' alone, as above.
 """
 from __future__ import annotations
 
@@ -68,6 +77,8 @@ STUDY_QUANTITY = {
 #: rows whose statistic in models["rate_scenes"] is not the row's own key: the prefactor rows read the surface
 #: band centre, a = (R_s − R_c)/R_s / (H/R_s)^(5/2) falling as R_c grows (STUDY_QUANTITY["prefactor"]'s factor)
 ROW_STATISTIC = {"prefactor": "surface_R_c", "prefactor_law": "surface_R_c", "prefactor_height": "surface_R_c"}
+#: rows whose statistic moves against R_c: a = (R_s − R_c)/(R_s x^(5/2)) falls as R_c grows
+AGAINST_R_C = frozenset(k for k, statistic in ROW_STATISTIC.items() if statistic == "surface_R_c")
 #: how the accuracy study measures each of its quantities (analysis.study.measure), said beside its models
 STUDY_MEASURED = {"mu_eff": "the unmasked band", "nu": "interior means", "C": "interior means",
                   "R_c": "the surface erf fit", "W": "the surface erf fit"}
@@ -197,8 +208,9 @@ STUDY_MU = 0.4
 #: the causes' intro where the rate was measured at the rows' own scenes (models["rate_scenes"])
 RATE_SCENES_NOTE = (" Where the accuracy study measured the rate on a row's own statistic at the row's own H and μ "
                     "(its rate scenes, seed-paired), the rate's term is that measurement, named in the line with "
-                    "where it was measured; the other reductions' terms are the study's models, measured at "
-                    f"{STUDY_SCENE}.")
+                    "where it was measured, and the row's value less it (with its sign, per end) is assessed "
+                    "against the tolerance again; the other reductions' terms are the study's models, measured at "
+                    f"{STUDY_SCENE} (none for the friction rows, whose two runs share them: their bias cancels).")
 UNRESOLVED = Cause("unresolved", True, "the value lies within 2 SE of its tolerance's edge: neither reproduced nor "
                    "refuted at this number of seeds (the seeds that would resolve it are listed above)")
 
@@ -210,15 +222,30 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     The study's models are measured at STUDY_SCENE: applied to another μ, an explanation by them is a
     hypothesis, not a measurement. Where ``models["rate_scenes"]`` measured the rate on the row's statistic at
     its μ (and ``f.context["fill_height"]`` and ``settings["f_o"]`` are given), the rate's term is that
-    measurement and the other knobs' are the study's models (the module docstring)."""
-    from .study import bias_bound
+    measurement, applied with its sign to the row's value (``f.context["measure"]``), and the other knobs' are
+    the study's models (the module docstring); a measured term that cannot be used is named in the line."""
+    from .study.predict import RATE_SETTING
 
     table = TABLE.get(f.key, Cause("physics", False, "not known"))
     if f.verdict == "inconclusive":
         table = UNRESOLVED
-    rate = _row_rate(f, models, settings)
-    if rate is not None:
+    rate = None
+    if models is not None and settings and RATE_SETTING in settings:
+        rate = row_rate_term(models, f.key, f.context, f.mu, float(settings[RATE_SETTING]))
+    if rate is not None and not rate.unusable:
         return _explain_with_rate(f, table, rate, models, settings)
+    cause, line = _explain_with_study(f, table, models, settings)
+    if rate is not None:
+        note = (f"the rate measured on {_statistic_text(f.key, rate)} at {_rate_where(f, rate)} is not used: "
+                f"{rate.unusable}" + ("; the rate's term above is the study's model" if line else ""))
+        line = f"{line}; {note}" if line else note
+    return cause, line
+
+
+def _explain_with_study(f: Finding, table: Cause, models: dict | None, settings: dict | None) -> tuple[Cause, str]:
+    """explain() by the study's models alone (every knob of ``settings``, the rate included)."""
+    from .study import bias_bound
+
     mapped = STUDY_QUANTITY.get(f.key)
     if mapped is None or models is None or not settings:
         return table, ""
@@ -244,49 +271,129 @@ def explain(f: Finding, models: dict | None, settings: dict | None) -> tuple[Cau
     return table, line + ": the measured reductions do not explain it"
 
 
-class _RowRate(NamedTuple):
-    """The rate measured at a finding's own scene (scene_rate_bias), in the row's units."""
-    bias: object          # analysis.study.SceneBias of the statistic
+class RateTerm(NamedTuple):
+    """The rate measured on a row's statistic at the row's own scene (``row_rate_term``), in the row's units."""
+    shift: tuple          # per end (one, or (low, high)): the row's value at f_o less that at the reference rate,
+    #                       signed as measured; ln units for a log statistic (the value moves by exp(shift))
+    se: tuple             # per end: the shift's SE, the same units
     statistic: str        # the rate_scenes statistic read (the row's key, or ROW_STATISTIC's)
-    factor: float         # from the statistic's units to the row's (1 for the row's own statistic)
-    log: bool             # the statistic is in ln (its bias a relative one)
+    factor: float         # from the statistic's units to the row's, signed (row_factor)
+    log: bool             # the statistic is in ln (its shift a relative one)
     n: int | None         # the fewest seed pairs of an end used
-    f_o: float            # the run's rate, s-1
-    f_o_ref: tuple        # the entries' slowest rates, s-1
+    bias: object          # the statistic's analysis.study.SceneBias (its own units, heights, holds, entries)
+    f_o: float            # the rate the shift is taken at, s-1
+    f_o_ref: tuple        # the rates it is taken against, s-1 (the entries' slowest, or the one given)
+    unusable: str         # why the term cannot be used ("" where it can)
 
 
-def _row_rate(f: Finding, models: dict | None, settings: dict | None) -> _RowRate | None:
-    """The rate measured on the finding's statistic at its nominal fill height (context ``fill_height``, m) and
-    μ, at settings' f_o against each entry's slowest rate; None without rate_scenes, an entry, f_o or the fill
-    height, or where an end or its SE is not finite."""
+def row_factor(key: str, context: dict) -> float:
+    """From the units of row ``key``'s rate_scenes statistic (ROW_STATISTIC) to the row's, signed: 1 for the
+    row's own statistic; for the prefactor rows (AGAINST_R_C) −1 / (R_s (H/R_s)^(5/2)) in m-1 (``context``'s
+    R_s and measured H, m), NaN without them."""
+    if key not in ROW_STATISTIC:
+        return 1.0
+    return -STUDY_QUANTITY["prefactor"][1](context) if key in AGAINST_R_C else math.nan
+
+
+def row_rate_term(models: dict | None, key: str, context: dict, mu, f_o: float,
+                  f_o_ref: float | None = None) -> RateTerm | None:
+    """The rate's term of row ``key`` at its own scene: analysis.study.scene_rate_bias of the row's statistic
+    (ROW_STATISTIC, else the key) at ``context["fill_height"]`` (m) and ``mu`` (the friction entries for a
+    string μ, "0.4 − 0"), b(f_o) − b(f_o_ref) (s-1; f_o_ref None: each entry's slowest rate), times
+    ``row_factor``: per end the signed shift and its SE in the row's units. None without
+    ``models["rate_scenes"]``, a finite fill height or an entry that holds the statistic. A term that cannot be
+    used says why in ``unusable``: no factor to the row's units, an end or its SE not finite, or an SE of 0 for
+    a nonzero shift (every seed moved alike: its precision is unknown; a zero shift with SE 0, no seed moving
+    or the same two rates, is kept)."""
     from .study import scene_rate_bias
 
-    if models is None or not settings or "rate_scenes" not in models or "f_o" not in settings:
+    if not models or "rate_scenes" not in models:
         return None
-    H = f.context.get("fill_height")
+    H = context.get("fill_height")
     if H is None or not math.isfinite(float(H)):
         return None
-    statistic = ROW_STATISTIC.get(f.key, f.key)
-    friction = isinstance(f.mu, str)
-    b = scene_rate_bias(models, statistic, float(H), None if friction else f.mu, float(settings["f_o"]),
+    statistic = ROW_STATISTIC.get(key, key)
+    friction = isinstance(mu, str)
+    b = scene_rate_bias(models, statistic, float(H), None if friction else mu, float(f_o), f_o_ref,
                         friction=friction)
-    if b is None or not all(math.isfinite(v) for v in b.value + b.se):
+    if b is None:
         return None
-    if statistic == f.key:
-        factor = 1.0
-    else:   # the prefactor rows: a falls as R_c grows
-        factor = -STUDY_QUANTITY["prefactor" if f.key == "prefactor_height" else f.key][1](f.context)
-    if not math.isfinite(factor):
-        return None
+    factor = row_factor(key, context)
     scenes = models["rate_scenes"]["scenes"]
     stats = [scenes[name]["statistics"][statistic] for name in b.entries]
     ns = [int(e["n"]) for st in stats for e in st["ends"] if e.get("n") is not None]
-    refs = tuple(sorted({min(float(r) for r in scenes[name]["f_o"]) for name in b.entries}))
-    return _RowRate(b, statistic, factor, any(bool(st.get("log")) for st in stats), min(ns) if ns else None,
-                    float(settings["f_o"]), refs)
+    n = min(ns) if ns else None
+    refs = ((float(f_o_ref),) if f_o_ref is not None else
+            tuple(sorted({min(float(r) for r in scenes[name]["f_o"]) for name in b.entries})))
+    pairs = "" if n is None else f" ({n} seed pair{'' if n == 1 else 's'})"
+    if not math.isfinite(factor):
+        why = "its factor to the row's units is not known (no measured H or R_s)"
+    elif not all(math.isfinite(v) for v in b.value):
+        why = f"an end has no finite shift{pairs}"
+    elif not all(math.isfinite(e) for e in b.se):
+        why = f"an end's SE is not finite{pairs}"
+    elif any(e == 0 and v != 0 for v, e in zip(b.value, b.se, strict=True)):
+        why = f"an end's SE is 0 for a nonzero shift{pairs}: every seed moved alike, so its precision is unknown"
+    else:
+        why = ""
+    return RateTerm(tuple(factor * v for v in b.value), tuple(abs(factor) * e for e in b.se), statistic, factor,
+                    any(bool(st.get("log")) for st in stats), n, b, float(f_o), refs, why)
 
 
-def _rate_where(f: Finding, r: _RowRate) -> str:
+def apply_shift(value, shift, log: bool):
+    """``value`` (a float, or a (low, high) tuple) less ``shift`` (a float, or one per end), or × exp(−shift)
+    for a statistic in ln; a tuple for a tuple."""
+    ends = value if isinstance(value, tuple) else (value,)
+    shifts = shift if isinstance(shift, tuple) else (shift,)
+    if len(shifts) == 1:
+        shifts = shifts * len(ends)
+    if len(shifts) != len(ends):
+        raise ValueError(f"apply_shift: {len(shifts)} shifts for {len(ends)} ends; allowed: one, or one per end")
+    out = tuple(float(v) * math.exp(-float(d)) if log else float(v) - float(d)
+                for v, d in zip(ends, shifts, strict=True))
+    return out if isinstance(value, tuple) else out[0]
+
+
+class Corrected(NamedTuple):
+    """A row's value less the rate's measured shift, re-assessed against its tolerance."""
+    value: object         # a float, or (low, high)
+    se: float             # the row's SE and the shift's (of the end that sets the distance) in quadrature
+    excess: float         # distance beyond the tolerance (analysis.verdicts.assess), the tolerance's metric
+    verdict: str
+
+
+def rate_corrected(key: str, measure, r: RateTerm) -> Corrected | None:
+    """``measure`` (the row's analysis.report_rows.Measure) less the rate's shift per end (``apply_shift``), its
+    SE hypot(the row's SE (an unknown one counts as 0), the shift's SE of the end farther from the paper's end for
+    a range), re-assessed by analysis.verdicts.assess; None without a measure, a tolerance, a finite value, or
+    where the shift's ends do not match the value's."""
+    from .verdicts import TOLERANCES, assess
+
+    if measure is None or key not in TOLERANCES:
+        return None
+    ends = measure.value if isinstance(measure.value, tuple) else (measure.value,)
+    if len(r.shift) not in (1, len(ends)) or not all(math.isfinite(float(v)) for v in ends):
+        return None
+    shift = r.shift if len(r.shift) == len(ends) else r.shift * len(ends)
+    ses = r.se if len(r.se) == len(ends) else r.se * len(ends)
+    value = apply_shift(measure.value, shift if isinstance(measure.value, tuple) else shift[0], r.log)
+    paper = measure.paper
+    j = 0
+    if isinstance(value, tuple) and isinstance(paper, tuple) and len(paper) == len(value):
+        j = max(range(len(value)), key=lambda k: abs(value[k] - paper[k]))
+    elif isinstance(value, tuple):
+        j = max(range(len(ses)), key=lambda k: ses[k])
+    own = float(measure.se) if measure.se is not None and math.isfinite(float(measure.se)) else 0.0
+    se = math.hypot(own, ses[j])
+    _, verdict, excess = assess(key, value, se, paper)
+    return Corrected(value, se, excess, verdict)
+
+
+def _statistic_text(key: str, r: RateTerm) -> str:
+    return "this row's statistic" if r.statistic == key else _STATISTIC_TEXT.get(r.statistic, r.statistic)
+
+
+def _rate_where(f: Finding, r: RateTerm) -> str:
     """'H = 38 mm, μ = 0' (or 'H = 12 and 38 mm, μ = 0.4, linear in H to 25 mm'), with the holds named."""
     mu = f"μ = {f.mu:g}" if isinstance(f.mu, float) else f"μ = {f.mu}"
     hs = r.bias.heights
@@ -296,22 +403,29 @@ def _rate_where(f: Finding, r: _RowRate) -> str:
     return where + (f"; {r.bias.held}" if r.bias.held else "")
 
 
-def _explain_with_rate(f: Finding, table: Cause, r: _RowRate, models: dict, settings: dict) -> tuple[Cause, str]:
+def _corrected_text(key: str, c: Corrected) -> str:
+    ends = c.value if isinstance(c.value, tuple) else (c.value,)
+    value = "–".join(fmt_number(v, 3) for v in ends)
+    where = (f"{fmt_pm_each(c.excess, c.se, 2)} beyond the tolerance" if c.excess > 0 else
+             f"inside the tolerance by {fmt_pm_each(-c.excess, c.se, 2)}")
+    return f"less the rate's shift the value is {value}, {where}"
+
+
+def _explain_with_rate(f: Finding, table: Cause, r: RateTerm, models: dict, settings: dict) -> tuple[Cause, str]:
     """explain() where the rate was measured at the finding's own scene (the module docstring)."""
     from .study import bias_bound
     from .study.predict import RATE_SETTING
 
     b = r.bias
-    i = max(range(len(b.value)), key=lambda k: abs(b.value[k]))
-    rate_b, rate_se = abs(r.factor * b.value[i]), abs(r.factor) * b.se[i]
     own = r.statistic == f.key
-    stat_text = "this row's statistic" if own else _STATISTIC_TEXT.get(r.statistic, r.statistic)
+    stat_text = _statistic_text(f.key, r)
     where = _rate_where(f, r)
     H = float(f.context["fill_height"])
     at_height = b.heights[0] - 1e-9 <= H <= b.heights[-1] + 1e-9
+    friction = isinstance(f.mu, str)
 
     def moved(k):
-        text = fmt_pm_each(r.factor * b.value[k], abs(r.factor) * b.se[k], 2)
+        text = fmt_pm_each(r.shift[k], r.se[k], 2)
         return text + ("" if own else f" ({stat_text} by {fmt_pm_each(b.value[k], b.se[k], 2)})")
 
     it = "its logarithm" if r.log else "it"
@@ -324,7 +438,7 @@ def _explain_with_rate(f: Finding, table: Cause, r: _RowRate, models: dict, sett
     others = None
     mapped = STUDY_QUANTITY.get(f.key)
     rest = {k: v for k, v in settings.items() if k != RATE_SETTING}
-    if mapped is not None and models.get("bias") and rest:
+    if mapped is not None and models.get("bias") and rest and not friction:
         q, factor_of = mapped
         ob, of = bias_bound(models, rest).get(q), factor_of(f.context)
         if ob is not None and ob.terms and math.isfinite(of) and math.isfinite(ob.se):
@@ -333,16 +447,21 @@ def _explain_with_rate(f: Finding, table: Cause, r: _RowRate, models: dict, sett
                      f"{STUDY_SCENE}, {STUDY_MEASURED.get(q, q)}) predict |bias| ≤ "
                      f"{fmt_pm_each(others[1], others[2], 2)}")
     line += f", against {fmt_number(abs(f.excess), 2)} beyond the tolerance"
+    if friction:        # both runs share every other reduction: its bias cancels in their difference
+        line += " (the other reductions are shared by both runs: their bias cancels in the difference)"
+    c = rate_corrected(f.key, f.context.get("measure"), r)
+    if c is not None and math.isfinite(c.excess):
+        line += "; " + _corrected_text(f.key, c)
     if f.verdict == "inconclusive":
         return table, line
-    exc = f.excess
-    if math.isfinite(exc) and rate_b + 2.0 * rate_se >= abs(exc):
+    if c is None or not math.isfinite(c.excess):
+        return table, line + ": the rate's measured shift cannot be applied to this row's value"
+    if c.excess - 2.0 * c.se <= 0:
         text = f"the rate carries it across the edge (measured on {stat_text} at {where})"
         if not at_height:
             text += f" if its effect there holds at H = {H * 1e3:.3g} mm"
         return Cause("reduction", at_height, text), line
-    together = others is not None and rate_b + others[1] + 2.0 * math.hypot(rate_se, others[2]) >= abs(exc)
-    if math.isfinite(exc) and together:
+    if others is not None and c.excess - others[1] - 2.0 * math.hypot(c.se, others[2]) <= 0:
         ob = others[0]
         knobs = ["rate"] + [k for k, (v, _) in sorted(ob.terms.items(), key=lambda kv: -abs(kv[1][0]))
                             if abs(v) >= 0.1 * ob.bound and abs(v) > 0]
@@ -382,5 +501,6 @@ def cause_lines(findings: list[Finding], models: dict | None, settings: dict | N
     return out + [""]
 
 
-__all__ = ["Cause", "Finding", "RATE_SCENES_NOTE", "ROW_STATISTIC", "STUDY_MEASURED", "STUDY_QUANTITY", "TABLE",
-           "cause_lines", "ensemble_run_settings", "explain", "run_settings"]
+__all__ = ["AGAINST_R_C", "Cause", "Corrected", "Finding", "RATE_SCENES_NOTE", "ROW_STATISTIC", "RateTerm",
+           "STUDY_MEASURED", "STUDY_QUANTITY", "TABLE", "apply_shift", "cause_lines", "ensemble_run_settings",
+           "explain", "rate_corrected", "row_factor", "row_rate_term", "run_settings"]

@@ -296,16 +296,24 @@ def compute_ensemble(bands_paths, fields_paths, out_path, *, config_hash: str = 
 
 
 def seed_subset(ens: xr.Dataset, seeds) -> xr.Dataset:
-    """The ensemble of only ``seeds`` (values of the ``seed`` coordinate, i.e. packing seeds, in the order given),
-    as ``ensemble_dataset`` would have made it from those seeds' runs alone.
+    """The ensemble ``ens`` cut to ``seeds`` (values of the ``seed`` coordinate, i.e. packing seeds, in the order
+    given), its statistics recomputed over those seeds; not a rebuild from their runs.
 
-    Every ``<q>_per_seed`` and ``<q>_per_seed_se`` (and the other per-seed records) is selected on ``seed``, and
-    ``<q>_mean``, ``_sd``, ``_se``, ``_n`` and ``_run_se`` are recomputed from them with ``seed_statistics``: the
-    (seed, z) profiles valid where ``usable_z_per_seed`` is, as there. ``n_seeds``, ``gamma_dot_c_bound_any`` and
-    the attributes ``seeds``, ``n_seeds``, ``single_seed``, ``scenes`` and ``se_note`` follow the subset; the other
-    attributes are kept (Omega_o, R_o and fill_height fix the rows' rate- and size-scaled thresholds). The
-    cell-by-cell fields ``field_*`` are dropped: they cannot be recomputed without the runs. Raises ValueError for
-    no seed, a repeated seed or a seed the ensemble does not hold."""
+    Every variable on ``seed`` is selected on it. For every ``<q>_per_seed`` that has a ``<q>_mean``, the
+    ``<q>_mean``, ``_sd``, ``_se``, ``_n`` and ``_run_se`` present are recomputed from it (and its
+    ``<q>_per_seed_se``, where present) with ``seed_statistics``, a (seed, z) profile valid where
+    ``usable_z_per_seed`` is, as ``ensemble_dataset`` does; the other per-seed records (``usable_z_per_seed``,
+    ``surface_usable_per_seed``, the sub-window ``*_t_per_seed``) are only selected, and variables without a
+    ``seed`` dimension that are no such statistic (the sub-windows' times) are kept as they were.
+    ``gamma_dot_c_bound_any`` and ``n_seeds`` follow the subset. The cell-by-cell fields ``field_*`` are dropped
+    (they cannot be recomputed without the runs), and with them the coordinates only they used (``r``); the
+    ``z`` grid stays the union over all of the ensemble's seeds. Attributes: ``seeds``, ``n_seeds``,
+    ``single_seed`` and ``se_note`` follow the subset, and ``scenes`` (the scene hashes) where it lists one per
+    seed of ``ens`` (else it is kept as it was); every other attribute is kept as it was, among them ``scene``
+    (the first seed of ``ens``, which may not be in the subset), the window ``window_*`` and ``n_snapshots``,
+    R_s, Omega_o, R_o, fill_height (which fix the rows' rate- and size-scaled thresholds) and the provenance
+    (``inputs``, ``created``, ...), which name every seed's files. Raises ValueError for no seed, a repeated seed
+    or a seed the ensemble does not hold."""
     have = [int(s) for s in ens["seed"].values]
     chosen = [int(s) for s in seeds]
     unknown = [s for s in chosen if s not in have]

@@ -26,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import ensemble as E
-from .causes import STUDY_QUANTITY, describe_settings, ensemble_run_settings
+from .causes import AGAINST_R_C, STUDY_QUANTITY, describe_settings, ensemble_run_settings
 from .claims import CLAIMS
 from .number_format import fmt_number, fmt_pm
 from .paper import PAPER
@@ -42,8 +42,10 @@ CORRECTION_RULE = ("corrected = campaign − Σ over the study's knobs of [b(the
                    "μ = 0.4, on interior means); a value beyond the range the study measured is held at its end "
                    "(named in the row); only rows whose statistic a model measures are corrected. Where the study "
                    "measured the rate on the row's own statistic at the campaign's own scene (its rate scenes: the "
-                   "campaign's H and μ, seed-paired), the rate's term is that measurement, per end of a range and in "
-                   "ln for γ̇_c, and the other knobs' terms are the models above without the rate")
+                   "campaign's H and μ, seed-paired), the rate's term is that measurement, with its sign, per end of a "
+                   "range and in ln for γ̇_c and the pressure of the |τ|/p peak, and the other knobs' terms are the "
+                   "models above without the rate; the friction rows (0.4 − 0) get the rate's term alone, the other "
+                   "knobs' bias, shared by both runs, cancelling in the difference")
 #: rows whose SE is relative (log units): they are compared in logarithms
 LOG_KEYS = frozenset({"gamma_dot_c", "tau_peak_p"})
 #: rows whose Measure is in m but whose table shows mm
@@ -56,13 +58,12 @@ PERCENT_KEYS = frozenset({"agreement", "agreement_height"})
 #: rows whose statistic the accuracy study's models measure: the band's mean stress ratio (μ_eff) and the band's
 #: centre (R_c, through the prefactor); not the ν and C ranges, whose ends widen with each cell's noise
 #: rather than move with the interior mean the models measure, nor the friction differences (both runs share
-#: the reductions)
+#: every reduction, whose bias cancels in their difference; only the rate, whose effect differs with μ, is
+#: corrected there, where a rate scene measured the friction row itself)
 CORRECTED_KEYS = frozenset({"mu_eff", "tau_over_p", "tau_over_p_high_rate", "prefactor", "prefactor_law",
                             "prefactor_height"})
 #: rows whose verdict is the row's own rule, not one assessment of its value (γ̇_c: every criterion and seed)
 OWN_RULE_KEYS = frozenset({"gamma_dot_c", "inward_prefactor"})
-#: rows whose statistic moves against R_c: a = (R_s − R_c)/(R_s x^(5/2)) falls as R_c grows
-AGAINST_R_C = frozenset({"prefactor", "prefactor_law", "prefactor_height"})
 HEADER = ("the paper says", "μ", "reading", "paper", "campaign (± SE, n)", "campaign corrected (± SE)",
           "paper-scale run (± estimated error)", "difference / combined error", "verdict of the paper-scale run")
 
@@ -184,28 +185,19 @@ def held_settings(settings: dict, ranges: dict) -> tuple[dict, list[str]]:
 
 
 def _scene_rate_term(models: dict, key: str, context: dict, campaign: dict, reference: dict, mu):
-    """(shift per end, its SE, hold texts) of the rate measured on the row's own statistic at the campaign's scene
-    (``context["fill_height"]``, m; ``mu``, or the friction rows' "0.4 − 0"): b(campaign's f_o) − b(paper-scale
-    run's f_o) in the row's units (ln for LOG_KEYS); None where no rate scene measures it."""
-    from .causes import ROW_STATISTIC
-    from .study import scene_rate_bias
+    """(shift per end, the SE of an end, hold texts) of the rate measured on the row's own statistic at the
+    campaign's scene: analysis.causes.row_rate_term at the campaign's f_o against the paper-scale run's (the
+    shift signed, in the row's units, ln for LOG_KEYS; the SE the larger of the ends'); None where no rate scene
+    measures the row or its term cannot be used (``RateTerm.unusable``: then the study's models correct it)."""
+    from .causes import row_rate_term
 
-    H = context.get("fill_height", math.nan)
-    if "rate_scenes" not in models or "f_o" not in campaign or "f_o" not in reference or not math.isfinite(H):
+    if "f_o" not in campaign or "f_o" not in reference:
         return None
-    statistic = ROW_STATISTIC.get(key, key)
-    friction = isinstance(mu, str)
-    b = scene_rate_bias(models, statistic, H, None if friction else mu, campaign["f_o"], reference["f_o"],
-                        friction=friction)
-    if b is None or not np.isfinite(b.value + b.se).all():
+    r = row_rate_term(models, key, context, mu, campaign["f_o"], reference["f_o"])
+    if r is None or r.unusable:
         return None
-    factor = 1.0
-    if statistic != key:     # the prefactor rows read the band centre: a falls as R_c grows
-        factor = -STUDY_QUANTITY["prefactor"][1](context)
-        if not math.isfinite(factor):
-            return None
-    held = [f"the rate measured at {b.held}"] if b.held else []
-    return tuple(factor * v for v in b.value), abs(factor) * max(b.se), held
+    held = [f"the rate measured at {r.bias.held}"] if r.bias.held else []
+    return r.shift, max(r.se), held
 
 
 def correction(models: dict | None, key: str, context: dict, campaign: dict | None, reference: dict | None,
@@ -286,10 +278,11 @@ def _fmt(key: str, value, se: float) -> str:
 
 
 def _shifted(key: str, value, shift):
-    """The campaign's value less the correction's shift (a float, or one per end), in ln for LOG_KEYS."""
-    ends, shifts = _ends(value), np.broadcast_to(_ends(shift), _ends(value).shape)
-    out = ends * np.exp(-shifts) if key in LOG_KEYS else ends - shifts
-    return tuple(float(v) for v in out) if isinstance(value, tuple) else float(out[0])
+    """The campaign's value less the correction's shift (a float, or one per end), in ln for LOG_KEYS
+    (analysis.causes.apply_shift)."""
+    from .causes import apply_shift
+
+    return apply_shift(value, shift, key in LOG_KEYS)
 
 
 def _n_mobile(runs: Runs, mu) -> float:
@@ -408,14 +401,15 @@ def write_comparison(report_dir, campaign_dir, models=None, figure_paths=(), ben
     paper-scale runs (``report_dir``'s data), under the accuracy study's ``models`` (dict, path or None);
     ``runs``: the two (campaign, paper-scale) already loaded by ``load_runs``. Written to temporary names and
     moved into place. Returns (md path, html path)."""
-    import json
 
     from .report_html import markdown_to_html
     from .timings import timing_lines
 
     report_dir, campaign_dir = Path(report_dir), Path(campaign_dir)
     if models is not None and not isinstance(models, dict):
-        models = json.loads(Path(models).read_text())
+        from .study import load_models
+
+        models = load_models(models)
     campaign, reference = runs or (load_runs(campaign_dir), load_runs(report_dir))
     rows = comparison_rows(campaign, reference, models)
     ran = ", ".join(f"μ = {mu:g} ({name})" for mu, name in reference.refs.items())

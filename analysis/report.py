@@ -379,9 +379,9 @@ def _per_degree(c: dict) -> str:
 def _load_models(models) -> dict | None:
     if models is None or isinstance(models, dict):
         return models
-    import json
+    from .study import load_models
 
-    return json.loads(Path(models).read_text())
+    return load_models(models)
 
 
 def _run_record_line(rec: dict) -> str:

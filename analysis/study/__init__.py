@@ -32,4 +32,4 @@ that the fitted models of ``models.json`` predict for a run's reductions (predic
 xarray, scipy and matplotlib are imported where used, so the workflow can read the layout at parse time
 cheaply.
 """
-from .predict import SceneBias, bias_bound, scene_rate_bias  # noqa: F401  (the report's entries: analysis.causes)
+from .predict import SceneBias, bias_bound, load_models, scene_rate_bias  # noqa: F401  (the report's entries)

@@ -88,6 +88,31 @@ def bias_bound(models: dict, settings: dict) -> dict[str, Bias]:
     return out
 
 
+#: the file beside models.json that holds its ``rate_scenes`` section (written by ``rate-scenes``, not by the
+#: study's collect job, which rewrites models.json whole)
+RATE_SCENES_FILE = "rate_scenes.json"
+
+
+def load_models(path) -> dict:
+    """The accuracy study's models (``models.json`` at ``path``), with the ``rate_scenes`` section of the
+    RATE_SCENES_FILE beside it where that file exists. ValueError naming the file that is not JSON."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    out = {}
+    for file, key in ((path, None), (path.with_name(RATE_SCENES_FILE), "rate_scenes")):
+        if key is not None and not file.is_file():
+            continue
+        try:
+            data = json.loads(file.read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{file}: not JSON ({exc}); allowed: the file the accuracy study or rate-scenes "
+                             "wrote") from exc
+        out.update(data) if key is None else out.__setitem__(key, data)
+    return out
+
+
 class SceneBias(NamedTuple):
     """The rate's predicted bias of one statistic at a scene (H, μ), per end of the statistic (one end for a
     value, two (low, high) for a range)."""
@@ -212,5 +237,5 @@ def scene_rate_bias(models: dict | None, statistic: str, fill_height: float, mu,
                      tuple(h for h, _, _ in use), "; ".join(held), tuple(n for _, n, _ in use))
 
 
-__all__ = ["Bias", "RATE_KNOB", "RATE_SETTING", "SceneBias", "bias_bound", "knob_bias_differences", "knob_biases",
-           "knob_x", "scene_rate_bias"]
+__all__ = ["Bias", "RATE_KNOB", "RATE_SCENES_FILE", "RATE_SETTING", "SceneBias", "bias_bound", "knob_bias_differences",
+           "knob_biases", "knob_x", "load_models", "scene_rate_bias"]

@@ -13,14 +13,16 @@ paired mean of its per-seed values; no statistic is re-implemented here.
 * ``paired_bias(slow, fast)`` -> {key: :class:`RowBias`}: per end the mean of d_s = fast_s − slow_s over the seeds
   both hold (matched by seed number, not position), its SE sd/√n (``compare.paired_deviation``).
   ``paired_row_bias(slow, fast)`` and ``paired_friction_bias(slow0, slow4, fast0, fast4)`` do it for ensembles,
-  after ``check_pair`` refused scenes that differ in fill_height, μ, wedge_angle_deg, R_i or R_o, or share the rate.
+  after ``check_pair`` refused scenes that differ in fill_height, μ, wedge_angle_deg, R_i or R_o, share the rate,
+  or differ in a ``shared_fields`` value (the window in turns and its snapshots, the scene's material, geometry,
+  effects, filling but its seed, preparation and dt).
 * ``fit_scene(bias, f_slow, f_fast)``: per key and end ``two_rate_model``, the linear ``ErrorModel`` in f_o (s-1)
   through (f_slow, 0) and (f_fast, dev): predict(f_fast) = dev, predict_difference_se(f_fast, f_slow) = dev_se.
 * ``scene_entry``, ``friction_entry``, ``study_entry`` (the accuracy study's own rate axis at H = 12 mm, μ = 0.4,
   for R_c and W, in its variable I_band) and ``rate_scene_section(entries)`` build the ``rate_scenes`` section of
   the study's models.json (strict JSON: NaN written as null); ``rate_scenes_from_dirs(slow_dir, fast_dir,
-  models)`` builds it from two folders of ensemble files (``common_ensembles``) and ``write_models_section``
-  rewrites that one key.
+  models)`` builds it from two folders of ensemble files (``common_ensembles``) and ``write_rate_scenes``
+  writes it beside models.json (rate_scenes.json).
 """
 from __future__ import annotations
 
@@ -51,6 +53,11 @@ SURFACE_KEYS = ("surface_R_c", "surface_W")
 #: the scene attributes two rates of one scene share (relative tolerance TOLERANCE)
 SCENE_ATTRS = ("fill_height", "mu", "wedge_angle_deg", "R_i", "R_o")
 TOLERANCE = 1e-9
+#: the sections of the ensemble's ``scene`` attribute (its first seed's simcore Scene) that two rates of one scene
+#: share whole, and the keys of a section that may differ (the packing seed: the seeds are paired by number)
+SHARED_SECTIONS = {"material": (), "geometry": (), "effects": (), "filling": ("seed",), "preparation": ()}
+#: the keys of the scene's numerics that two rates share (the time step; the rest says how to run, not what)
+SHARED_NUMERICS = ("dt",)
 #: the accuracy study's scene (config/accuracy.yaml accuracy_cost.reference): fill height (m) and μ
 STUDY_FILL_HEIGHT, STUDY_MU = 0.012, 0.4
 #: the friction coefficients of the friction rows (analysis.report_rows.friction_rows)
@@ -170,9 +177,42 @@ def _scene_attr(ens: xr.Dataset, name: str) -> float:
     return float(ens.attrs.get(name, math.nan))
 
 
+def shared_fields(ens: xr.Dataset) -> dict[str, object]:
+    """What two rates of one scene share beyond SCENE_ATTRS, as far as the ensemble carries it: the averaging
+    window in turns, ``window_start × f_o`` and ``window_end × f_o`` (s × s-1, f_o by ``rate_of``), its
+    ``n_snapshots``, and from the ``scene`` attribute every key of SHARED_SECTIONS ("material.k_n", ...) but
+    the ones named there, and SHARED_NUMERICS ("numerics.dt", s). Keys the ensemble lacks are left out."""
+    out: dict[str, object] = {}
+    f_o = rate_of(ens)
+    for name in ("window_start", "window_end"):
+        if name in ens.attrs:
+            out[f"{name} × f_o"] = float(ens.attrs[name]) * f_o
+    if "n_snapshots" in ens.attrs:
+        out["n_snapshots"] = int(ens.attrs["n_snapshots"])
+    scene = scene_of(ens)
+    for section, free in SHARED_SECTIONS.items():
+        for key, value in sorted((scene.get(section) or {}).items()):
+            if key not in free:
+                out[f"{section}.{key}"] = value
+    for key in SHARED_NUMERICS:
+        if key in (scene.get("numerics") or {}):
+            out[f"numerics.{key}"] = scene["numerics"][key]
+    return out
+
+
+def _same(a, b) -> bool:
+    """Equal values: numbers to a relative TOLERANCE, anything else exactly."""
+    numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (a, b))
+    if numbers:
+        return math.isclose(float(a), float(b), rel_tol=TOLERANCE, abs_tol=1e-15)
+    return a == b
+
+
 def check_pair(slow: xr.Dataset, fast: xr.Dataset) -> tuple[float, float]:
-    """(f_slow, f_fast) in s-1 of two ensembles of one scene at two rates; ValueError, naming both files, where
-    they differ in a SCENE_ATTRS value or their rates are not f_slow < f_fast."""
+    """(f_slow, f_fast) in s-1 of two ensembles of one scene at two rates; ValueError, naming both files and the
+    field, where they differ in a SCENE_ATTRS value, their rates are not f_slow < f_fast, or they differ in a
+    ``shared_fields`` value (the window in turns, its snapshots, the material, geometry, effects, filling but its
+    seed, preparation, dt), one of them carrying a field the other lacks included."""
     where = f"{_label(slow)} (slow) against {_label(fast)} (fast)"
     for name in SCENE_ATTRS:
         a, b = _scene_attr(slow, name), _scene_attr(fast, name)
@@ -183,6 +223,12 @@ def check_pair(slow: xr.Dataset, fast: xr.Dataset) -> tuple[float, float]:
     if not (math.isfinite(f_slow) and math.isfinite(f_fast) and f_slow < f_fast):
         raise ValueError(f"{where}: f_o = {f_slow:g} against {f_fast:g} s-1; allowed: two rates, the slow one "
                          "smaller" + (" (these are equal)" if f_slow == f_fast else ""))
+    a, b = shared_fields(slow), shared_fields(fast)
+    for name in sorted(set(a) | set(b), key=lambda k: (k not in a or k not in b, k)):
+        if name not in a or name not in b or not _same(a[name], b[name]):
+            raise ValueError(f"{where}: {name} = {a.get(name, 'absent')!r} against {b.get(name, 'absent')!r}; "
+                             "allowed: the same scene at two rates (the same window in turns and snapshots, "
+                             "material, packing and time step)")
     return f_slow, f_fast
 
 
@@ -383,13 +429,14 @@ def rate_scenes_from_dirs(slow_dir, fast_dir, models: dict, study: xr.Dataset | 
     return rate_scene_section(entries)
 
 
-def write_models_section(models_path, key: str, section: dict) -> Path:
-    """Rewrite only ``models[key]`` of the JSON file ``models_path``, atomically (``<file>.part``, then
-    os.replace); the other keys are kept as they were read. Strict JSON (ValueError for NaN)."""
-    path = Path(models_path)
-    models = json.loads(path.read_text())
-    models[key] = section
-    text = json.dumps(models, indent=1, sort_keys=True, allow_nan=False) + "\n"
+def write_rate_scenes(models_path, section: dict) -> Path:
+    """Write ``section`` as the RATE_SCENES_FILE beside ``models_path`` (analysis.study.load_models merges it
+    as models["rate_scenes"]), atomically (``<file>.part``, then os.replace); models.json itself is not
+    touched. Strict JSON (ValueError for NaN)."""
+    from .predict import RATE_SCENES_FILE
+
+    path = Path(models_path).with_name(RATE_SCENES_FILE)
+    text = json.dumps(section, indent=1, sort_keys=True, allow_nan=False) + "\n"
     tmp = path.with_name(path.name + ".part")
     try:
         tmp.write_text(text)

@@ -203,3 +203,25 @@ def test_the_rate_measured_at_the_campaigns_scene_corrects_its_rows_per_end_and_
     assert PR.correction(models, "g2_friction", ctx, CAMPAIGN, paper, "0.4 − 0")[0] == pytest.approx(0.03)
     assert PR.correction(models, "nu", ctx, CAMPAIGN, paper, 0.4) is None
     assert PR.correction(models, "nu", ctx, CAMPAIGN, CAMPAIGN, 0.0)[0] == pytest.approx((0.0, 0.0))
+
+
+def test_the_correction_reads_the_causes_rate_term_and_falls_back_where_it_cannot_be_used():
+    from analysis.causes import row_rate_term
+
+    scenes = {"H0.038_mu0": _rate_scene(0.0, {"nu": [(-0.004, 0.001), (0.002, 0.003)],
+                                              "surface_R_c": [(0.001, 0.0002)], "mu_eff": [(0.01, 0.0)]})}
+    models = dict(MODELS, rate_scenes={"definition": "test", "scenes": scenes})
+    ctx = {"R_s": 0.085, "H": 0.036, "fill_height": 0.038}
+    paper = dict(CAMPAIGN, f_o=0.01)
+    # one rate term for both: the signed shift per end in the row's units, the larger end's SE as an end's
+    for key in ("nu", "prefactor_height"):
+        r = row_rate_term(models, key, ctx, 0.0, CAMPAIGN["f_o"], paper["f_o"])
+        shift, se, _ = PR.correction(models, key, ctx, CAMPAIGN, paper, 0.0)
+        assert np.atleast_1d(shift) == pytest.approx(np.array(r.shift)) and se == pytest.approx(max(r.se))
+    assert row_rate_term(models, "prefactor_height", ctx, 0.0, 0.05, 0.01).shift[0] < 0   # a falls as R_c grows
+    assert row_rate_term(models, "nu", ctx, 0.0, 0.05, 0.01).se == pytest.approx((0.001, 0.003))
+    # every seed moved alike (SE 0) by a nonzero shift: its precision unknown, the study's models correct the row
+    r = row_rate_term(models, "mu_eff", ctx, 0.0, 0.05, 0.01)
+    assert "SE is 0 for a nonzero shift" in r.unusable
+    assert PR.correction(models, "mu_eff", ctx, CAMPAIGN, paper, 0.0) == PR.correction(MODELS, "mu_eff", ctx,
+                                                                                      CAMPAIGN, paper, 0.0)

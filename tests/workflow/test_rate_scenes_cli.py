@@ -1,6 +1,6 @@
-"""``python -m ringshear_workflow rate-scenes``: the rate_scenes key of models.json from two folders of ensembles
-(the committed campaign's H = 38 mm ensembles as the fast rate, slow copies of them with known per-seed shifts),
-every other key kept byte for byte, the slow ensembles copied; a pair that is not one scene is refused, naming
+"""``python -m ringshear_workflow rate-scenes``: the rate_scenes section beside models.json from two folders of
+ensembles (the committed campaign's H = 38 mm ensembles as the fast rate, slow copies of them with known per-seed
+shifts), models.json itself untouched, the slow ensembles copied; a pair that is not one scene is refused, naming
 the file, and nothing is written."""
 import json
 import math
@@ -14,6 +14,7 @@ from ringshear_workflow.__main__ import main
 
 from analysis.ensemble import seed_subset
 from analysis.files import open_output
+from analysis.study import load_models
 
 CAMPAIGN = ROOT / "reports" / "reproduction" / "data" / "ensemble"
 ACCURACY = ROOT / "reports" / "accuracy" / "data"
@@ -29,7 +30,9 @@ def _slow_copy(src, dest, mu_name, **attrs):
     ens["g2_per_seed"] = ens["g2_per_seed"] - shift
     scene = json.loads(ens.attrs["scene"])
     scene["shear"]["f_o"] = 0.01
-    ens.attrs.update(scene=json.dumps(scene), Omega_o=2 * math.pi * 0.01, **attrs)
+    # the campaign's strain at the slower rate: the window 2-4 s at 0.05 s-1 is 10-20 s at 0.01 s-1
+    ens.attrs.update(scene=json.dumps(scene), Omega_o=2 * math.pi * 0.01, window_start=10.0, window_end=20.0,
+                     **attrs)
     seed_subset(ens, [3, 1, 2]).to_netcdf(dest)
 
 
@@ -61,10 +64,11 @@ def test_rate_scenes_adds_its_section_and_keeps_the_rest(folders):
     before = models.read_text()
     args = ["rate-scenes", "--slow", str(slow), "--fast", str(fast), "--models", str(models), "--copy-to", str(copied)]
     assert main(args) == 0
-    after = json.loads(models.read_text())
-    rest = {k: v for k, v in after.items() if k != "rate_scenes"}
-    assert json.dumps(rest, indent=1, sort_keys=True, allow_nan=False) + "\n" == before     # byte for byte
-    section = after["rate_scenes"]
+    assert models.read_text() == before                           # models.json is not touched
+    merged = load_models(models)
+    assert {k: v for k, v in merged.items() if k != "rate_scenes"} == json.loads(before)
+    section = merged["rate_scenes"]
+    assert section == json.loads((models.parent / "rate_scenes.json").read_text())
     assert set(section["scenes"]) == {"H0.038_mu0", "H0.038_mu0.4", "H0.038_friction", "acc_rate"}
     eps = np.array([EPS[s] for s in (1, 2, 3)])
     for mu, name in ((0.0, "0"), (0.4, "0.4")):
@@ -91,6 +95,6 @@ def test_rate_scenes_refuses_another_scene_naming_the_file_and_writes_nothing(fo
                  "--copy-to", str(copied)]) == 2
     err = capsys.readouterr().err
     assert str(slow / "H0.038_mu0.nc") in err and "R_o = 0.12 against 0.11" in err
-    assert models.read_text() == before and not copied.exists()
+    assert models.read_text() == before and not copied.exists() and not (models.parent / "rate_scenes.json").exists()
     assert main(["rate-scenes", "--slow", str(slow), "--fast", str(fast), "--models", str(slow / "none.json")]) == 2
     assert "none.json: not found" in capsys.readouterr().err

@@ -110,3 +110,19 @@ def test_an_unmeasured_end_is_nan_and_a_mismatch_of_ends_is_refused():
         scene_rate_bias({"rate_scenes": {"scenes": scenes}}, "C", 0.025, 0.0, 0.05)
     with pytest.raises(ValueError, match="fill_height"):
         scene_rate_bias(MODELS, "C", math.nan, 0.0, 0.05)
+
+
+def test_the_models_are_read_with_the_rate_scenes_beside_them(tmp_path):
+    """models.json alone, then with rate_scenes.json beside it (merged as its rate_scenes section); a file that is
+    not JSON is named."""
+    import json
+
+    from analysis.study import load_models
+
+    (tmp_path / "models.json").write_text(json.dumps({"bias": {"rate": {}}, "values": {}}))
+    assert load_models(tmp_path / "models.json") == {"bias": {"rate": {}}, "values": {}}
+    (tmp_path / "rate_scenes.json").write_text(json.dumps({"definition": "d", "scenes": {}}))
+    assert load_models(tmp_path / "models.json")["rate_scenes"] == {"definition": "d", "scenes": {}}
+    (tmp_path / "rate_scenes.json").write_text("{not json")
+    with pytest.raises(ValueError, match="rate_scenes.json: not JSON"):
+        load_models(tmp_path / "models.json")

@@ -4,6 +4,7 @@ number (synthetic ensembles with a known shift), scenes that differ are refused,
 the pair through a JSON round trip, and the study's own rate axis is carried for R_c and W."""
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -150,6 +151,63 @@ def test_scenes_that_differ_or_share_the_rate_are_refused():
         R.paired_row_bias(slow, few)
     with pytest.raises(ValueError, match="mu = 0.4, asked for mu = 0"):
         R.paired_row_bias(slow, fast_scene(), 0.0)
+
+
+#: a scene attribute of the synthetic ensembles (simcore Scene sections), the rate aside
+SCENE = {"material": {"k_n": 100.0, "k_t": 12.0, "mu": 0.4, "density": 2000.0, "gamma_n": 0.002, "gamma_t": 5e-4,
+                      "radius_min": 5e-4, "radius_max": 1.5e-3},
+         "geometry": {"R_i": 0.016, "R_o": 0.11, "R_s": 0.085, "wedge_angle_deg": 30.0},
+         "effects": {"friction": True, "gravity": True},
+         "filling": {"fill_height": 0.038, "seed": 1, "packing_fraction_guess": 0.62, "wall_coverage": 0.45},
+         "preparation": {"damping_factor": 10.0, "ke_ratio": 1e-3},
+         "numerics": {"dt": 2e-5, "threads": 1, "skin": 0.3}}
+
+
+def _with_scene(ens, f_o, window, n_snapshots=21, change=None):
+    """``ens`` with a scene attribute (SCENE at ``f_o``, ``change``: {"section.key": value}) and an averaging
+    window (start, end) in s."""
+    scene = json.loads(json.dumps(SCENE))
+    scene["shear"] = {"f_o": f_o, "duration": 0.2 / f_o}
+    for name, value in (change or {}).items():
+        section, key = name.split(".")
+        scene[section][key] = value
+    ens.attrs.update(scene=json.dumps(scene), window_start=window[0], window_end=window[1], n_snapshots=n_snapshots)
+    return ens
+
+
+def test_rates_that_differ_in_window_snapshots_material_packing_or_dt_are_refused():
+    slow = _with_scene(slow_scene(), 0.01, (10.0, 20.0))
+    # the same turns (0.1–0.2), snapshots and scene; the packing seed, threads and the shear may differ
+    R.check_pair(slow, _with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"filling.seed": 3, "numerics.threads": 4}))
+    shared = R.shared_fields(slow)
+    assert shared["window_start × f_o"] == pytest.approx(0.1) and "shear.f_o" not in shared
+    for fast, field in ((_with_scene(fast_scene(), 0.05, (1.0, 4.0)), "window_start × f_o"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 3.0)), "window_end × f_o"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), n_snapshots=41), "n_snapshots"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"numerics.dt": 1e-5}), "numerics.dt"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"material.k_n": 50.0}), "material.k_n"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"material.density": 2500.0}),
+                         "material.density"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"material.radius_max": 2e-3}),
+                         "material.radius_max"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"material.gamma_n": 0.004}),
+                         "material.gamma_n"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"filling.wall_coverage": 0.3}),
+                         "filling.wall_coverage"),
+                        (_with_scene(fast_scene(), 0.05, (2.0, 4.0), change={"preparation.ke_ratio": 1e-2}),
+                         "preparation.ke_ratio")):
+        fast.encoding["source"] = "fast/H0.038_mu0.4.nc"
+        slow.encoding["source"] = "slow/H0.038_mu0.4.nc"
+        with pytest.raises(ValueError, match=rf"slow/H0.038_mu0.4.nc \(slow\) against fast/H0.038_mu0.4.nc "
+                                             rf"\(fast\): {re.escape(field)} = .*allowed: the same scene"):
+            R.check_pair(slow, fast)
+    # a field one file carries and the other lacks: refused, named
+    with pytest.raises(ValueError, match=r"\(fast\): effects.friction = 'absent' against True"):
+        R.check_pair(slow_scene(), _with_scene(fast_scene(), 0.05, (2.0, 4.0)))
+    no_window = _with_scene(fast_scene(), 0.05, (2.0, 4.0))
+    del no_window.attrs["window_end"]
+    with pytest.raises(ValueError, match=r"\(fast\): window_end × f_o = 0.2 against 'absent'"):
+        R.check_pair(slow, no_window)
 
 
 def test_the_two_rate_model_reproduces_the_measured_pair():

@@ -6,8 +6,9 @@ report from its committed data/ (analysis.rebuild), without rerunning a simulati
 ``python -m ringshear_workflow collect-report reports/reproduction --from DIR``: copy a finished run's derived
 files (ensembles, scaling, benchmark files, Fig. 1) into that data/;
 ``python -m ringshear_workflow rate-scenes --slow DIR --fast DIR --models PATH``: the rate knob measured seed-paired
-on every claim row's statistic at the scenes both folders of ensembles hold, written as the ``rate_scenes`` key of
-the accuracy study's models.json (analysis.study.rate_scenes);
+on every claim row's statistic at the scenes both folders of ensembles hold, written beside the accuracy study's
+models.json as rate_scenes.json, which analysis.study.load_models merges as its ``rate_scenes``
+(analysis.study.rate_scenes);
 ``python -m ringshear_workflow predict-cost config/paper_reference.yaml``: a few seconds' probe of the step on
 this machine and each scene's calibrated settling and shearing wall time (analysis.study.probe).
 
@@ -96,7 +97,8 @@ def predict_cost(path: Path, only: list[str] | None) -> int:
 
 
 def rate_scenes(slow: Path, fast: Path, models_path: Path, copy_to: Path | None) -> int:
-    """Rewrite the ``rate_scenes`` key of ``models_path`` from the ensembles of ``slow`` and ``fast`` (the study's
+    """Write the ``rate_scenes`` section beside ``models_path`` (rate_scenes.json) from the ensembles of ``slow`` and
+    ``fast`` (the study's
     ``accuracy.nc`` beside it, where present, gives the study's own measured pair), and copy the slow ensembles
     into ``copy_to`` as ``<ensemble>_fo<f_o>.nc`` (exit 0; 2 on a missing file or a pair that is not one scene
     at two rates, with the file and the reason)."""
@@ -105,7 +107,7 @@ def rate_scenes(slow: Path, fast: Path, models_path: Path, copy_to: Path | None)
     import shutil
 
     from analysis.files import open_output
-    from analysis.study.rate_scenes import common_ensembles, rate_scenes_from_dirs, write_models_section
+    from analysis.study.rate_scenes import common_ensembles, rate_scenes_from_dirs, write_rate_scenes
     from simcore.ncio import NetCDFSchemaError
 
     from .names import format_number
@@ -123,8 +125,8 @@ def rate_scenes(slow: Path, fast: Path, models_path: Path, copy_to: Path | None)
     except (FileNotFoundError, ValueError, NetCDFSchemaError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    write_models_section(models_path, "rate_scenes", section)
-    print(f"wrote rate_scenes ({', '.join(section['scenes'])}) into {models_path}")
+    written = write_rate_scenes(models_path, section)
+    print(f"wrote rate_scenes ({', '.join(section['scenes'])}) into {written}")
     if copy_to is not None:
         copy_to.mkdir(parents=True, exist_ok=True)
         for name, (path, _) in pairs.items():
@@ -163,7 +165,8 @@ def main(argv=None) -> int:
     col.add_argument("--runs", action="store_true",
                      help="also copy each scene's fields.nc and bands.nc to data/runs/<scene>/")
     rs = sub.add_parser("rate-scenes", help="the rate knob's seed-paired bias on every claim row at the scenes of "
-                        "two folders of ensembles, into models.json's rate_scenes (analysis.study.rate_scenes)")
+                        "two folders of ensembles, into rate_scenes.json beside models.json "
+                        "(analysis.study.rate_scenes)")
     rs.add_argument("--slow", type=Path, required=True,
                     help="the slower rate's ensemble files, e.g. results/rate_reference/results/ensemble")
     rs.add_argument("--fast", type=Path, required=True,
