@@ -366,8 +366,8 @@ class Simulator:
         self.rebuilds += 1
 
     def _blocks(self) -> np.ndarray:
-        """The N_BLOCKS work blocks of particles, of equal work (list entries + wall checks); sets the range of
-        particles each block's buffer reaches (``block_lo``, ``block_hi``: its owners and their partners)."""
+        """The N_BLOCKS work blocks of particles, of equal work (list entries + wall checks); sets the blocks that add into
+        each group of force-buffer rows (``group_blocks``, ``group_count``: its owners' and their partners' groups)."""
         n = self.state.n
         work = np.diff(self.start) + 2
         work[self.state.n_mobile:] = 0
@@ -376,13 +376,16 @@ class Simulator:
         blocks = np.searchsorted(cum, targets).astype(np.int64)
         blocks[0], blocks[-1] = 0, n
         blocks = np.maximum.accumulate(blocks)
-        self.block_lo = blocks[:-1].copy()
-        self.block_hi = blocks[1:] - 1
+        shift = layout.ROW_GROUP_SHIFT
+        touched = np.zeros(((n >> shift) + 1, layout.N_BLOCKS), bool)
         for b in range(layout.N_BLOCKS):
-            partners = self.nbr[self.start[blocks[b]]:self.start[blocks[b + 1]]]
-            if partners.size:
-                self.block_lo[b] = min(self.block_lo[b], int(partners.min()))
-                self.block_hi[b] = max(self.block_hi[b], int(partners.max()))
+            lo, hi = blocks[b], blocks[b + 1]
+            if hi > lo:
+                touched[lo >> shift:((hi - 1) >> shift) + 1, b] = True
+            touched[self.nbr[self.start[lo]:self.start[hi]] >> shift, b] = True
+        # each group's blocks in ascending order first (a stable sort of "not touched"), then their count
+        self.group_blocks = np.argsort(~touched, axis=1, kind="stable").astype(np.int8)
+        self.group_count = touched.sum(axis=1).astype(np.int8)
         return blocks
 
     # --- stepping -------------------------------------------------------------------
@@ -400,7 +403,8 @@ class Simulator:
         return Contacts(self.start, self.nbr, self.shift, self.spring, self.wall_spring, self.pos_built, self.blocks)
 
     def buffers(self) -> Buffers:
-        return Buffers(self.fbuf, self.tbuf, self.block_lo, self.block_hi, self.acc, self.counter, self.part,
+        return Buffers(self.fbuf, self.tbuf, self.group_blocks, self.group_count, self.acc, self.counter,
+                       self.part,
                        self.n_threads)
 
     def compute_forces(self, P: np.ndarray) -> None:

@@ -24,7 +24,7 @@ from .atomics import fetch_add
 from .effects import ENERGY, GRAVITY, ROTATING_WALLS, ROTATION, ROUGH_WALLS
 from .forces import compute_forces
 from .layout import A_DISSIPATION, A_WALL_POWER, C_KICKS, DT, ESCAPED, N_BLOCKS, NEED_REBUILD, NONFINITE, OK, \
-    ORDERED_FASTMATH, P_BAD, P_FAR, P_POWER, cell_of
+    ORDERED_FASTMATH, P_BAD, P_FAR, P_POWER, ROW_GROUP_SHIFT, cell_of
 
 
 @njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy", inline="always")
@@ -39,15 +39,15 @@ def _moved_far(pos, pos_built, i, lim2):
 
 
 @njit(cache=True, fastmath=ORDERED_FASTMATH, error_model="numpy", inline="always")
-def _take_sums(fbuf, tbuf, lo, hi, i):
-    """Force and torque on particle i summed over the block buffers that reach it (lo[b] <= i <= hi[b]), in
-    block order, their rows zeroed for the next compute_forces (a buffer that does not reach i holds zero
-    there)."""
+def _take_sums(fbuf, tbuf, group_blocks, group_count, i):
+    """Force and torque on particle i summed over the block buffers that add into its group of rows
+    (group_blocks[g, :group_count[g]], g = i >> ROW_GROUP_SHIFT), in block order, their rows zeroed for the
+    next compute_forces (a buffer that adds nothing there holds zero)."""
     fx = fy = fz = 0.0
     tx = ty = tz = 0.0
-    for b in range(fbuf.shape[0]):
-        if i < lo[b] or i > hi[b]:
-            continue
+    g = i >> ROW_GROUP_SHIFT
+    for q in range(group_count[g]):
+        b = group_blocks[g, q]
         fx += fbuf[b, i, 0]
         fy += fbuf[b, i, 1]
         fz += fbuf[b, i, 2]
@@ -115,7 +115,7 @@ def reduce_and_kick(particles, buffers, P, half_dt):
     """
     vel, spin, force, torque = particles.vel, particles.spin, particles.force, particles.torque
     inv_mass, inv_inertia, n_mobile = particles.inv_mass, particles.inv_inertia, particles.n_mobile
-    fbuf, tbuf, lo, hi = buffers.fbuf, buffers.tbuf, buffers.lo, buffers.hi
+    fbuf, tbuf, group_blocks, group_count = buffers.fbuf, buffers.tbuf, buffers.group_blocks, buffers.group_count
     counter, part = buffers.counter, buffers.part
     n = force.shape[0]
     g = cell_of(P).g if GRAVITY else 0.0
@@ -128,7 +128,7 @@ def reduce_and_kick(particles, buffers, P, half_dt):
             i0, i1 = _chunk(c, n)
             power = 0.0
             for i in range(i0, i1):
-                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, lo, hi, i)
+                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, group_blocks, group_count, i)
                 if i < n_mobile and GRAVITY:
                     fz -= g / inv_mass[i]
                 force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
@@ -155,7 +155,7 @@ def reduce_kick_drift(particles, buffers, pos_built, P, dt):
     """
     pos, vel, spin = particles.pos, particles.vel, particles.spin
     inv_mass, inv_inertia, n_mobile = particles.inv_mass, particles.inv_inertia, particles.n_mobile
-    fbuf, tbuf, lo, hi = buffers.fbuf, buffers.tbuf, buffers.lo, buffers.hi
+    fbuf, tbuf, group_blocks, group_count = buffers.fbuf, buffers.tbuf, buffers.group_blocks, buffers.group_count
     counter, part = buffers.counter, buffers.part
     n = pos.shape[0]
     cell = cell_of(P)
@@ -173,7 +173,7 @@ def reduce_kick_drift(particles, buffers, pos_built, P, dt):
             n_far = 0
             n_bad = 0
             for i in range(i0, i1):
-                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, lo, hi, i)
+                fx, fy, fz, tx, ty, tz = _take_sums(fbuf, tbuf, group_blocks, group_count, i)
                 if i < n_mobile:
                     if GRAVITY:
                         fz -= g / inv_mass[i]

@@ -29,7 +29,11 @@ N_ACC = 2
 #: and accumulators, which are summed in block order, so the numbers do not depend on how many threads ran
 #: or on which thread took which block. The threads take the blocks one at a time from a shared counter
 #: (simcore.kernels.atomics.fetch_add): a thread whose core another process shares takes fewer of them.
-N_BLOCKS = 16
+N_BLOCKS = 8
+#: the force buffers' rows in groups of 2**ROW_GROUP_SHIFT particles: Buffers.group_blocks[g, :group_count[g]]
+#: are the blocks that add into any row of group g (its owners and their partners, glued ones among them), in
+#: ascending order
+ROW_GROUP_SHIFT = 6
 #: slots of Buffers.counter, one cache line (8 int64) apart: the force pass's and the kick pass's counters
 C_FORCES, C_KICKS = 0, 8
 N_COUNTER = 16
@@ -118,14 +122,14 @@ class Contacts(NamedTuple):
 
 
 class Buffers(NamedTuple):
-    """Per-block force and torque buffers (N_BLOCKS, n, 3), the range of particles each block's buffer
-    reaches (lo[b] to hi[b], its owners and their partners; empty where hi < lo), per-block energy
-    accumulators, the threads' block counters (N_COUNTER int64) and the kick chunks' partial sums (see
+    """Per-block force and torque buffers (N_BLOCKS, n, 3), the blocks that add into each group of their rows
+    (group_blocks int8 (n groups, N_BLOCKS), the first group_count[g] of them; see ROW_GROUP_SHIFT), per-block
+    energy accumulators, the threads' block counters (N_COUNTER int64) and the kick chunks' partial sums (see
     compute_forces and the kick passes)."""
     fbuf: np.ndarray
     tbuf: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
+    group_blocks: np.ndarray
+    group_count: np.ndarray
     acc: np.ndarray
     counter: np.ndarray
     part: np.ndarray
