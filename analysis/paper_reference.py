@@ -382,17 +382,21 @@ def disagreement_lines(rows: list[Comparison], limit: float = 2.0) -> list[str]:
 
 
 def cost_lines(record: dict | None) -> list[str]:
-    """The measured cost of each paper-scale scene from ``run.json``'s ``scenes`` (wall, CPU, peak memory)."""
+    """The measured cost of each paper-scale scene from ``run.json``'s ``scenes`` (wall, CPU, peak memory), and each
+    scene's ``note`` (how it was run: its segments, what was not measured) below the table."""
     scenes = (record or {}).get("scenes", {})
     if not scenes:
         return []
     out = ["| scene | wall time / min | CPU time / h | peak memory / MB | simulated / s | host | load average |",
            "|---|---|---|---|---|---|---|"]
+    notes = []
     for name, rec in sorted(scenes.items()):
         out.append(f"| {name} | {fmt_number(rec.get('wall_s', math.nan) / 60, 3)} | "
                    f"{fmt_number(rec.get('cpu_s', math.nan) / 3600, 3)} | {fmt_number(rec.get('peak_rss_mb'), 4)} | "
                    f"{fmt_number(rec.get('simulated_s'), 3)} | {rec.get('host', 'n/a')} | {rec.get('load', 'n/a')} |")
-    return out + [""]
+        if rec.get("note"):
+            notes.append(f"- {name}: {rec['note']}")
+    return out + [""] + (notes + [""] if notes else [])
 
 
 def write_comparison(report_dir, campaign_dir, models=None, figure_paths=(), benchmarks=(),

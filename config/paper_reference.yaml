@@ -4,7 +4,7 @@
 # Geometry: the paper's quarter ring, R_i = 0.0147, R_s = 0.085, R_o = 0.110 m. Rate: f_o = 0.01 s-1. 50 s of
 # shearing (0.5 turns), averaged from 20 s; a snapshot every 0.5 s (61 in the window, the paper's "typically
 # 40-60"), 4 sub-windows of 7.5 s for the stationarity test.
-# dt = 2e-5 s = t_c,min/10.4 (the paper's 5e-6 s is t_c,min/42): the accuracy study (reports/accuracy/) measured
+# dt = 2e-5 s = t_c,min/11.4 (the paper's 5e-6 s is t_c,min/46): the accuracy study (reports/accuracy/) measured
 # dt = t_c,min/10 against t_c,min/20 within noise, its worst statistic nu at 0.12 of its tolerance.
 # One seed; mu = 0 and mu = 0.4 with the same particle number (the paper's comparison): the configured H gives
 # both the same N, and the frictional packing comes out about 2 mm higher (the campaign: 38 mm configured gives

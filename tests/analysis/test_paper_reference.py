@@ -225,3 +225,13 @@ def test_the_correction_reads_the_causes_rate_term_and_falls_back_where_it_canno
     assert "SE is 0 for a nonzero shift" in r.unusable
     assert PR.correction(models, "mu_eff", ctx, CAMPAIGN, paper, 0.0) == PR.correction(MODELS, "mu_eff", ctx,
                                                                                       CAMPAIGN, paper, 0.0)
+
+
+def test_the_cost_table_gives_each_scenes_measured_cost_and_its_note():
+    record = {"scenes": {"H0.0387_mu0_s1": {"wall_s": 3600.0, "cpu_s": 7200.0, "peak_rss_mb": 312.0,
+                                            "simulated_s": 50.0, "host": "2 cores", "load": "1.1-3.5",
+                                            "note": "three segments"}}}
+    lines = PR.cost_lines(record)
+    assert lines[2] == "| H0.0387_mu0_s1 | 60 | 2 | 312 | 50 | 2 cores | 1.1-3.5 |"
+    assert "- H0.0387_mu0_s1: three segments" in lines
+    assert PR.cost_lines(None) == [] and PR.cost_lines({"scenes": {}}) == []
