@@ -366,8 +366,9 @@ class Simulator:
         self.rebuilds += 1
 
     def _blocks(self) -> np.ndarray:
-        """The N_BLOCKS work blocks of particles, of equal work (list entries + wall checks); sets the blocks that add into
-        each group of force-buffer rows (``group_blocks``, ``group_count``: its owners' and their partners' groups)."""
+        """The N_BLOCKS work blocks of particles, of equal work (list entries + wall checks); sets the blocks that
+        add into each group of force-buffer rows (``group_blocks``, ``group_count``: the groups of a block's
+        owners and of their partners)."""
         n = self.state.n
         work = np.diff(self.start) + 2
         work[self.state.n_mobile:] = 0
