@@ -352,12 +352,22 @@ def test_stage_table_counts_every_job_as_snakemake_does(tmp_path):
     assert RS.stage_table_lines([]) == []
 
 
-@pytest.mark.parametrize("name", sorted(p.parent.parent.name for p in (ROOT / "reports").glob("*/data/run.json")))
-def test_the_committed_reports_stage_table_counts_the_jobs_of_their_run_record(name):
+def _run_records():
     import json
 
+    return {p.parent.parent.name: json.loads(p.read_text()) for p in (ROOT / "reports").glob("*/data/run.json")}
+
+
+def test_every_committed_run_record_is_a_whole_run_or_its_scenes():
+    """A campaign's run.json records the whole run (its jobs); the paper-scale report's, each scene's cost."""
+    records = _run_records()
+    assert records and all("jobs" in r or "scenes" in r for r in records.values()), records.keys()
+
+
+@pytest.mark.parametrize("name", sorted(n for n, r in _run_records().items() if "jobs" in r))
+def test_the_committed_reports_stage_table_counts_the_jobs_of_their_run_record(name):
     from analysis.rebuild import data_files
 
-    record = json.loads((ROOT / "reports" / name / "data" / "run.json").read_text())
+    record = _run_records()[name]
     benchmarks = data_files(ROOT / "reports" / name)[2]
     assert _total_row(RS.stage_table_lines(benchmarks))[1] == str(record["jobs"])
